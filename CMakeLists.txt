@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.25)
+project(decal VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra)
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(DECAL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(DECAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(Catch2 REQUIRED)
+find_path(MRCAL_INCLUDE_DIR mrcal/mrcal.h REQUIRED)
+find_library(MRCAL_LIBRARY mrcal REQUIRED)
+
+# core/: the library everything else uses. Shared, so that the self-registering
+# distortion models are always linked in.
+file(GLOB_RECURSE DECAL_CORE_SOURCES CONFIGURE_DEPENDS core/*.cc)
+add_library(decal_core SHARED ${DECAL_CORE_SOURCES})
+target_include_directories(decal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(decal_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen NLopt::nlopt)
+target_compile_definitions(decal_core PUBLIC DECAL_VERSION="${PROJECT_VERSION}")
+
+# validate/: comparison with mrcal.
+file(GLOB_RECURSE DECAL_VALIDATE_SOURCES CONFIGURE_DEPENDS validate/*.cc)
+if(DECAL_VALIDATE_SOURCES)
+  add_library(decal_validate SHARED ${DECAL_VALIDATE_SOURCES})
+  target_include_directories(decal_validate PUBLIC ${MRCAL_INCLUDE_DIR})
+  target_link_libraries(decal_validate PUBLIC decal_core ${MRCAL_LIBRARY})
+else()  # until validate/ has sources
+  add_library(decal_validate INTERFACE)
+  target_include_directories(decal_validate INTERFACE ${MRCAL_INCLUDE_DIR})
+  target_link_libraries(decal_validate INTERFACE decal_core ${MRCAL_LIBRARY})
+endif()
+
+# tool/: the decal executable, one file per sub-command.
+file(GLOB DECAL_TOOL_SOURCES CONFIGURE_DEPENDS tool/*.cc)
+add_executable(decal ${DECAL_TOOL_SOURCES})
+target_link_libraries(decal PRIVATE decal_core decal_validate)
+
+# bench/: small C++ helpers used by the benchmark scripts.
+file(GLOB DECAL_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cc)
+foreach(src ${DECAL_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE decal_core decal_validate)
+endforeach()
+
+# tests/
+enable_testing()
+include(Catch)
+file(GLOB DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
+add_executable(decal_tests ${DECAL_TEST_SOURCES})
+target_include_directories(decal_tests PRIVATE tests)
+target_link_libraries(decal_tests PRIVATE decal_core decal_validate Catch2::Catch2WithMain)
+target_compile_definitions(decal_tests PRIVATE
+  DECAL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DECAL_BINARY="$<TARGET_FILE:decal>")
+add_dependencies(decal_tests decal)
+catch_discover_tests(decal_tests)
+
+# End-to-end CLI tests: each tests/cli/*.sh gets the decal binary and the source dir.
+file(GLOB DECAL_CLI_TESTS CONFIGURE_DEPENDS tests/cli/*.sh)
+foreach(script ${DECAL_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:decal> ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()

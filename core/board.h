@@ -1,0 +1,49 @@
+// The calibration board: W x H object points on the plane Z = 0, in row-major board
+// order (index = row * width + col), and the families of straight lines through them
+// that the projective constraints use.
+//
+// Conventions used everywhere in decal:
+//   - pixel (0,0) is the centre of the top-left pixel (OpenCV's and mrcal's convention);
+//   - transforms are named target_from_source (cam_from_board maps board -> camera);
+//   - lengths are in the board's unit (Board::unit), which the outputs keep.
+#pragma once
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace decal {
+
+struct Board {
+  int width = 0;    // corners per row
+  int height = 0;   // rows
+  std::vector<cv::Point3d> points;  // width*height, Z = 0, row-major
+  std::string unit = "mm";          // mm | cm | m | in
+  double spacing = 0.0;             // nominal spacing in `unit` (0 when given by a points file)
+
+  int size() const { return width * height; }
+  int index(int row, int col) const { return row * width + col; }
+
+  // Lines through the corners, each an ordered list of point indices (>= 3 points):
+  std::vector<std::vector<int>> rows() const;          // constant row
+  std::vector<std::vector<int>> columns() const;       // constant column
+  std::vector<std::vector<int>> diagonals() const;     // row - col constant
+  std::vector<std::vector<int>> antidiagonals() const; // row + col constant
+};
+
+// Equally spaced board: point (row, col) = (col * spacing, row * spacing, 0).
+Board make_uniform_board(int width, int height, double spacing, const std::string& unit);
+
+// "--board WxH" -> (W, H). Throws InputError naming `flag` on bad text.
+std::pair<int, int> parse_board_size(const std::string& text, const std::string& flag = "--board");
+
+// "19.8mm" -> (19.8, "mm"); accepted units mm, cm, m, in. Throws InputError.
+std::pair<double, std::string> parse_length(const std::string& text, const std::string& flag = "--spacing");
+
+// Reads an object-points file: '#' comment lines, then width*height lines "X Y" or "X Y 0".
+// Throws InputError("FILE:LINE: problem") on any malformed line or wrong count.
+Board read_object_points(const std::string& path, int width, int height, const std::string& unit);
+
+// Conversion factor from `unit` to metres (mm, cm, m, in). Throws InputError on others.
+double metres_per_unit(const std::string& unit);
+
+}  // namespace decal

@@ -1,0 +1,78 @@
+// The distortion model interface shared by every lens-distortion family of decal.
+//
+// A model maps between ideal (pin-hole) and distorted 2-D points in its own domain:
+//   Domain::Normalized  points are normalized image coordinates x = (X/Z, Y/Z); the
+//                       camera projects q = K * distort(x). Zhang's method uses these
+//                       (poly-r2, poly-r2-r4, poly-r-r2, opencv8).
+//   Domain::Pixel       points are pixels; the camera projects q = distort(K * x). The
+//                       decoupled method uses these (rational, division, poly-* about a
+//                       distortion centre): the correction maps detected pixels q_d to
+//                       corrected pixels q_o = undistort(q_d).
+// distort() and undistort() return std::nullopt outside the model's valid domain
+// (never a sentinel value). One direction is exact, the other is either analytic or
+// iterated to better than 1e-9 (in the domain's units).
+//
+// Models register themselves by name (see DECAL_REGISTER_DISTORTION_MODEL) so that the
+// YAML reader can rebuild any model from its name, parameters, centre and domain.
+#pragma once
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace decal {
+
+class DistortionModel {
+ public:
+  enum class Domain { Normalized, Pixel };
+
+  virtual ~DistortionModel() = default;
+  virtual std::string name() const = 0;              // "rational", "poly-r2", ...
+  virtual std::vector<std::string> param_names() const = 0;
+  virtual std::unique_ptr<DistortionModel> clone() const = 0;
+
+  // Parameters in the order of param_names().
+  virtual std::vector<double> params() const = 0;
+  virtual void set_params(const std::vector<double>& p) = 0;
+
+  // Distortion centre in the domain's coordinates (Normalized: usually (0,0)).
+  virtual bool has_centre() const { return true; }
+  cv::Point2d centre() const { return centre_; }
+  void set_centre(const cv::Point2d& c) { centre_ = c; }
+
+  Domain domain() const { return domain_; }
+  void set_domain(Domain d) { domain_ = d; }
+
+  // ideal -> distorted
+  virtual std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const = 0;
+  // distorted -> ideal
+  virtual std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const = 0;
+
+ protected:
+  cv::Point2d centre_{0.0, 0.0};
+  Domain domain_ = Domain::Normalized;
+};
+
+std::string to_string(DistortionModel::Domain d);                 // "normalized" | "pixel"
+DistortionModel::Domain domain_from_string(const std::string& s); // throws InputError
+
+// Registry. make_distortion_model throws InputError for an unknown name or a wrong
+// number of parameters (an empty `params` gives the model's identity parameters).
+using DistortionFactory = std::function<std::unique_ptr<DistortionModel>()>;
+bool register_distortion_model(const std::string& name, DistortionFactory factory);
+std::vector<std::string> distortion_model_names();
+std::unique_ptr<DistortionModel> make_distortion_model(
+    const std::string& name, const std::vector<double>& params = {},
+    DistortionModel::Domain domain = DistortionModel::Domain::Normalized,
+    const cv::Point2d& centre = {0.0, 0.0});
+
+}  // namespace decal
+
+// In a model's .cc file, at namespace scope:
+//   DECAL_REGISTER_DISTORTION_MODEL(PolyR2Model, "poly-r2");
+#define DECAL_REGISTER_DISTORTION_MODEL(TYPE, NAME)                          \
+  static const bool decal_registered_##TYPE = ::decal::register_distortion_model( \
+      NAME, [] { return std::unique_ptr<::decal::DistortionModel>(new TYPE()); })

@@ -1,0 +1,35 @@
+// The calibration pipelines behind "decal calibrate" (DESIGN.md "Data flow").
+#pragma once
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "core/board.h"
+#include "core/calibration.h"
+#include "core/observations.h"
+
+namespace decal {
+
+struct CalibrateOptions {
+  std::string method = "decoupled";      // decoupled | zhang
+  std::string correction = "projective"; // projective | paper (decoupled only)
+  std::string model;                     // empty: the method's default model
+  bool refine = false;                   // decoupled: final joint refinement
+  double cai_deg = 25.0;                 // paper correction: central-area incidence
+  std::optional<double> focal_px;        // known focal length, if given
+  bool reject_outliers = true;
+  bool quiet = false;                    // no progress on stderr
+};
+
+// Runs the chosen method. Fills K, distortion, poses, per-view and overall RMS,
+// opencv8 + fit figures, correction stats. Throws NumericalError (degenerate views, no
+// convergence) or InputError (bad option combination).
+Calibration calibrate(const Board& board, const Observations& obs, cv::Size image_size,
+                      const CalibrateOptions& options);
+
+// Reprojection of test views: each pose by PnP with the intrinsics fixed; returns the
+// RMS over all test corners (px).
+double test_reprojection_rms(const Calibration& cal, const Board& board, const Observations& test);
+
+}  // namespace decal

@@ -1,0 +1,97 @@
+// decal: sub-command dispatch, help, version, and the mapping of errors to exit codes.
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <opencv2/core/utility.hpp>
+
+#include "core/error.h"
+#include "tool/command.h"
+
+namespace decal::tool {
+namespace {
+std::map<std::string, Command>& registry() {
+  static std::map<std::string, Command> r;
+  return r;
+}
+
+void print_overview(std::ostream& out) {
+  out << "decal " << DECAL_VERSION << " - calibration of wide-angle lens cameras\n\n"
+      << "usage: decal COMMAND [FLAGS]\n\ncommands:\n";
+  for (const Command* c : all_commands()) {
+    std::string pad(c->name.size() < 12 ? 12 - c->name.size() : 1, ' ');
+    out << "  " << c->name << pad << c->summary << "\n";
+  }
+  out << "\n'decal help COMMAND' lists the flags of a command. Exit codes: 0 success, "
+         "1 quality gate failed, 2 bad usage or input, 3 numerical failure.\n";
+}
+}  // namespace
+
+bool register_command(Command c) {
+  registry()[c.name] = std::move(c);
+  return true;
+}
+
+const Command* find_command(const std::string& name) {
+  auto it = registry().find(name);
+  return it == registry().end() ? nullptr : &it->second;
+}
+
+std::vector<const Command*> all_commands() {
+  std::vector<const Command*> out;
+  for (const auto& kv : registry()) out.push_back(&kv.second);
+  return out;
+}
+
+}  // namespace decal::tool
+
+int main(int argc, char** argv) {
+  using namespace decal;
+  using namespace decal::tool;
+  cv::setNumThreads(1);  // determinism, and batch parallelism is ours to choose
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    print_overview(std::cerr);
+    return kExitInput;
+  }
+  const std::string cmd = args[0];
+  if (cmd == "--version" || cmd == "version") {
+    std::cout << "decal " << DECAL_VERSION << "\n";
+    return kExitOk;
+  }
+  if (cmd == "help" || cmd == "--help" || cmd == "-h") {
+    if (args.size() < 2) {
+      print_overview(std::cout);
+      return kExitOk;
+    }
+    const Command* c = find_command(args[1]);
+    if (!c) {
+      std::cerr << "decal: unknown command '" << args[1] << "' (see 'decal help')\n";
+      return kExitInput;
+    }
+    std::cout << c->usage;
+    return kExitOk;
+  }
+  const Command* c = find_command(cmd);
+  if (!c) {
+    std::cerr << "decal: unknown command '" << cmd << "' (see 'decal help')\n";
+    return kExitInput;
+  }
+  try {
+    return c->run(std::vector<std::string>(args.begin() + 1, args.end()));
+  } catch (const InputError& e) {
+    std::cerr << "decal: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const NumericalError& e) {
+    std::cerr << "decal: numerical failure: " << e.what() << "\n";
+    return kExitNumerical;
+  } catch (const GateFailure& e) {
+    std::cerr << "decal: " << e.what() << "\n";
+    return kExitGate;
+  } catch (const cv::Exception& e) {
+    std::cerr << "decal: numerical failure in OpenCV: " << e.err << "\n";
+    return kExitNumerical;
+  } catch (const std::exception& e) {
+    std::cerr << "decal: internal error: " << e.what() << "\n";
+    return kExitNumerical;
+  }
+}
