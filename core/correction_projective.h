@@ -1,0 +1,80 @@
+// The projective point correction of the decoupled method (`--correction projective`,
+// the default; issue 4 item 2).
+//
+// Idea (Ricolfe-Viala 2013 §III, the constraints imposed exactly): an ideal pin-hole image
+// of a planar board is a homography image of the board, so it satisfies the cross-ratio,
+// straight-line, vanishing-point and horizon constraints identically. We therefore fit,
+// jointly over all views v,
+//   * a pixel-domain undistortion map U (a distortion family with a free centre c), and
+//   * one homography H_v per view (image_from_board),
+// minimising the distorted-side (maximum-likelihood for pixel noise) reprojection error
+//     J = sum_v sum_i w_vi * || M_vi * ( U(q_d,vi) - H_v * p_i ) ||^2
+// where M_vi = (dU/dq_d at q_d,vi)^-1 is the local inverse Jacobian of U, held fixed within
+// one Gauss-Newton round and recomputed between rounds. To first order
+// M (U(q_d) - H p) = q_d - U^-1(H p), the distorted-side residual: it weighs every
+// corner by its detection noise (the undistorted side alone would over-weight the
+// stretched image border by |dU/dq|^2), yet needs only U, which is exact and closed-form
+// for the division family (no inner Newton iteration, simple analytic derivatives).
+//
+// Gauge: U fixes its centre (U(c) = c) and has unit scale there (dU/dq(c) = I): the
+// middle of the image is not moved (the paper's CAI idea taken to its limit). This fixes
+// the similarity/projective freedom between U and the H_v; for a radially symmetric family
+// the centre c is then identifiable and is estimated. The corrected points equal the
+// ideal pin-hole points K*[r1 r2 t]*p exactly when the lens is a pixel-domain radial
+// distortion about c that the family represents; otherwise up to the family's misfit.
+//
+// Solver: Levenberg-Marquardt with the analytic Jacobian (dense; ~8 V + 4 unknowns), then
+// a final polish of the same objective by NLopt LD_LBFGS with the analytic gradient
+// 2 J^T r (NLopt's roundoff_limited / forced_stop keep x). Initialised from homographies
+// of the central points (identity distortion, centre at the image centre).
+//
+// Optional J_FL (paper eq. 17-21) regulariser over views: with the principal point at c
+// and no skew, each H_v = [h1 h2 h3] gives the two Zhang constraints on
+// w = (1/fx^2, 1/fy^2): h1' W h2 = 0 and h1' W h1 - h2' W h2 = 0 (coordinates about c);
+// J_FL is the residual of their least-squares fit for w over all views, weighted by
+// focal_weight.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/board.h"
+#include "core/calibration.h"
+#include "core/distortion/model.h"
+#include "core/observations.h"
+
+namespace decal {
+
+struct ProjectiveOptions {
+  // Undistortion family used by the correction: "division" (radial, 1/(1 + sum l_k r^2k),
+  // `terms` coefficients) is the one with a closed-form U. "rational" runs the division
+  // correction first (for the centre), then re-fits with the rational family, centre fixed.
+  std::string family = "division";
+  int terms = 2;                          // division coefficients (1..3)
+  bool free_centre = true;                // estimate c (else fixed at centre_init)
+  std::optional<cv::Point2d> centre_init; // default: image centre ((w-1)/2, (h-1)/2)
+  double focal_weight = 0.0;              // J_FL regulariser weight (0: off)
+  int max_iterations = 100;               // LM iterations per round
+  int rounds = 3;                         // re-weighting rounds (M_vi recomputed)
+  bool nlopt_polish = true;               // final LD_LBFGS polish
+  bool quiet = true;
+};
+
+struct ProjectiveCorrection {
+  Observations corrected;                 // q_o = H_v * p for present points (same layout)
+  std::shared_ptr<DistortionModel> model; // fitted U: model->undistort(q_d) = q_o (pixel domain)
+  std::vector<cv::Matx33d> homographies;  // image_from_board, one per view (pixels, board units)
+  CorrectionStats stats;                  // kind "projective"; cai_* = the central points of the init
+  double rms_px = 0;                      // sqrt(J / N) at the end (distorted-side px)
+  double seconds = 0;
+};
+
+// Throws NumericalError when too few views/points or the solve diverges; InputError on
+// bad options.
+ProjectiveCorrection correct_projective(const Board& board, const Observations& obs,
+                                        cv::Size image_size, const ProjectiveOptions& options);
+
+}  // namespace decal
