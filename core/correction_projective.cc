@@ -1,0 +1,233 @@
+#include "core/correction_projective.h"
+
+#include <chrono>
+#include <cmath>
+
+#include <Eigen/LU>
+#include <opencv2/calib3d.hpp>
+
+#include "core/decoupled_lm.h"
+#include "core/distortion/division.h"
+#include "core/error.h"
+
+namespace decal {
+namespace {
+
+// Homography in normalised coordinates: q~ = (q - o) / si, p~ = (p - pbar) / sb,
+// H~ with h33 = 1 and the other 8 entries as the view's unknowns.
+struct Normaliser {
+  cv::Point2d o;      // image centre
+  double si = 1;      // image scale
+  cv::Point2d pbar;   // board centroid
+  double sb = 1;      // board scale
+
+  cv::Matx33d Ti() const { return {1 / si, 0, -o.x / si, 0, 1 / si, -o.y / si, 0, 0, 1}; }
+  cv::Matx33d Tb() const { return {1 / sb, 0, -pbar.x / sb, 0, 1 / sb, -pbar.y / sb, 0, 0, 1}; }
+  cv::Matx33d pixel_from_normalised(const Eigen::VectorXd& h) const {
+    const cv::Matx33d Hn(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], 1.0);
+    return Ti().inv() * Hn * Tb();
+  }
+  Eigen::VectorXd normalised_from_pixel(const cv::Matx33d& H) const {
+    cv::Matx33d Hn = Ti() * H * Tb().inv();
+    Hn *= 1.0 / Hn(2, 2);
+    Eigen::VectorXd h(8);
+    for (int i = 0; i < 8; ++i) h[i] = Hn.val[i];
+    return h;
+  }
+};
+
+struct PointRef {
+  cv::Point2d qd;
+  cv::Point2d pn;        // normalised board point
+  double sqrt_w = 1;
+  Eigen::Matrix2d M = Eigen::Matrix2d::Identity();  // whitening (dU/dq_d)^-1, fixed per round
+};
+
+// The unknowns shared by all views: the division coefficients and (optionally) the
+// centre offset from its start, in units of kCentreScale px (keeps NLopt well scaled).
+constexpr double kCentreScale = 100.0;
+
+struct Shared {
+  int terms;
+  bool free_centre;
+  cv::Point2d centre0;
+  void apply(const Eigen::VectorXd& xs, DivisionModel& m) const {
+    m.set_params(std::vector<double>(xs.data(), xs.data() + terms));
+    if (free_centre)
+      m.set_centre({centre0.x + kCentreScale * xs[terms], centre0.y + kCentreScale * xs[terms + 1]});
+    else
+      m.set_centre(centre0);
+  }
+  int size() const { return terms + (free_centre ? 2 : 0); }
+};
+
+cv::Point2d apply_h(const cv::Matx33d& H, const cv::Point2d& p) {
+  const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
+  return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
+}
+
+}  // namespace
+
+ProjectiveCorrection correct_projective(const Board& board, const Observations& obs, cv::Size image_size,
+                                        const ProjectiveOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options.family != "division")
+    throw InputError("projective correction: unsupported family '" + options.family + "' (supported: division)");
+  if (options.terms < 1 || options.terms > 3) throw InputError("projective correction: terms must be 1..3");
+  if (options.focal_weight != 0.0)
+    throw InputError("projective correction: the J_FL regulariser is not implemented");
+  if (int(board.points.size()) != board.size()) throw InputError("board has no points");
+
+  Normaliser nz;
+  nz.o = {(image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0};
+  nz.si = 0.5 * std::max(image_size.width, image_size.height);
+  {
+    double sx = 0, sy = 0;
+    for (const auto& p : board.points) { sx += p.x; sy += p.y; }
+    nz.pbar = {sx / board.size(), sy / board.size()};
+    double s2 = 0;
+    for (const auto& p : board.points) s2 += (p.x - nz.pbar.x) * (p.x - nz.pbar.x) + (p.y - nz.pbar.y) * (p.y - nz.pbar.y);
+    nz.sb = std::sqrt(s2 / board.size());
+    if (!(nz.sb > 0)) throw InputError("board points are all equal");
+  }
+  const cv::Point2d centre0 = options.centre_init.value_or(nz.o);
+
+  // Per-view point lists and initial homographies from the central points.
+  const double cai_radius = 0.3 * std::min(image_size.width, image_size.height);
+  std::vector<std::vector<PointRef>> pts(obs.views.size());
+  std::vector<Eigen::VectorXd> xb;
+  int cai_points = 0, total_points = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    const View& view = obs.views[v];
+    if (int(view.points.size()) != board.size()) throw InputError("view '" + view.name + "' has the wrong point count");
+    std::vector<cv::Point2f> bp_all, qd_all, bp_c, qd_c;
+    for (int i = 0; i < board.size(); ++i) {
+      if (!view.present(i)) continue;
+      PointRef pr;
+      pr.qd = view.points[i];
+      pr.pn = {(board.points[i].x - nz.pbar.x) / nz.sb, (board.points[i].y - nz.pbar.y) / nz.sb};
+      pr.sqrt_w = std::sqrt(view.weights[i]);
+      pts[v].push_back(pr);
+      bp_all.emplace_back(float(board.points[i].x), float(board.points[i].y));
+      qd_all.emplace_back(float(pr.qd.x), float(pr.qd.y));
+      if (std::hypot(pr.qd.x - centre0.x, pr.qd.y - centre0.y) < cai_radius) {
+        bp_c.push_back(bp_all.back());
+        qd_c.push_back(qd_all.back());
+      }
+    }
+    if (pts[v].size() < 8) throw NumericalError("view '" + view.name + "' has fewer than 8 corners");
+    total_points += int(pts[v].size());
+    const bool use_central = bp_c.size() >= 12;
+    if (use_central) cai_points += int(bp_c.size());
+    cv::Mat H = use_central ? cv::findHomography(bp_c, qd_c, 0) : cv::findHomography(bp_all, qd_all, 0);
+    if (H.empty()) throw NumericalError("view '" + view.name + "': no homography (degenerate corners)");
+    xb.push_back(nz.normalised_from_pixel(cv::Matx33d(H)));
+  }
+  if (obs.views.empty()) throw NumericalError("projective correction: no views");
+
+  DivisionModel model(options.terms);
+  model.set_domain(DistortionModel::Domain::Pixel);
+  Shared sh{options.terms, false, centre0};
+
+  BlockArrowProblem prob;
+  prob.block_sizes.assign(obs.views.size(), 8);
+  prob.residuals = [&](int b, const Eigen::VectorXd& xs, const Eigen::VectorXd& h, Eigen::VectorXd& r,
+                       Eigen::MatrixXd* Js, Eigen::MatrixXd* Jb) {
+    sh.apply(xs, model);
+    const auto& P = pts[b];
+    const int m = int(P.size());
+    r.resize(2 * m);
+    if (Js) Js->resize(2 * m, sh.size());
+    if (Jb) Jb->resize(2 * m, 8);
+    Eigen::Matrix2d Jc;
+    Matrix2Xd Jp;
+    for (int i = 0; i < m; ++i) {
+      const PointRef& pr = P[i];
+      auto u = model.undistort_with_jacobians(pr.qd, nullptr, Js ? &Jp : nullptr, Js ? &Jc : nullptr);
+      if (!u) return false;
+      const double x = pr.pn.x, y = pr.pn.y;
+      const double nx = h[0] * x + h[1] * y + h[2], ny = h[3] * x + h[4] * y + h[5], w = h[6] * x + h[7] * y + 1.0;
+      if (!(std::abs(w) > 1e-12)) return false;
+      const Eigen::Vector2d pred(nz.o.x + nz.si * nx / w, nz.o.y + nz.si * ny / w);
+      const Eigen::Matrix2d SM = pr.sqrt_w * pr.M;
+      r.segment<2>(2 * i) = SM * (Eigen::Vector2d(u->x, u->y) - pred);
+      if (Js) {
+        Js->block(2 * i, 0, 2, sh.terms) = SM * Jp;
+        if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = SM * Jc * kCentreScale;
+      }
+      if (Jb) {
+        Eigen::Matrix<double, 2, 8> dp;
+        const double iw = nz.si / w;
+        dp << x * iw, y * iw, iw, 0, 0, 0, -nx / w * x * iw, -nx / w * y * iw,
+              0, 0, 0, x * iw, y * iw, iw, -ny / w * x * iw, -ny / w * y * iw;
+        Jb->block<2, 8>(2 * i, 0) = -SM * dp;
+      }
+    }
+    return true;
+  };
+
+  auto reweight = [&](const Eigen::VectorXd& xs) {
+    sh.apply(xs, model);
+    for (auto& P : pts)
+      for (auto& pr : P) {
+        Eigen::Matrix2d J;
+        if (model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr)) pr.M = J.inverse();
+      }
+  };
+
+  ProjectiveCorrection out;
+  LmSettings lm;
+  lm.max_iterations = options.max_iterations;
+  int iterations = 0;
+
+  // Round 0: centre fixed, unweighted (undistorted side), from the identity distortion.
+  Eigen::VectorXd xs = Eigen::VectorXd::Zero(options.terms);
+  prob.n_shared = sh.size();
+  auto rep0 = solve_block_arrow(prob, xs, xb, lm);
+  iterations += rep0.iterations;
+  out.stats.objective_before = rep0.cost_before;
+
+  // Rounds 1..: free centre, distorted-side weighting M recomputed each round.
+  if (options.free_centre) {
+    sh.free_centre = true;
+    Eigen::VectorXd xs2 = Eigen::VectorXd::Zero(sh.size());
+    xs2.head(options.terms) = xs;
+    xs = xs2;
+    prob.n_shared = sh.size();
+  }
+  for (int round = 0; round < std::max(1, options.rounds); ++round) {
+    reweight(xs);
+    auto rep = solve_block_arrow(prob, xs, xb, lm);
+    iterations += rep.iterations;
+  }
+  if (options.nlopt_polish) {
+    reweight(xs);
+    polish_block_arrow_nlopt(prob, xs, xb, 200);
+  }
+  double cost;
+  int nres = 0;
+  if (!block_arrow_cost(prob, xs, xb, cost, nullptr, nullptr, &nres))
+    throw NumericalError("projective correction diverged (points left the distortion's valid region)");
+
+  sh.apply(xs, model);
+  out.model = std::shared_ptr<DistortionModel>(model.clone());
+  out.corrected = obs;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    const cv::Matx33d H = nz.pixel_from_normalised(xb[v]);
+    out.homographies.push_back(H);
+    auto& view = out.corrected.views[v];
+    for (int i = 0; i < board.size(); ++i)
+      view.points[i] = apply_h(H, {board.points[i].x, board.points[i].y});
+  }
+  out.stats.kind = "projective";
+  out.stats.cai_radius_px = cai_radius;
+  out.stats.cai_points = cai_points;
+  out.stats.moved_points = total_points;
+  out.stats.objective_after = cost;
+  out.stats.iterations = iterations;
+  out.rms_px = std::sqrt(cost / std::max(1, nres / 2));
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace decal
