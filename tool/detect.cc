@@ -1,0 +1,48 @@
+// decal detect BOARD IMAGE... -o corners.vnl
+#include <iostream>
+
+#include "core/corners_io.h"
+#include "core/detect.h"
+#include "core/error.h"
+#include "tool/args.h"
+#include "tool/command.h"
+
+namespace decal::tool {
+namespace {
+
+const char* kUsage =
+    "usage: decal detect --board WxH (--spacing LEN | --object-points FILE [--units U])\n"
+    "                    -o corners.vnl [--quiet] IMAGE...\n"
+    "\n"
+    "Finds the chessboard's W x H inner corners in each image with OpenCV\n"
+    "(findChessboardCorners + cornerSubPix, findChessboardCornersSB as fallback) and writes\n"
+    "them as mrcal's corners.vnl, row-major in board order, file names as given.\n"
+    "Orientation, the same rule in every view: the board's handedness (the camera sees its\n"
+    "front), then the square between the first four corners is black (decides 180 degrees\n"
+    "when W+H is odd), then the row direction closest to the image's +x axis.\n"
+    "An image without the board gets a 'FILE - - -' row and a warning; an image that\n"
+    "cannot be read is an error (exit 2). --quiet drops the warnings.\n";
+
+int run(const std::vector<std::string>& argv) {
+  auto spec = board_flag_specs();
+  spec.push_back({"o"});
+  spec.push_back({"quiet", 0});
+  // "-o" is accepted as well as "--o".
+  std::vector<std::string> args;
+  for (const auto& a : argv) args.push_back(a == "-o" ? "--o" : a);
+  const Args a("detect", args, spec, /*allow_positionals=*/true);
+  a.require("o");
+  const Board board = board_from_args(a);
+  if (a.positionals().empty()) throw InputError("decal detect: no IMAGE given (see 'decal help detect')");
+  const Observations obs = detect_images(a.positionals(), board, a.has("quiet"));
+  write_corners_vnl(a.get("o"), obs,
+                    "decal " DECAL_VERSION " detect: " + std::to_string(board.width) + "x" +
+                        std::to_string(board.height) + ", " + std::to_string(obs.views.size()) + " of " +
+                        std::to_string(a.positionals().size()) + " images with the board");
+  return kExitOk;
+}
+
+const bool registered = register_command({"detect", "chessboard corners from images -> corners.vnl", kUsage, run});
+
+}  // namespace
+}  // namespace decal::tool
