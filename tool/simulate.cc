@@ -1,0 +1,99 @@
+// decal simulate: ground-truth synthetic corners (core/simulate.h) -> corners.vnl,
+// test-corners.vnl, truth.yaml.
+#include <iostream>
+
+#include "core/error.h"
+#include "core/simulate.h"
+#include "core/simulate_output.h"
+#include "tool/args.h"
+#include "tool/command.h"
+
+namespace decal::tool {
+namespace {
+
+const char* kUsage =
+    "usage: decal simulate --lens rectilinear|stereographic|equidistant|equisolid|orthographic\n"
+    "                      --fx PX --image-size WxH --board WxH (--spacing LEN | --object-points FILE\n"
+    "                      [--units U]) --out DIR\n"
+    "                      [--fy PX] [--principal-point U,V] [--skew PX] [--distortion-center U,V]\n"
+    "                      [--images N] [--test-images N] [--noise PX] [--outliers FRACTION]\n"
+    "                      [--seed N] [--tilt-range MIN,MAX]\n"
+    "\n"
+    "Simulates chessboard corners seen by a pin-hole camera K = [fx skew cx; 0 fy cy; 0 0 1]\n"
+    "followed by a lens mapping (Ricolfe-Viala 2013 eq. 22-26: rectilinear f tan(t),\n"
+    "stereographic 2f tan(t/2), equidistant f t, equisolid 2f sin(t/2), orthographic f sin(t))\n"
+    "applied radially about the distortion centre, t the incidence angle. Board poses are\n"
+    "random but seeded: tilt in --tilt-range (default 10,60 degrees) in varied directions,\n"
+    "boards over the whole image including its corners, every corner inside the image.\n"
+    "Writes DIR/corners.vnl (--images training views, default 15; Gaussian noise of --noise px\n"
+    "per coordinate, default 0; a fraction --outliers of the corners moved by 5-50 px),\n"
+    "DIR/test-corners.vnl (--test-images views, default 5, noise only; not written for 0) and\n"
+    "DIR/truth.yaml (K, lens, centre, per-view poses, ideal pin-hole and noise-free distorted\n"
+    "position of every corner, outlier mask). Defaults: fy = fx, skew 0, principal point and\n"
+    "distortion centre at the image centre ((W-1)/2, (H-1)/2), seed 1. The same flags give\n"
+    "byte-identical files. Exit 2 on a bad value, 3 when no valid pose can be drawn (the lens\n"
+    "cannot image the board inside the image).\n";
+
+cv::Point2d parse_point(const Args& a, const std::string& flag, const cv::Point2d& fallback) {
+  if (!a.has(flag)) return fallback;
+  const auto v = parse_list(a.get(flag), 2, "--" + flag);
+  return {v[0], v[1]};
+}
+
+int run(const std::vector<std::string>& argv) {
+  auto flags = board_flag_specs();
+  for (const char* f : {"lens", "fx", "fy", "image-size", "principal-point", "skew",
+                        "distortion-center", "images", "test-images", "noise", "outliers", "seed",
+                        "tilt-range", "out"})
+    flags.push_back({f});
+  const Args a("simulate", argv, flags);
+  a.require("lens");
+  a.require("fx");
+  a.require("image-size");
+  a.require("out");
+  const std::string lens_text = a.get("lens");
+  const auto lens = lens_from_name(lens_text);
+  if (!lens)
+    throw InputError("--lens: '" + lens_text +
+                     "' is not one of rectilinear, stereographic, equidistant, equisolid, orthographic");
+  const auto [w, h] = parse_size(a.get("image-size"), "--image-size");
+  SimulationSpec s = default_spec(*lens, a.get_double("fx"), w, h, board_from_args(a));
+  s.fy = a.get_double_or("fy", s.fx);
+  s.principal_point = parse_point(a, "principal-point", s.principal_point);
+  s.distortion_centre = parse_point(a, "distortion-center", s.distortion_centre);
+  s.skew = a.get_double_or("skew", 0.0);
+  s.n_images = static_cast<int>(std::max(-1L, std::min(a.get_int_or("images", 15), 1000000L)));
+  s.n_test_images = static_cast<int>(std::max(-1L, std::min(a.get_int_or("test-images", 5), 1000000L)));
+  s.noise_px = a.get_double_or("noise", 0.0);
+  s.outlier_fraction = a.get_double_or("outliers", 0.0);
+  const long seed = a.get_int_or("seed", 1);
+  if (seed < 0 || seed > 4294967295L)
+    throw InputError("--seed: '" + a.get("seed") + "' must be an integer in 0..4294967295");
+  s.seed = static_cast<std::uint32_t>(seed);
+  if (a.has("tilt-range")) {
+    const auto t = parse_list(a.get("tilt-range"), 2, "--tilt-range");
+    s.min_tilt_deg = t[0];
+    s.max_tilt_deg = t[1];
+  }
+  // The generating command, without --out so that two runs into different directories
+  // produce byte-identical files.
+  std::string generator = "decal simulate";
+  for (size_t i = 0; i < argv.size(); ++i) {
+    if (argv[i] == "--out") {
+      ++i;
+      continue;
+    }
+    generator += " " + argv[i];
+  }
+  generator += " (seed " + std::to_string(s.seed) + ")";
+
+  const Simulation sim = simulate(s);
+  write_simulation(a.get("out"), sim, generator);
+  return kExitOk;
+}
+
+const bool registered = register_command(
+    {"simulate", "ground-truth synthetic corners of a known wide-angle camera", kUsage, run});
+
+}  // namespace
+}  // namespace decal::tool
