@@ -190,7 +190,11 @@ std::optional<double> solve_ma_chen_moore_cubic(double r_d, double k1, double k2
     roots.emplace_back(s0 + q * s1 + q * q * s2, 0.0);
   } else {
     const C radicand(4.0 * q - p * p + 18.0 * p * q * y + 27.0 * y * y * q * q - 4.0 * y * p * p * p, 0.0);
-    const C inner = 36.0 * p * q + 108.0 * y * q * q - 8.0 * p * p * p + 12.0 * std::sqrt(3.0) * q * std::sqrt(radicand);
+    // Either square root gives the same three roots (E1 <-> E2 swap); take the sign that
+    // avoids cancellation in E1 (it is ~0 e.g. when p^2 = 3q and the other sign is used).
+    const C A(36.0 * p * q + 108.0 * y * q * q - 8.0 * p * p * p, 0.0);
+    const C Bq = 12.0 * std::sqrt(3.0) * q * std::sqrt(radicand);
+    const C inner = std::abs(A + Bq) >= std::abs(A - Bq) ? A + Bq : A - Bq;
     const C E1 = std::pow(inner, 1.0 / 3.0);
     if (std::abs(E1) == 0.0) return std::nullopt;
     const C E2 = (p * p - 3.0 * q) / (q * E1);
