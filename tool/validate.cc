@@ -1,0 +1,75 @@
+// decal validate: cross-check a calibration against mrcal's fit of the same corners.
+#include <iostream>
+
+#include "core/error.h"
+#include "tool/args.h"
+#include "tool/command.h"
+#include "validate/validate.h"
+
+namespace decal::tool {
+namespace {
+
+const char* kUsage =
+    "usage: decal validate --calib CAL.yaml|MODEL.cameramodel --corners FILE [--corners FILE ...] BOARD\n"
+    "                      --image-size WxH [--mrcal-model FIT.cameramodel | --lensmodel MRCAL_LENSMODEL]\n"
+    "                      [--tolerance-px 0.5] [--report OUT.json] [--plots DIR]\n"
+    "\n"
+    "Compares the model in --calib (decal's YAML: its native model; or any mrcal .cameramodel) with\n"
+    "mrcal's fit of the same corners: --mrcal-model FILE, or else mrcal-calibrate-cameras is run\n"
+    "(/usr/bin/python3; lens model --lensmodel, default\n"
+    "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=F, F covering the imager).\n"
+    "The projection difference is computed as mrcal.projection_diff does (60-wide grid, implied\n"
+    "rotation fitted in the central focus circle of radius min(W,H)/6): imager_diff_rms_px/max;\n"
+    "and with the rotation fitted over the convex hull of the observed corners: observed_diff_*.\n"
+    "Verdict: pass when observed_diff_rms_px <= --tolerance-px (exit 0), else exit 1.\n"
+    "\n"
+    "BOARD: --board WxH and --spacing LEN (mm|cm|m|in), or --object-points FILE [--units U]\n"
+    "       (a board from --object-points needs --mrcal-model: mrcal takes only uniform boards)\n"
+    "  --report OUT.json   every figure (imager_diff_rms_px, observed_diff_rms_px, delta_fx, ...)\n"
+    "  --plots DIR         validate_diff_observed.png, validate_diff_imager.png (heat maps),\n"
+    "                      mrcal_fit.cameramodel (mrcal's model)\n"
+    "Environment: DECAL_MRCAL_PYTHON, DECAL_MRCAL_CALIBRATE override /usr/bin/python3 and\n"
+    "/usr/bin/mrcal-calibrate-cameras.\n"
+    "Exit: 0 pass, 1 verdict failed, 2 bad input or mrcal missing/failed (mrcal's message), 3 numerical.\n";
+
+int run(const std::vector<std::string>& argv) {
+  std::vector<FlagSpec> spec = board_flag_specs();
+  for (const FlagSpec& f : std::vector<FlagSpec>{{"calib"},
+                                                 {"corners", 1, true},
+                                                 {"image-size"},
+                                                 {"mrcal-model"},
+                                                 {"lensmodel"},
+                                                 {"tolerance-px"},
+                                                 {"report"},
+                                                 {"plots"}})
+    spec.push_back(f);
+  const Args args("validate", argv, spec);
+  validate::ValidateOptions o;
+  o.calib_path = args.get("calib");
+  args.require("corners");
+  o.corners_paths = args.all("corners");
+  o.board = board_from_args(args);
+  const auto [w, h] = parse_size(args.get("image-size"), "--image-size");
+  o.image_size = cv::Size(w, h);
+  if (args.has("mrcal-model") && args.has("lensmodel"))
+    throw InputError("decal validate: give --mrcal-model or --lensmodel, not both");
+  if (args.has("mrcal-model")) o.mrcal_model_path = args.get("mrcal-model");
+  if (args.has("lensmodel")) o.lensmodel = args.get("lensmodel");
+  o.tolerance_px = args.get_double_or("tolerance-px", 0.5);
+  if (!(o.tolerance_px > 0)) throw InputError("decal validate: --tolerance-px must be positive");
+  if (args.has("report")) o.report_path = args.get("report");
+  if (args.has("plots")) o.plots_dir = args.get("plots");
+  o.tools = validate::mrcal_tools_from_env();
+
+  const validate::ValidationResult r = validate::run_validation(o);
+  std::cout << validate::summary_line(r) << std::endl;
+  if (!r.pass)
+    throw GateFailure("validate: observed-region projection difference " + std::to_string(r.observed.rms) +
+                      " px exceeds --tolerance-px " + std::to_string(o.tolerance_px));
+  return kExitOk;
+}
+
+const bool registered = register_command({"validate", "cross-check a calibration against mrcal's fit", kUsage, run});
+
+}  // namespace
+}  // namespace decal::tool

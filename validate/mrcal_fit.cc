@@ -1,0 +1,178 @@
+#include "validate/mrcal_fit.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/corners_io.h"
+#include "core/error.h"
+#include "validate/subprocess.h"
+
+namespace decal::validate {
+namespace {
+
+// Prints "RMS INLIERS OUTLIERS" of the solve stored in a .cameramodel, or "none".
+const char* kResidualsScript = R"PY(
+import sys
+import numpy as np
+import mrcal
+m = mrcal.cameramodel(sys.argv[1])
+oi = m.optimization_inputs()
+if oi is None:
+    print("none")
+    sys.exit(0)
+r = mrcal.residuals_chessboard(oi).reshape(-1, 2)
+total = int(np.prod(oi['observations_board'].shape[:-1]))
+print("%.17g %d %d" % (np.sqrt(np.sum(r * r) / len(r)), len(r), total - len(r)))
+)PY";
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string g17(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The message mrcal gave: its last stderr line (a Python exception), else stdout's.
+std::string mrcal_message(const ProcessResult& r) {
+  std::string m = last_line(r.err);
+  if (m.empty()) m = last_line(r.out);
+  return m.empty() ? "(no message)" : m;
+}
+
+}  // namespace
+
+MrcalTools mrcal_tools_from_env() {
+  MrcalTools t;
+  if (const char* p = std::getenv("DECAL_MRCAL_PYTHON"); p && *p) t.python = p;
+  if (const char* p = std::getenv("DECAL_MRCAL_CALIBRATE"); p && *p) t.calibrate = p;
+  return t;
+}
+
+std::string shell_quote(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const std::string& a : argv) {
+    if (!out.empty()) out += ' ';
+    if (a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,/=:") ==
+        std::string::npos) {
+      out += a;
+    } else {
+      out += '\'';
+      for (char c : a) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      out += '\'';
+    }
+  }
+  return out;
+}
+
+std::optional<ResidualStats> cameramodel_residuals(const std::string& path, const MrcalTools& tools,
+                                                   std::string* why) {
+  TempDir dir("decal-mrcal-rms");
+  ProcessResult r;
+  try {
+    r = run_process({tools.python, "-c", kResidualsScript, path}, dir.path());
+  } catch (const InputError& e) {
+    if (why) *why = e.what();
+    return std::nullopt;
+  }
+  if (r.exit_code != 0) {
+    if (why) *why = "mrcal's Python failed: " + mrcal_message(r);
+    return std::nullopt;
+  }
+  std::istringstream in(r.out);
+  std::string first;
+  in >> first;
+  if (first == "none") {
+    if (why) *why = path + ": no optimization_inputs";
+    return std::nullopt;
+  }
+  ResidualStats s;
+  s.rms_px = std::strtod(first.c_str(), nullptr);
+  if (!(in >> s.inliers >> s.outliers)) {
+    if (why) *why = "cannot parse the residuals printed by mrcal's Python";
+    return std::nullopt;
+  }
+  return s;
+}
+
+MrcalFit read_mrcal_fit(const std::string& path, const MrcalTools& tools, std::string* why) {
+  MrcalFit f;
+  f.model_text = slurp(path);
+  f.projector = make_mrcal_projector(f.model_text, path);
+  f.source = path;
+  f.residuals = cameramodel_residuals(path, tools, why);
+  return f;
+}
+
+MrcalFit run_mrcal_calibrate(const MrcalRunRequest& req, const MrcalTools& tools) {
+  if (req.board.spacing <= 0)
+    throw InputError(
+        "mrcal-calibrate-cameras takes only equally spaced boards (--object-spacing); this board comes from "
+        "--object-points: give mrcal's fit with --mrcal-model FIT.cameramodel");
+  if (!(req.focal_px > 0)) throw InputError("mrcal-calibrate-cameras needs a positive --focal estimate");
+  for (const std::string& p : {tools.python, tools.calibrate}) {
+    std::ifstream probe(p);
+    if (!probe) throw InputError(p, 0, "mrcal is not installed here (needed to fit the corners with mrcal; or give --mrcal-model)");
+  }
+
+  TempDir dir("decal-validate");
+  // All corner sets as one camera's frames, renamed frameNNNNN.png in order.
+  Observations all;
+  all.width = req.board.width;
+  all.height = req.board.height;
+  int k = 0;
+  for (const Observations& o : req.corners)
+    for (View v : o.views) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame%05d.png", k++);
+      v.name = name;
+      all.views.push_back(std::move(v));
+    }
+  const std::string corners = dir.path() + "/corners.vnl";
+  write_corners_vnl(corners, all, "corners for mrcal-calibrate-cameras, written by decal validate");
+
+  const double spacing_m = req.board.spacing * metres_per_unit(req.board.unit);
+  const std::vector<std::string> argv = {tools.python,
+                                         tools.calibrate,
+                                         "--corners-cache", corners,
+                                         "--lensmodel", req.lensmodel,
+                                         "--focal", g17(req.focal_px),
+                                         "--object-spacing", g17(spacing_m),
+                                         "--object-width-n", std::to_string(req.board.width),
+                                         "--object-height-n", std::to_string(req.board.height),
+                                         "--imagersize", std::to_string(req.image_size.width),
+                                         std::to_string(req.image_size.height),
+                                         "--outdir", dir.path(),
+                                         "frame*.png"};
+  const ProcessResult r = run_process(argv, dir.path());
+  if (r.exit_code != 0)
+    throw InputError("mrcal-calibrate-cameras failed (exit " + std::to_string(r.exit_code) + "): " + mrcal_message(r));
+  const std::string model_path = dir.path() + "/camera-0.cameramodel";
+  {
+    std::ifstream probe(model_path);
+    if (!probe) throw InputError("mrcal-calibrate-cameras wrote no camera-0.cameramodel: " + mrcal_message(r));
+  }
+  MrcalFit f;
+  f.model_text = slurp(model_path);
+  f.projector = make_mrcal_projector(f.model_text, "mrcal-calibrate-cameras' camera-0.cameramodel");
+  f.source = "mrcal-calibrate-cameras";
+  f.command = shell_quote(argv);
+  // mrcal prints "## RMS error: X" on stderr after every solve; the last is the final one.
+  static const std::regex rms_re("## RMS error: ([-+0-9.eE]+)");
+  for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), rms_re); it != std::sregex_iterator(); ++it)
+    f.reported_rms_px = std::strtod((*it)[1].str().c_str(), nullptr);
+  f.residuals = cameramodel_residuals(model_path, tools);
+  return f;
+}
+
+}  // namespace decal::validate

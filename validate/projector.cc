@@ -1,0 +1,128 @@
+#include "validate/projector.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/calibration_yaml.h"
+#include "core/error.h"
+#include "validate/mrcal_api.h"
+
+namespace decal::validate {
+namespace {
+
+class DecalProjector : public Projector {
+ public:
+  explicit DecalProjector(const Calibration& cal) : cal_(cal) {}
+
+  std::optional<cv::Point2d> project(const cv::Vec3d& v) const override {
+    if (!(v[2] > 0)) return std::nullopt;  // pin-hole based: only the front half-space
+    auto q = cal_.project(cv::Point3d(v[0], v[1], v[2]));
+    if (!q || !std::isfinite(q->x) || !std::isfinite(q->y)) return std::nullopt;
+    return q;
+  }
+  std::optional<cv::Vec3d> unproject(const cv::Point2d& q) const override {
+    auto x = cal_.unproject(q);
+    if (!x || !std::isfinite(x->x) || !std::isfinite(x->y)) return std::nullopt;
+    return cv::normalize(cv::Vec3d(x->x, x->y, 1.0));
+  }
+  cv::Size imager_size() const override { return {cal_.image_width, cal_.image_height}; }
+  std::string lensmodel() const override {
+    return "decal:" + (cal_.distortion ? cal_.distortion->name() : std::string("pinhole"));
+  }
+  cv::Vec4d fxycxy() const override { return {cal_.K(0, 0), cal_.K(1, 1), cal_.K(0, 2), cal_.K(1, 2)}; }
+
+ private:
+  Calibration cal_;  // shares the (immutable here) distortion model
+};
+
+struct MrcalModelDeleter {
+  void operator()(mrcal_cameramodel_t* m) const { mrcal_free_cameramodel(&m); }
+};
+
+class MrcalProjector : public Projector {
+ public:
+  explicit MrcalProjector(mrcal_cameramodel_t* m) : model_(m) {
+    char buf[512];
+    name_ = mrcal_lensmodel_name(buf, sizeof buf, &m->lensmodel) ? buf : "LENSMODEL_?";
+    const mrcal_lensmodel_metadata_t meta = mrcal_lensmodel_metadata(&m->lensmodel);
+    has_core_ = meta.has_core;
+    behind_ok_ = meta.can_project_behind_camera;
+  }
+
+  std::optional<cv::Point2d> project(const cv::Vec3d& v) const override {
+    if (!behind_ok_ && !(v[2] > 0)) return std::nullopt;
+    const mrcal_point3_t p = {{v[0], v[1], v[2]}};
+    mrcal_point2_t q;
+    if (!mrcal_project(&q, nullptr, nullptr, &p, 1, &model_->lensmodel, model_->intrinsics))
+      return std::nullopt;
+    if (!std::isfinite(q.x) || !std::isfinite(q.y)) return std::nullopt;
+    return cv::Point2d(q.x, q.y);
+  }
+  std::optional<cv::Vec3d> unproject(const cv::Point2d& qin) const override {
+    const mrcal_point2_t q = {{qin.x, qin.y}};
+    mrcal_point3_t v;
+    if (!mrcal_unproject(&v, &q, 1, &model_->lensmodel, model_->intrinsics)) return std::nullopt;
+    const cv::Vec3d out(v.x, v.y, v.z);
+    const double n = cv::norm(out);
+    if (!std::isfinite(n) || n == 0) return std::nullopt;
+    return out / n;
+  }
+  cv::Size imager_size() const override {
+    return {static_cast<int>(model_->imagersize[0]), static_cast<int>(model_->imagersize[1])};
+  }
+  std::string lensmodel() const override { return name_; }
+  cv::Vec4d fxycxy() const override {
+    if (!has_core_) return {NAN, NAN, NAN, NAN};
+    return {model_->intrinsics[0], model_->intrinsics[1], model_->intrinsics[2], model_->intrinsics[3]};
+  }
+
+ private:
+  std::unique_ptr<mrcal_cameramodel_t, MrcalModelDeleter> model_;
+  std::string name_;
+  bool has_core_ = false, behind_ok_ = false;
+};
+
+std::string read_whole_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+std::unique_ptr<Projector> make_decal_projector(const Calibration& cal) {
+  if (cal.image_width <= 0 || cal.image_height <= 0)
+    throw InputError("calibration has no image size");
+  return std::make_unique<DecalProjector>(cal);
+}
+
+std::unique_ptr<Projector> make_mrcal_projector(const std::string& text, const std::string& name) {
+  mrcal_cameramodel_t* m = mrcal_read_cameramodel_string(text.c_str(), static_cast<int>(text.size()));
+  if (!m) throw InputError(name, 0, "libmrcal cannot read this .cameramodel (mrcal_read_cameramodel_string failed)");
+  if (m->imagersize[0] == 0 || m->imagersize[1] == 0) {
+    mrcal_free_cameramodel(&m);
+    throw InputError(name, 0, "the .cameramodel has no imagersize");
+  }
+  return std::make_unique<MrcalProjector>(m);
+}
+
+LoadedModel load_model(const std::string& path) {
+  const std::string text = read_whole_file(path);
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  LoadedModel out;
+  out.path = path;
+  if (first != std::string::npos && text.compare(first, 5, "%YAML") == 0) {
+    Calibration cal = read_calibration_yaml(path);
+    out.reprojection_rms_px = cal.rms;
+    out.projector = make_decal_projector(cal);
+  } else {
+    out.projector = make_mrcal_projector(text, path);
+    out.is_cameramodel = true;
+  }
+  return out;
+}
+
+}  // namespace decal::validate

@@ -1,0 +1,120 @@
+#include "validate/validate.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "core/atomic_file.h"
+#include "core/corners_io.h"
+#include "core/error.h"
+#include "validate/diff_plot.h"
+#include "validate/lensmodel_choice.h"
+
+namespace decal::validate {
+namespace {
+
+std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+}  // namespace
+
+ValidationResult run_validation(const ValidateOptions& opt) {
+  if (opt.corners_paths.empty()) throw InputError("decal validate: missing --corners FILE");
+  if (!(opt.tolerance_px > 0)) throw InputError("decal validate: --tolerance-px must be positive");
+  ValidationResult r;
+  r.tolerance_px = opt.tolerance_px;
+  r.image_size = opt.image_size;
+  r.calib_path = opt.calib_path;
+
+  LoadedModel m0 = load_model(opt.calib_path);
+  if (m0.projector->imager_size() != opt.image_size)
+    throw InputError(opt.calib_path, 0,
+                     "model's image size " + size_text(m0.projector->imager_size()) + " differs from --image-size " +
+                         size_text(opt.image_size));
+  r.calib_lensmodel = m0.projector->lensmodel();
+  r.calib_fxycxy = m0.projector->fxycxy();
+  r.decal_rms_px = m0.reprojection_rms_px;
+  if (m0.is_cameramodel) {
+    std::string why;
+    if (auto s = cameramodel_residuals(opt.calib_path, opt.tools, &why)) r.decal_rms_px = s->rms_px;
+    else r.notes.push_back("decal_rms_px unavailable: " + why);
+  }
+
+  std::vector<Observations> sets;
+  for (const std::string& p : opt.corners_paths) {
+    sets.push_back(read_corners_vnl(p, opt.board.width, opt.board.height));
+    for (const View& v : sets.back().views) {
+      ++r.views;
+      r.corners += v.count_present();
+    }
+  }
+
+  MrcalFit fit;
+  if (opt.mrcal_model_path) {
+    if (opt.lensmodel) throw InputError("decal validate: give --mrcal-model or --lensmodel, not both");
+    std::string why;
+    fit = read_mrcal_fit(*opt.mrcal_model_path, opt.tools, &why);
+    if (!fit.residuals) r.notes.push_back("mrcal_rms_px unavailable: " + why);
+  } else {
+    MrcalRunRequest req;
+    req.board = opt.board;
+    req.corners = sets;
+    req.image_size = opt.image_size;
+    req.lensmodel = opt.lensmodel ? *opt.lensmodel : default_mrcal_lensmodel(*m0.projector);
+    const cv::Vec4d f = m0.projector->fxycxy();
+    req.focal_px = std::isfinite(f[0] + f[1]) ? (f[0] + f[1]) / 2 : 0;
+    fit = run_mrcal_calibrate(req, opt.tools);
+  }
+  if (fit.projector->imager_size() != opt.image_size)
+    throw InputError(fit.source, 0,
+                     "mrcal model's imagersize " + size_text(fit.projector->imager_size()) +
+                         " differs from --image-size " + size_text(opt.image_size));
+  r.mrcal_source = fit.source;
+  r.mrcal_command = fit.command;
+  r.mrcal_lensmodel = fit.projector->lensmodel();
+  r.mrcal_fxycxy = fit.projector->fxycxy();
+  r.mrcal_reported_rms_px = fit.reported_rms_px;
+  if (fit.residuals) {
+    r.mrcal_rms_px = fit.residuals->rms_px;
+    r.mrcal_inliers = fit.residuals->inliers;
+    r.mrcal_outliers = fit.residuals->outliers;
+  }
+
+  // mrcal-compatible figure: mrcal's defaults.
+  r.imager_diff = projection_diff(*m0.projector, *fit.projector, DiffOptions{});
+  r.imager = diff_stats(r.imager_diff);
+
+  // Observed-region figure: rotation fitted on, and statistics over, the observed cells.
+  r.region = observed_region(sets);
+  const ImagerGrid grid = sample_imager(DiffOptions{}.gridn_width, std::nullopt, opt.image_size);
+  r.observed_cells = cells_inside(grid, r.region);
+  DiffOptions observed;
+  observed.fit_cells = r.observed_cells;
+  r.observed_diff = projection_diff(*m0.projector, *fit.projector, observed);
+  r.observed = diff_stats(r.observed_diff, &r.observed_cells);
+  r.pass = std::isfinite(r.observed.rms) && r.observed.rms <= opt.tolerance_px;
+
+  if (opt.plots_dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(*opt.plots_dir, ec);
+    if (ec) throw InputError(*opt.plots_dir, 0, "cannot create directory: " + ec.message());
+    const double vmax = nice_ceiling(std::max(opt.tolerance_px, std::isfinite(r.observed.max) ? r.observed.max : 0.0));
+    DiffPlotOptions po;
+    po.vmax_px = vmax;
+    po.title = "|q_mrcal - q_calib| px, rotation fitted on the observed region (outlined): RMS " +
+               std::to_string(r.observed.rms).substr(0, 6) + " px";
+    const std::string p1 = *opt.plots_dir + "/validate_diff_observed.png";
+    write_diff_heatmap(p1, r.observed_diff, r.region, po);
+    po.title = "|q_mrcal - q_calib| px, mrcal's default fit (focus circle dashed): RMS " +
+               std::to_string(r.imager.rms).substr(0, 6) + " px";
+    po.show_focus_circle = true;
+    const std::string p2 = *opt.plots_dir + "/validate_diff_imager.png";
+    write_diff_heatmap(p2, r.imager_diff, r.region, po);
+    const std::string p3 = *opt.plots_dir + "/mrcal_fit.cameramodel";
+    write_file_atomic(p3, fit.model_text);
+    r.plots = {p1, p2, p3};
+  }
+  if (opt.report_path) write_file_atomic(*opt.report_path, format_validation_json(r));
+  return r;
+}
+
+}  // namespace decal::validate
