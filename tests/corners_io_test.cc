@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <sstream>
 #include <unistd.h>
 
@@ -350,4 +351,54 @@ TEST_CASE("the fisheye JY corners read as 34 views of 8x6", "[corners]") {
   for (const View& v : obs.views) CHECK(v.count_present() == 48);
   CHECK(obs.views[0].name == "stereo_pair_000.jpg");
   CHECK(obs.views[0].points[0] == cv::Point2d(537.518310546875, 378.5863342285156));
+}
+
+TEST_CASE("random mutations of a valid file either read consistently or name a line", "[corners]") {
+  const std::string base = good_file();
+  const std::string alphabet = "AB- .0123456789eE#\t\r\nnaxy+";
+  std::mt19937 rng(20261213);
+  const auto pick = [&](size_t n) { return static_cast<size_t>(rng() % n); };
+  int accepted = 0, rejected = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string t = base;
+    const int edits = 1 + static_cast<int>(pick(3));
+    for (int e = 0; e < edits && !t.empty(); ++e) {
+      const size_t at = pick(t.size());
+      switch (pick(4)) {
+        case 0: t.erase(at, 1); break;
+        case 1: t.insert(at, 1, alphabet[pick(alphabet.size())]); break;
+        case 2: t[at] = alphabet[pick(alphabet.size())]; break;
+        default: {  // duplicate or drop a whole line
+          const size_t s = t.rfind('\n', at) == std::string::npos ? 0 : t.rfind('\n', at) + 1;
+          const size_t end = t.find('\n', at);
+          const std::string line = t.substr(s, end == std::string::npos ? std::string::npos : end - s + 1);
+          if (pick(2)) t.insert(s, line);
+          else t.erase(s, line.size());
+        }
+      }
+    }
+    long lines = 0;
+    for (char c : t) lines += c == '\n';
+    try {
+      const Observations o = parse(t);
+      ++accepted;
+      REQUIRE(o.views.size() >= 3);
+      for (const View& v : o.views) {
+        REQUIRE(v.points.size() == 6u);
+        REQUIRE(v.weights.size() == 6u);
+        REQUIRE(v.count_present() >= 4);
+      }
+    } catch (const InputError& e) {
+      ++rejected;
+      const std::string msg = e.what();
+      INFO("input:\n" << t << "\nmessage: " << msg);
+      REQUIRE(msg.rfind("bad.vnl:", 0) == 0);
+      const long line = std::strtol(msg.c_str() + 8, nullptr, 10);
+      REQUIRE(line >= 1);
+      REQUIRE(line <= std::max(1L, lines + 1));
+      REQUIRE(msg.find('\n') == std::string::npos);
+    }
+  }
+  CHECK(accepted > 100);  // the mutations are not all fatal ...
+  CHECK(rejected > 1000); // ... and most are caught
 }
