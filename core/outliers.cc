@@ -1,0 +1,112 @@
+#include "core/outliers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.h"
+
+namespace decal {
+
+namespace {
+
+constexpr double kMadToSigma = 1.482602218505602;  // 1 / Phi^-1(3/4)
+constexpr size_t kMinResiduals = 8;
+
+// Median by nth_element on a copy (upper median for even counts; deterministic).
+double median_of(std::vector<double> v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
+  return v[mid];
+}
+
+double normalised_norm(const cv::Point2d& e, double weight) { return std::sqrt(weight) * cv::norm(e); }
+
+}  // namespace
+
+Residuals reprojection_residuals(const Calibration& cal, const Board& board, const Observations& obs) {
+  if (cal.poses.size() != obs.views.size())
+    throw NumericalError("outlier rejection: " + std::to_string(cal.poses.size()) + " poses for " +
+                         std::to_string(obs.views.size()) + " views");
+  Residuals out(obs.views.size());
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    const View& view = obs.views[v];
+    out[v].resize(view.points.size());
+    for (size_t i = 0; i < view.points.size(); ++i) {
+      if (!view.present(static_cast<int>(i))) continue;
+      if (auto q = cal.project_board(cal.poses[v], board.points[i])) out[v][i] = view.points[i] - *q;
+    }
+  }
+  return out;
+}
+
+std::optional<OutlierThreshold> robust_threshold(const Residuals& residuals, const Observations& obs,
+                                                 const OutlierOptions& options) {
+  std::vector<double> z;
+  for (size_t v = 0; v < residuals.size(); ++v)
+    for (size_t i = 0; i < residuals[v].size(); ++i)
+      if (residuals[v][i] && obs.views[v].weights[i] > 0) {
+        const double s = std::sqrt(obs.views[v].weights[i]);
+        z.push_back(s * residuals[v][i]->x);
+        z.push_back(s * residuals[v][i]->y);
+      }
+  if (z.size() < 2 * kMinResiduals) return std::nullopt;
+  const double m = median_of(z);
+  for (double& x : z) x = std::abs(x - m);
+  OutlierThreshold t;
+  t.sigma_px = kMadToSigma * median_of(std::move(z));
+  t.threshold_px = std::max(options.k_sigma * t.sigma_px, options.min_threshold_px);
+  return t;
+}
+
+std::vector<int> mark_outliers(Observations& obs, const Residuals& residuals, double threshold_px,
+                               const OutlierOptions& options) {
+  std::vector<int> rejected(obs.views.size(), 0);
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    View& view = obs.views[v];
+    // present corners with a residual, largest normalised residual first
+    std::vector<std::pair<double, size_t>> ranked;
+    int present = 0;
+    for (size_t i = 0; i < view.points.size(); ++i) {
+      if (!view.present(static_cast<int>(i))) continue;
+      ++present;
+      if (residuals[v][i]) ranked.emplace_back(normalised_norm(*residuals[v][i], view.weights[i]), i);
+    }
+    std::sort(ranked.begin(), ranked.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+    for (const auto& [r, i] : ranked) {
+      if (r <= threshold_px || present <= options.min_keep_per_view) break;
+      view.weights[i] = 0.0;
+      --present;
+      ++rejected[v];
+    }
+  }
+  return rejected;
+}
+
+Calibration solve_with_outlier_rejection(const Board& board, const Observations& obs,
+                                         const std::function<Calibration(const Observations&)>& solve,
+                                         const OutlierOptions& options) {
+  // Each round judges every original corner against the latest solution, so a corner that
+  // looked bad only because of a solution spoilt by outliers is admitted again.
+  Observations inliers = obs;
+  Calibration cal = solve(inliers);
+  std::vector<int> rejected(obs.views.size(), 0);
+  for (int round = 0; round < options.max_rounds; ++round) {
+    const Residuals res = reprojection_residuals(cal, board, obs);
+    const auto t = robust_threshold(res, obs, options);
+    if (!t) break;
+    Observations trial = obs;
+    const std::vector<int> now = mark_outliers(trial, res, t->threshold_px, options);
+    bool same = true;
+    for (size_t v = 0; v < obs.views.size() && same; ++v) same = trial.views[v].weights == inliers.views[v].weights;
+    if (same) break;
+    inliers = std::move(trial);
+    rejected = now;
+    cal = solve(inliers);
+  }
+  cal.per_view_outliers = rejected;
+  return cal;
+}
+
+}  // namespace decal

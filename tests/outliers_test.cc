@@ -1,0 +1,186 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/outliers.h"
+
+using namespace decal;
+
+namespace {
+
+// Residuals of `views` x `per_view` corners: N(0, sigma^2) per axis, plus gross errors of
+// 5..30 px at the indices in `gross` (view * per_view + i).
+struct Synthetic {
+  Observations obs;
+  Residuals res;
+  std::set<int> gross;
+};
+
+Synthetic synthetic_residuals(int views, int per_view, double sigma, double gross_fraction, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, sigma);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Synthetic s;
+  s.obs.width = per_view;
+  s.obs.height = 1;
+  for (int v = 0; v < views; ++v) {
+    View view;
+    view.name = "v" + std::to_string(v);
+    view.points.assign(per_view, cv::Point2d(0, 0));
+    view.weights.assign(per_view, 1.0);
+    std::vector<std::optional<cv::Point2d>> r(per_view);
+    for (int i = 0; i < per_view; ++i) {
+      r[i] = cv::Point2d(n(rng), n(rng));
+      if (u(rng) < gross_fraction) {
+        const double mag = 5 + 25 * u(rng), ang = 2 * CV_PI * u(rng);
+        *r[i] += cv::Point2d(mag * std::cos(ang), mag * std::sin(ang));
+        s.gross.insert(v * per_view + i);
+      }
+    }
+    s.obs.views.push_back(view);
+    s.res.push_back(r);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("robust sigma ignores gross outliers and the threshold finds them", "[outliers]") {
+  const double sigma = 0.3;
+  Synthetic s = synthetic_residuals(20, 100, sigma, 0.02, 7);
+  REQUIRE(s.gross.size() > 20);
+  const auto t = robust_threshold(s.res, s.obs);
+  REQUIRE(t.has_value());
+  // MAD of 4000 Gaussian components: standard error ~ 1.67 sigma / sqrt(4000) = 2.6 %;
+  // 2 % contamination biases it up by ~ 2.5 %.
+  CHECK(t->sigma_px == Approx(sigma).epsilon(0.08));
+  CHECK(t->threshold_px == Approx(5 * t->sigma_px));
+  const std::vector<int> rejected = mark_outliers(s.obs, s.res, t->threshold_px);
+  int false_positive = 0, missed = 0;
+  for (int v = 0; v < 20; ++v)
+    for (int i = 0; i < 100; ++i) {
+      const bool is_gross = s.gross.count(v * 100 + i) > 0;
+      const bool marked = s.obs.views[v].weights[i] == 0.0;
+      false_positive += marked && !is_gross;
+      missed += !marked && is_gross;
+    }
+  CHECK(missed == 0);
+  CHECK(false_positive == 0);  // P(|e| > 5 sigma) = 3.7e-6 per inlier
+  CHECK(std::accumulate(rejected.begin(), rejected.end(), 0) == static_cast<int>(s.gross.size()));
+}
+
+TEST_CASE("sigma is the residual scale with and without contamination", "[outliers]") {
+  Synthetic clean = synthetic_residuals(10, 100, 1.5, 0.0, 11);
+  const auto t = robust_threshold(clean.res, clean.obs);
+  REQUIRE(t.has_value());
+  CHECK(t->sigma_px == Approx(1.5).epsilon(0.06));
+  // weights normalise: quartering a corner's weight doubles its accepted residual
+  Synthetic w = synthetic_residuals(10, 100, 1.0, 0.0, 12);
+  for (auto& v : w.obs.views) std::fill(v.weights.begin(), v.weights.end(), 0.25);
+  for (auto& v : w.res)
+    for (auto& r : v) *r *= 2.0;
+  const auto tw = robust_threshold(w.res, w.obs);
+  REQUIRE(tw.has_value());
+  CHECK(tw->sigma_px == Approx(1.0).epsilon(0.06));
+}
+
+TEST_CASE("noise-free residuals lose nothing to the threshold floor", "[outliers]") {
+  Synthetic s = synthetic_residuals(5, 50, 1e-10, 0.0, 3);
+  const auto t = robust_threshold(s.res, s.obs);
+  REQUIRE(t.has_value());
+  CHECK(t->threshold_px == 0.05);
+  const auto rejected = mark_outliers(s.obs, s.res, t->threshold_px);
+  CHECK(std::accumulate(rejected.begin(), rejected.end(), 0) == 0);
+  // too few residuals: no statistics
+  Synthetic tiny = synthetic_residuals(1, 7, 1.0, 0.0, 3);
+  CHECK_FALSE(robust_threshold(tiny.res, tiny.obs).has_value());
+}
+
+TEST_CASE("each view keeps its best min_keep_per_view corners", "[outliers]") {
+  Synthetic s = synthetic_residuals(1, 10, 0.1, 0.0, 5);
+  for (int i = 0; i < 10; ++i) *s.res[0][i] = cv::Point2d(100.0 + i, 0);  // all "outliers"
+  OutlierOptions o;
+  o.min_keep_per_view = 6;
+  const auto rejected = mark_outliers(s.obs, s.res, 1.0, o);
+  CHECK(rejected[0] == 4);
+  for (int i = 0; i < 10; ++i) CHECK((s.obs.views[0].weights[i] == 0.0) == (i >= 6));  // largest go first
+}
+
+TEST_CASE("solve, reject, re-solve recovers poses hidden by gross outliers", "[outliers]") {
+  // A real small solve: known pin-hole K, poses by solvePnP on the inliers.
+  const Board board = make_uniform_board(10, 8, 20.0, "mm");
+  const cv::Matx33d K(800, 0, 639.5, 0, 800, 479.5, 0, 0, 1);
+  std::mt19937 rng(42);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Observations obs;
+  obs.width = 10;
+  obs.height = 8;
+  std::vector<Pose> truth;
+  std::vector<std::set<int>> gross(6);
+  for (int v = 0; v < 6; ++v) {
+    Pose p;
+    p.rvec = cv::Vec3d(0.3 * std::sin(v), 0.25 * std::cos(v), 0.1 * v);
+    p.tvec = cv::Vec3d(-90 + 10 * v, -70, 500 + 30 * v);
+    truth.push_back(p);
+    Calibration c;
+    c.K = K;
+    View view;
+    view.name = "v" + std::to_string(v);
+    for (int i = 0; i < board.size(); ++i) {
+      cv::Point2d q = *c.project_board(p, board.points[i]) + cv::Point2d(noise(rng), noise(rng));
+      if (u(rng) < 0.04) {
+        q += cv::Point2d(8 + 10 * u(rng), -6);
+        gross[v].insert(i);
+      }
+      view.points.push_back(q);
+      view.weights.push_back(1.0);
+    }
+    obs.views.push_back(view);
+  }
+  auto solve = [&](const Observations& o) {
+    Calibration c;
+    c.K = K;
+    for (const View& view : o.views) {
+      std::vector<cv::Point3d> P;
+      std::vector<cv::Point2d> q;
+      for (int i = 0; i < board.size(); ++i)
+        if (view.present(i)) {
+          P.push_back(board.points[i]);
+          q.push_back(view.points[i]);
+        }
+      Pose pose;
+      cv::solvePnP(P, q, K, cv::noArray(), pose.rvec, pose.tvec, false, cv::SOLVEPNP_ITERATIVE);
+      c.poses.push_back(pose);
+    }
+    return c;
+  };
+  auto max_t_error = [&](const Calibration& c) {
+    double m = 0;
+    for (int v = 0; v < 6; ++v) m = std::max(m, cv::norm(c.poses[v].tvec - truth[v].tvec));
+    return m;
+  };
+  const Calibration plain = solve(obs);
+  const Calibration robust = solve_with_outlier_rejection(board, obs, solve);
+  REQUIRE(robust.per_view_outliers.size() == 6);
+  for (int v = 0; v < 6; ++v) {
+    INFO("view " << v);
+    CHECK(robust.per_view_outliers[v] == static_cast<int>(gross[v].size()));
+  }
+  CHECK(max_t_error(robust) < 0.5 * max_t_error(plain));
+  // The inlier set is exactly the injected one, so the result is the oracle's solve (the
+  // gross corners removed by hand), down to round-off.
+  Observations oracle_obs = obs;
+  for (int v = 0; v < 6; ++v)
+    for (int i : gross[v]) oracle_obs.views[v].weights[i] = 0.0;
+  const Calibration oracle = solve(oracle_obs);
+  for (int v = 0; v < 6; ++v) {
+    CHECK(cv::norm(robust.poses[v].tvec - oracle.poses[v].tvec) < 1e-9);
+    CHECK(cv::norm(robust.poses[v].rvec - oracle.poses[v].rvec) < 1e-12);
+  }
+}
