@@ -86,7 +86,13 @@ void write_diff_heatmap(const std::string& path, const DiffGrid& d, const Observ
       cv::ellipse(canvas, c, cv::Size(rad, rad), 0, a, a + 10, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   }
   cv::rectangle(canvas, cv::Rect(kMargin - 1, kTop - 1, w + 2, h + 2), cv::Scalar(0, 0, 0), 1);
-  cv::putText(canvas, o.title, cv::Point(kMargin, 28), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
+  // Title shrunk to fit the canvas width.
+  double font = 0.55;
+  int baseline = 0;
+  while (font > 0.3 &&
+         cv::getTextSize(o.title, cv::FONT_HERSHEY_SIMPLEX, font, 1, &baseline).width > canvas.cols - 2 * kMargin)
+    font -= 0.05;
+  cv::putText(canvas, o.title, cv::Point(kMargin, 28), cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
 
   // Colour scale: 0 at the bottom, vmax (saturating) at the top.
@@ -100,11 +106,9 @@ void write_diff_heatmap(const std::string& path, const DiffGrid& d, const Observ
     const double v = o.vmax_px * t / 4.0;
     const int y = kTop + static_cast<int>(std::lround((h - 1) * (1.0 - t / 4.0)));
     cv::line(canvas, cv::Point(bx + bw, y), cv::Point(bx + bw + 5, y), cv::Scalar(0, 0, 0), 1);
-    cv::putText(canvas, label(v) + (t == 4 ? "+" : ""), cv::Point(bx + bw + 8, y + 5), cv::FONT_HERSHEY_SIMPLEX,
+    cv::putText(canvas, label(v) + (t == 4 ? "+ px" : ""), cv::Point(bx + bw + 8, y + 5), cv::FONT_HERSHEY_SIMPLEX,
                 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::putText(canvas, "px", cv::Point(bx, kTop - 8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
 
   std::vector<uchar> png;
   if (!cv::imencode(".png", canvas, png)) throw InputError(path, 0, "cannot encode PNG");

@@ -27,7 +27,9 @@ double splined_fov_x_deg_covering(const Projector& model, const SplinedConfig& c
     visit(0, t * (s.height - 1));
     visit(s.width - 1, t * (s.height - 1));
   }
-  if (ok < 4 * n)
+  // mrcal_unproject itself fails at isolated border pixels of some splined models: accept
+  // the border when nine in ten of its samples unproject.
+  if (ok < 0.9 * 4 * (n + 1))
     throw NumericalError("cannot choose the splined model's field of view: " + model.lensmodel() +
                          " does not unproject the imager's border (give --lensmodel)");
   const double need = std::max(ux, uy * (cfg.nx - cfg.order) / static_cast<double>(cfg.ny - cfg.order));

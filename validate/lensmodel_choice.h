@@ -21,7 +21,8 @@ struct SplinedConfig {
   int order = 3, nx = 16, ny = 12;
 };
 
-// Throws NumericalError when the model cannot unproject the imager's border.
+// Throws NumericalError when the model cannot unproject the imager's border (more than
+// one in ten of 404 border samples fail).
 double splined_fov_x_deg_covering(const Projector& model, const SplinedConfig& config = {});
 std::string default_mrcal_lensmodel(const Projector& model, const SplinedConfig& config = {});
 

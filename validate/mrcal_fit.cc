@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -80,7 +81,8 @@ std::optional<ResidualStats> cameramodel_residuals(const std::string& path, cons
   TempDir dir("decal-mrcal-rms");
   ProcessResult r;
   try {
-    r = run_process({tools.python, "-c", kResidualsScript, path}, dir.path());
+    // It runs in its own directory: give it an absolute path.
+    r = run_process({tools.python, "-c", kResidualsScript, std::filesystem::absolute(path).string()}, dir.path());
   } catch (const InputError& e) {
     if (why) *why = e.what();
     return std::nullopt;

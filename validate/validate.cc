@@ -1,6 +1,7 @@
 #include "validate/validate.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -12,6 +13,12 @@
 
 namespace decal::validate {
 namespace {
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
 
 std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
@@ -100,12 +107,12 @@ ValidationResult run_validation(const ValidateOptions& opt) {
     const double vmax = nice_ceiling(std::max(opt.tolerance_px, std::isfinite(r.observed.max) ? r.observed.max : 0.0));
     DiffPlotOptions po;
     po.vmax_px = vmax;
-    po.title = "|q_mrcal - q_calib| px, rotation fitted on the observed region (outlined): RMS " +
-               std::to_string(r.observed.rms).substr(0, 6) + " px";
+    po.title = "|q_mrcal - q_calib| px; rotation fitted on the observed region (white): RMS " +
+               short_number(r.observed.rms) + ", max " + short_number(r.observed.max);
     const std::string p1 = *opt.plots_dir + "/validate_diff_observed.png";
     write_diff_heatmap(p1, r.observed_diff, r.region, po);
-    po.title = "|q_mrcal - q_calib| px, mrcal's default fit (focus circle dashed): RMS " +
-               std::to_string(r.imager.rms).substr(0, 6) + " px";
+    po.title = "|q_mrcal - q_calib| px; mrcal's default fit in the dashed circle: RMS " + short_number(r.imager.rms) +
+               ", max " + short_number(r.imager.max);
     po.show_focus_circle = true;
     const std::string p2 = *opt.plots_dir + "/validate_diff_imager.png";
     write_diff_heatmap(p2, r.imager_diff, r.region, po);
