@@ -1,0 +1,80 @@
+// The paper's point correction (`--correction paper`; Ricolfe-Viala et al. 2013, seed 1,
+// §III-E..G), taken literally:
+//
+//  1. focal length: the one given, or the vanishing-point estimate of eq. 19-20 on the
+//     detected points (principal point at the image centre, no skew; two focal lengths).
+//     The distorted lines bias that estimate (measured: 390/530 px for a true 250 px
+//     stereographic lens), so when it is estimated, steps 2-3 are repeated with the estimate
+//     from the corrected points (the paper recomputes fx, fy inside J_FL, §III-G) until it
+//     changes by less than focal_rtol or focal_rounds corrections were run (the CAI is
+//     re-selected each round; its corners are the detected ones, the other corners start from
+//     the previous round's result);
+//  2. central area of the image (CAI, §III-F): a present corner q with incidence angle
+//       theta = atan( sqrt( ((u - cu)/fx)^2 + ((v - cv)/fy)^2 ) ) < cai_deg
+//     (c = image centre) is held fixed; cai_radius_px = sqrt(fx fy) tan(cai_deg);
+//  3. every other present corner is moved to minimise (eq. 28)
+//       J = J_CR + J_ST + J_VP + J_HL + J_FL        (core/constraints.h: terms, weights)
+//     over all views at once, starting from the detected points, with NLopt LD_LBFGS and the
+//     analytic gradient (the paper uses Levenberg-Marquardt; L-BFGS because there are
+//     thousands of unknowns and J is a smooth scalar with an analytic gradient).
+//
+// Stopping criteria (options): relative change of J below ftol_rel, or every coordinate
+// changing by less than xtol_px, or max_evaluations evaluations of J, or max_seconds.
+// NLopt's roundoff_limited / forced_stop keep the last x (DEPENDENCIES.md); the best point
+// evaluated is returned in every case. "iterations" counts evaluations of J and its gradient
+// (summed over the focal rounds).
+//
+// Known limitation, measured in issue 4: the CAI corners themselves carry the lens's
+// distortion (the CAI only bounds it to ~10 %), and the correction inherits it.
+//
+// Degenerate views (§III-I): views whose vanishing points are all (nearly) at infinity are
+// excluded from J_FL with a warning; when every view is degenerate -> NumericalError.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/board.h"
+#include "core/calibration.h"
+#include "core/constraints.h"
+#include "core/observations.h"
+
+namespace decal {
+
+struct PaperCorrectionOptions {
+  double cai_deg = 25.0;             // CAI incidence angle (paper eq. 27)
+  std::optional<double> focal_px;    // known focal length (fx = fy); else estimated
+  double ftol_rel = 1e-5;            // stop: relative change of J (measured: 1e-8 changes the
+                                     // corrected points by < 0.5 % of their error, at 3.5x the time)
+  double xtol_px = 1e-6;             // stop: change of every coordinate, px
+  int max_evaluations = 20000;       // stop: evaluations of J
+  double max_seconds = 0;            // stop: wall time (0 = no limit)
+  int focal_rounds = 4;              // estimated focal: at most this many corrections
+  double focal_rtol = 0.01;          // ... stopping when fx, fy change less than this
+  int lbfgs_memory = 10;             // L-BFGS stored corrections (NLopt's default, 1.3e6 / n,
+                                     // makes each step O(n^2) for thousands of unknowns)
+  ConstraintOptions constraints;     // normalization_px is set to sqrt(fx fy)
+};
+
+struct PaperCorrection {
+  Observations corrected;            // same structure as the input; CAI corners unchanged
+  CorrectionStats stats;             // kind "paper"
+  TermValues before, after;          // per term (px^2, core/constraints.h weights)
+  cv::Vec2d focal_px{0, 0};          // (fx, fy) used for the CAI and the normalisation
+  bool focal_estimated = false;      // from the vanishing points (else given)
+  std::vector<cv::Vec2d> focal_history;  // per round (the first from the detected points)
+  std::optional<cv::Vec2d> focal_after;  // vanishing-point estimate on the corrected points
+  std::vector<int> degenerate_views; // excluded from J_FL
+  std::vector<std::string> warnings; // one line each, for "decal: warning: ..."
+  std::string stop_reason;           // NLopt's result
+  double seconds = 0;
+};
+
+// Throws NumericalError when all views are degenerate, or the focal length cannot be
+// estimated (and none was given); InputError on bad options.
+PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::Size image_size,
+                              const PaperCorrectionOptions& options = {});
+
+}  // namespace decal
