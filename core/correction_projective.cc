@@ -66,16 +66,9 @@ cv::Point2d apply_h(const cv::Matx33d& H, const cv::Point2d& p) {
   return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
 }
 
-}  // namespace
-
-ProjectiveCorrection correct_projective(const Board& board, const Observations& obs, cv::Size image_size,
+ProjectiveCorrection correct_with_terms(const Board& board, const Observations& obs, cv::Size image_size,
                                         const ProjectiveOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (options.family != "division")
-    throw InputError("projective correction: unsupported family '" + options.family + "' (supported: division)");
-  if (options.terms < 1 || options.terms > 3) throw InputError("projective correction: terms must be 1..3");
-  if (options.focal_weight != 0.0)
-    throw InputError("projective correction: the J_FL regulariser is not implemented");
   if (int(board.points.size()) != board.size()) throw InputError("board has no points");
 
   Normaliser nz;
@@ -227,7 +220,41 @@ ProjectiveCorrection correct_projective(const Board& board, const Observations& 
   out.stats.iterations = iterations;
   out.rms_px = std::sqrt(cost / std::max(1, nres / 2));
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.residual_count = nres;
   return out;
+}
+
+}  // namespace
+
+ProjectiveCorrection correct_projective(const Board& board, const Observations& obs, cv::Size image_size,
+                                        const ProjectiveOptions& options) {
+  if (options.family != "division")
+    throw InputError("projective correction: unsupported family '" + options.family + "' (supported: division)");
+  if (options.terms < 0 || options.terms > 3) throw InputError("projective correction: terms must be 0 (auto) or 1..3");
+  if (options.focal_weight != 0.0)
+    throw InputError("projective correction: the J_FL regulariser is not implemented");
+  if (options.terms > 0) return correct_with_terms(board, obs, image_size, options);
+  // Automatic choice (BIC): J_k + k ln(N) s^2, s^2 = J_3 / (N - p_3) the noise variance
+  // estimated with the most flexible family.
+  std::vector<ProjectiveCorrection> fits;
+  for (int k = 1; k <= 3; ++k) {
+    ProjectiveOptions o = options;
+    o.terms = k;
+    fits.push_back(correct_with_terms(board, obs, image_size, o));
+  }
+  const double N = fits.back().residual_count;
+  const double p3 = 3 + 2 + 8.0 * obs.views.size();
+  const double s2 = fits.back().stats.objective_after / std::max(1.0, N - p3);
+  int best = 0;
+  double best_bic = 0;
+  double seconds = 0;
+  for (int k = 0; k < 3; ++k) {
+    seconds += fits[k].seconds;
+    const double bic = fits[k].stats.objective_after + (k + 1) * std::log(N) * s2;
+    if (k == 0 || bic < best_bic) { best = k; best_bic = bic; }
+  }
+  fits[best].seconds = seconds;
+  return fits[best];
 }
 
 }  // namespace decal

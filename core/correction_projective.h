@@ -53,7 +53,10 @@ struct ProjectiveOptions {
   // `terms` coefficients) is the one with a closed-form U. "rational" runs the division
   // correction first (for the centre), then re-fits with the rational family, centre fixed.
   std::string family = "division";
-  int terms = 2;                          // division coefficients (1..3)
+  // division coefficients 1..3, or 0 = automatic: each of 1, 2, 3 is fitted and the one
+  // with the smallest BIC  J_k + k ln(N) s^2  is kept (s^2 = J_3 / (N - p_3), N residuals).
+  // Extra coefficients that only fit noise make the centre and the scale drift at high noise.
+  int terms = 0;
   bool free_centre = true;                // estimate c (else fixed at centre_init)
   std::optional<cv::Point2d> centre_init; // default: image centre ((w-1)/2, (h-1)/2)
   double focal_weight = 0.0;              // J_FL regulariser weight (0: off)
@@ -70,6 +73,7 @@ struct ProjectiveCorrection {
   CorrectionStats stats;                  // kind "projective"; cai_* = the central points of the init
   double rms_px = 0;                      // sqrt(J / N) at the end (distorted-side px)
   double seconds = 0;
+  int residual_count = 0;                 // N (2 per present corner)
 };
 
 // Throws NumericalError when too few views/points or the solve diverges; InputError on

@@ -1,5 +1,6 @@
 #include "core/distortion_fit.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/LU>
@@ -226,8 +227,10 @@ DistortionFitResult fit_distortion(const DistortionModel& start, const std::vect
       throw NumericalError("rational fit folds inside the observed region (valid radius " +
                            std::to_string(rat->valid_radius()) + " px < " + std::to_string(rmax_obs) + " px)");
   } else {
-    std::vector<int> free(m->params().size());
-    for (size_t k = 0; k < free.size(); ++k) free[k] = int(k);
+    std::vector<int> free;
+    for (int k = 0; k < int(m->params().size()); ++k)
+      if (std::find(options.fixed_params.begin(), options.fixed_params.end(), k) == options.fixed_params.end())
+        free.push_back(k);
     fit_distorted_side(*m, q_d, q_o, free, options.fit_centre, options.max_iterations);
   }
   // Image corners outside the valid region: a warning (the fit is fine where observed).

@@ -33,6 +33,7 @@ namespace decal {
 
 struct DistortionFitOptions {
   bool fit_centre = false;  // radial families only (the rational centre is a gauge)
+  std::vector<int> fixed_params;  // indices into params() kept at the start's values
   int max_iterations = 100;
 };
 

@@ -1,0 +1,162 @@
+#include "core/decoupled.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "core/correction_paper.h"
+#include "core/correction_projective.h"
+#include "core/distortion/rational.h"
+#include "core/distortion_fit.h"
+#include "core/error.h"
+#include "core/refine_lm.h"
+#include "core/zhang.h"
+
+namespace decal {
+
+std::string default_decoupled_model() { return "division"; }
+
+namespace {
+
+bool is_rational(const DistortionModel& m) { return dynamic_cast<const RationalModel*>(&m) != nullptr; }
+
+// Eq. 36 per view: sqrt(mean |q_d - D(K [R t] p)|^2) over the present corners.
+void reprojection_errors(Calibration& cal, const Board& board, const Observations& obs) {
+  cal.per_view_rms.clear();
+  double total = 0;
+  int n_total = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    const View& view = obs.views[v];
+    double s2 = 0;
+    int n = 0;
+    for (int i = 0; i < board.size(); ++i) {
+      if (!view.present(i)) continue;
+      auto q = cal.project_board(cal.poses[v], board.points[i]);
+      if (!q) throw NumericalError("view '" + view.name + "': a corner does not project through the fitted model");
+      const double dx = q->x - view.points[i].x, dy = q->y - view.points[i].y;
+      s2 += dx * dx + dy * dy;
+      ++n;
+    }
+    cal.per_view_rms.push_back(n ? std::sqrt(s2 / n) : 0.0);
+    total += s2;
+    n_total += n;
+  }
+  cal.rms = n_total ? std::sqrt(total / n_total) : 0.0;
+  cal.used_points = n_total;
+}
+
+}  // namespace
+
+Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv::Size image_size,
+                                const CalibrateOptions& options, DecoupledExtras* extras) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DecoupledExtras local;
+  DecoupledExtras& ex = extras ? *extras : local;
+  if (obs.views.size() < 3) throw NumericalError("decoupled calibration needs at least 3 views");
+
+  // 1. Correction.
+  Calibration cal;
+  cv::Point2d centre((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  std::shared_ptr<DistortionModel> correction_model;
+  if (options.correction == "projective") {
+    ProjectiveOptions po;
+    po.quiet = options.quiet;
+    ProjectiveCorrection pc = correct_projective(board, obs, image_size, po);
+    ex.corrected = pc.corrected;
+    correction_model = pc.model;
+    centre = pc.model->centre();
+    cal.correction = pc.stats;
+  } else if (options.correction == "paper") {
+    PaperCorrectionOptions po;
+    po.cai_deg = options.cai_deg;
+    po.focal_px = options.focal_px;
+    PaperCorrection pc = correct_paper(board, obs, image_size, po);
+    ex.corrected = pc.corrected;
+    for (const auto& w : pc.warnings) ex.warnings.push_back(w);
+    cal.correction = pc.stats;
+  } else {
+    throw InputError("unknown --correction '" + options.correction + "' (expected projective or paper)");
+  }
+  ex.correction_model = correction_model;
+
+  // 2. Distortion model fit q_d -> q_o.
+  const std::string model_name = options.model.empty() ? default_decoupled_model() : options.model;
+  if (model_name == "opencv8")
+    throw InputError("--model opencv8 is a Normalized-domain model: use --method zhang (the decoupled method "
+                     "always writes an opencv8 fit in distortion_coefficients)");
+  std::unique_ptr<DistortionModel> start =
+      make_distortion_model(model_name, {}, DistortionModel::Domain::Pixel, centre);
+  // Start a division fit from the correction's coefficients; the ones the correction's
+  // BIC choice dropped stay zero (and fixed).
+  std::vector<int> fixed;
+  if (correction_model && correction_model->name() == start->name()) {
+    std::vector<double> p = start->params();
+    const std::vector<double> pc = correction_model->params();
+    for (size_t k = 0; k < p.size(); ++k) {
+      if (k < pc.size()) p[k] = pc[k];
+      else fixed.push_back(int(k));
+    }
+    start->set_params(p);
+  }
+  std::vector<cv::Point2d> q_d, q_o;
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int i = 0; i < board.size(); ++i)
+      if (obs.views[v].present(i)) {
+        q_d.push_back(obs.views[v].points[i]);
+        q_o.push_back(ex.corrected.views[v].points[i]);
+      }
+  DistortionFitOptions fo;
+  fo.fit_centre = !is_rational(*start);
+  fo.fixed_params = fixed;
+  DistortionFitResult fit = fit_distortion(*start, q_d, q_o, image_size, fo);
+  if (!fit.warning.empty()) ex.warnings.push_back(fit.warning);
+  ex.fit_rms_px = fit.rms_px;
+  ex.fit_max_px = fit.max_px;
+
+  // 3. Zhang's pin-hole on the corrected points, zero skew, then LM on q_o alone.
+  ZhangInit zi = zhang_closed_form(board, ex.corrected);
+  cv::Matx33d K = zi.K;
+  K(0, 1) = 0.0;
+  std::vector<Pose> poses = zi.poses;
+  for (size_t v = 0; v < poses.size(); ++v) poses[v] = pose_from_homography(K, zi.homographies[v]);
+  LmOptions pin;
+  pin.fix_skew = true;
+  LmResult pr = refine_lm(board, ex.corrected, K, nullptr, poses, pin);
+  ex.pinhole_rms_px = std::sqrt(pr.final_cost / std::max(1, int(q_d.size())));
+  cal.iterations = pr.iterations;
+
+  // 4. Optional joint refinement on the detected points.
+  std::shared_ptr<DistortionModel> model = fit.model;
+  if (options.refine) {
+    LmOptions jo;
+    jo.fix_skew = true;
+    if (is_rational(*model)) {
+      jo.refine_centre = false;                      // gauge of A
+      jo.fixed_params = {3, 4, 5, 9, 10, 11, 15, 16, 17};  // linear, translation, projective part
+    } else {
+      jo.refine_centre = true;
+      jo.fixed_params = fixed;
+    }
+    LmResult jr = refine_lm(board, obs, K, model.get(), poses, jo);
+    cal.iterations = jr.iterations;
+  }
+
+  // 5. Fill the calibration; reprojection error eq. 36.
+  cal.image_width = image_size.width;
+  cal.image_height = image_size.height;
+  cal.board_width = board.width;
+  cal.board_height = board.height;
+  cal.square_size = board.spacing;
+  cal.length_unit = board.unit;
+  cal.method = "decoupled";
+  cal.K = K;
+  cal.distortion = model;
+  cal.poses = poses;
+  for (const auto& v : obs.views) cal.image_names.push_back(v.name);
+  reprojection_errors(cal, board, obs);
+
+  // 6. OpenCV 8-coefficient fit: filled by the caller (core/opencv_fit.h) when available.
+  cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return cal;
+}
+
+}  // namespace decal
