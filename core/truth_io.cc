@@ -1,6 +1,7 @@
 #include "core/truth_io.h"
 
 #include <cstdlib>
+#include <filesystem>
 
 #include <opencv2/core/persistence.hpp>
 
@@ -125,6 +126,8 @@ void write_truth(const std::string& path, const Simulation& sim, const std::stri
 
 Truth read_truth(const std::string& path) {
   cv::FileStorage fs;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, 0, "truth: cannot open");
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, 0, "truth: cannot open");
   } catch (const cv::Exception& e) {
