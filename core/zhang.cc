@@ -45,33 +45,49 @@ std::string join_names(const std::vector<std::string>& names) {
   return out;
 }
 
-// Names of the views that make the set degenerate (for the error message): views whose
-// board is nearly parallel to the image plane, and groups of views with nearly parallel
-// boards (same vanishing line).
-std::string describe_degeneracy(const Observations& obs, const std::vector<cv::Vec3d>& lines) {
-  std::ostringstream msg;
-  std::vector<std::string> fronto;
-  // In the normalised frame the vanishing line of a tilted board passes near the image
-  // (|l3| / |l12| of order f_T / tan(tilt)); at infinity (l12 = 0) for a fronto-parallel one.
-  for (size_t i = 0; i < lines.size(); ++i) {
-    const double l12 = std::hypot(lines[i][0], lines[i][1]);
-    if (l12 < 0.02 * std::abs(lines[i][2])) fronto.push_back(obs.views[i].name);
-  }
-  if (!fronto.empty()) msg << "; parallel to the image plane: " << join_names(fronto);
+// Orientation classes of the views from their vanishing lines (K-independent): views whose
+// boards are parallel have the same vanishing line; a board parallel to the image plane has
+// its vanishing line at infinity, l = (0, 0, 1). In the normalised frame a tilt theta moves
+// the line by ~ tan(theta) / f_T, so kParallelTolerance = 0.003 is ~1.3 degrees at
+// f = 800 px on a 640 px imager (less for wider lenses, more for longer ones, matching how
+// the closed form's sensitivity scales).
+constexpr double kParallelTolerance = 0.003;
+
+struct OrientationClasses {
+  std::vector<std::string> fronto;               // parallel to the image plane
+  std::vector<std::vector<std::string>> groups;  // >= 2 views with parallel boards
+  int distinct = 0;                              // number of distinct orientations
+};
+
+OrientationClasses orientation_classes(const Observations& obs, const std::vector<cv::Vec3d>& lines) {
+  OrientationClasses c;
   std::vector<bool> used(lines.size(), false);
+  for (size_t i = 0; i < lines.size(); ++i)
+    if (std::hypot(lines[i][0], lines[i][1]) < kParallelTolerance * std::abs(lines[i][2])) {
+      c.fronto.push_back(obs.views[i].name);
+      used[i] = true;
+    }
+  if (!c.fronto.empty()) ++c.distinct;
   for (size_t i = 0; i < lines.size(); ++i) {
     if (used[i]) continue;
     std::vector<std::string> group{obs.views[i].name};
-    for (size_t j = i + 1; j < lines.size(); ++j) {
-      if (used[j]) continue;
-      if (cv::norm(lines[i].cross(lines[j])) < 0.02) {
+    for (size_t j = i + 1; j < lines.size(); ++j)
+      if (!used[j] && cv::norm(lines[i].cross(lines[j])) < kParallelTolerance) {
         group.push_back(obs.views[j].name);
         used[j] = true;
       }
-    }
-    if (group.size() > 1) msg << "; parallel to each other: " << join_names(group);
+    ++c.distinct;
+    if (group.size() > 1) c.groups.push_back(group);
   }
-  std::string s = msg.str();
+  return c;
+}
+
+// Names of the views that make the set degenerate (for the error message).
+std::string describe_degeneracy(const Observations& obs, const std::vector<cv::Vec3d>& lines) {
+  const OrientationClasses c = orientation_classes(obs, lines);
+  std::string s;
+  if (!c.fronto.empty()) s += "; parallel to the image plane: " + join_names(c.fronto);
+  for (const auto& g : c.groups) s += "; parallel to each other: " + join_names(g);
   if (s.empty()) {
     std::vector<std::string> all;
     for (const auto& v : obs.views) all.push_back(v.name);
@@ -148,10 +164,14 @@ ZhangInit zhang_closed_form(const Board& board, const Observations& obs) {
     V.row(2 * i + 1) = (v_ij(HT, 0, 0) - v_ij(HT, 1, 1)).transpose();
     lines.push_back(vanishing_line(out.homographies.back(), T));
   }
+  const OrientationClasses classes = orientation_classes(obs, lines);
+  if (classes.distinct < 3)
+    throw NumericalError("degenerate views for Zhang's closed form: only " + std::to_string(classes.distinct) +
+                         " distinct board orientation(s), at least 3 are needed" + describe_degeneracy(obs, lines));
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(V, Eigen::ComputeFullV);
   const auto& sv = svd.singularValues();
   out.conditioning = sv.size() >= 6 ? sv[4] / sv[0] : 0.0;
-  if (!(out.conditioning > 1e-6))
+  if (!(out.conditioning > 1e-5))
     throw NumericalError("degenerate views for Zhang's closed form (sigma5/sigma1 of V = " +
                          std::to_string(out.conditioning) + ": fewer than 3 distinct board orientations)" +
                          describe_degeneracy(obs, lines));

@@ -17,10 +17,10 @@
 //    Frobenius norm, Zhang appendix C).
 //
 // Degenerate input throws NumericalError naming the views: fewer than 3 views with distinct
-// orientations (two views whose board planes are parallel have the same vanishing line and
-// give the same constraints), views parallel to the image plane (vanishing line at
-// infinity), V with a null space of dimension > 1 (sigma_5 / sigma_1 below 1e-6), or B not
-// definite.
+// orientations (two views whose board planes are parallel have the same vanishing line
+// l = h1 x h2 and give the same constraints; views parallel to the image plane, l = (0,0,1),
+// count as one orientation), V with a null space of dimension > 1 (sigma_5 / sigma_1 below
+// 1e-5), or B not positive definite.
 #pragma once
 #include <string>
 #include <vector>
