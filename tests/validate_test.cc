@@ -7,10 +7,12 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <unistd.h>
 
 #include <opencv2/calib3d.hpp>
 
 #include "core/board.h"
+#include "core/calibration_yaml.h"
 #include "core/error.h"
 #include "validate/implied_rotation.h"
 #include "validate/lensmodel_choice.h"
@@ -275,4 +277,37 @@ TEST_CASE("the report carries every key of the issue", "[validate]") {
   CHECK(json.find("\"verdict\": \"pass\"") != std::string::npos);
   CHECK(json.find("\"decal_rms_px\": null") != std::string::npos);
   CHECK(summary_line(r).find("PASS") != std::string::npos);
+}
+
+TEST_CASE("decal's native opencv8 model from YAML equals mrcal's OPENCV8 with the same numbers", "[validate]") {
+  // Cross-checks Calibration::project/unproject (through the YAML reader) against
+  // mrcal_project/mrcal_unproject: same model, so the difference is numerical noise.
+  Calibration cal = pinhole(536.1);
+  cal.K = cv::Matx33d(536.1, 0, 342.4, 0, 536.3, 235.6, 0, 0, 1);
+  cal.method = "zhang";
+  cal.board_width = 9;
+  cal.board_height = 6;
+  cal.square_size = 25;
+  cal.opencv8 = {-0.26, -0.04, 0.0018, -0.0003, 0.25, 0.01, -0.02, 0.03};
+  cal.distortion = make_distortion_model("opencv8", cal.opencv8);
+  cal.rms = 0.25;
+  cal.image_names = {"left01.jpg"};
+  cal.poses = {Pose{{0.1, 0.2, 0.0}, {-0.1, -0.05, 0.5}}};
+  cal.per_view_rms = {0.25};
+  char dir[] = "/tmp/decal-validate-yaml-XXXXXX";
+  REQUIRE(::mkdtemp(dir));
+  const std::string path = std::string(dir) + "/cal.yaml";
+  write_calibration_yaml(path, cal);
+  const LoadedModel m0 = load_model(path);
+  std::remove(path.c_str());
+  ::rmdir(dir);
+  CHECK_FALSE(m0.is_cameramodel);
+  REQUIRE(m0.reprojection_rms_px);
+  CHECK(*m0.reprojection_rms_px == 0.25);
+  CHECK(m0.projector->lensmodel() == "decal:opencv8");
+  const auto m1 = make_mrcal_projector(opencv8_model_text(), "mrcal");
+  const DiffGrid d = projection_diff(*m0.projector, *m1);
+  const DiffStats s = diff_stats(d);
+  CHECK(s.cells > 0.95 * 60 * 45);
+  CHECK(s.max < 1e-6);
 }
