@@ -1,0 +1,34 @@
+// Diagnostic plots of a calibration ("decal calibrate --plots DIR"), PNG drawn with OpenCV.
+//
+//   residuals.png           every corner's reprojection residual e = q_detected - q_model as
+//                           a vector from the corner, magnified (the scale bar gives the
+//                           length of a round number of pixels), one colour per view;
+//                           corners beyond the outlier threshold (core/outliers.h) magenta.
+//   residual_magnitude.png  RMS of |e| in cells of the imager (inliers only), colour bar in
+//                           px; cells without corners grey.
+//   distortion.png          the distortion field in the style of Ricolfe-Viala 2013 Fig. 3:
+//                           detected points q_d blue, corrected (ideal pin-hole) points
+//                           q_o = K x, x = unproject(q_d), red, joined by grey lines; the
+//                           image outline; the CAI circle (radius cai_radius_px about the
+//                           image centre) when the paper correction ran.
+// The canvases are kPlotWidth px wide (the imager, or for distortion.png the region holding
+// the points, scaled to that width). Files are written atomically (core/atomic_file.h).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/board.h"
+#include "core/calibration.h"
+#include "core/observations.h"
+
+namespace decal {
+
+constexpr int kPlotWidth = 1200;
+
+// Creates `dir` if needed and writes the three plots; returns their paths. `obs` are the
+// calibration views (cal.poses follows obs.views). Throws InputError if a file cannot be
+// written.
+std::vector<std::string> write_plots(const std::string& dir, const Calibration& cal, const Board& board,
+                                     const Observations& obs);
+
+}  // namespace decal
