@@ -22,7 +22,7 @@ cv::Vec3b colour_of(double v, double vmax, const cv::Mat& lut) {
 
 std::string label(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, v >= 10 ? "%.0f" : (v >= 1 ? "%.1f" : "%.2f"), v);
+  std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
 }
 
