@@ -145,6 +145,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     header = True
     mrcal8 = None
+    notes = []
     for tool in a.tools.split(","):
         try:
             if tool == "opencv":
@@ -157,7 +158,7 @@ def main():
                 fov = math.ceil(1.1 * horizontal_fov_deg(mrcal8, truth))
                 lm = "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=%d" % fov
                 model, poses, _ = fit_mrcal(truth, a.dir, train, out, lm, tool)
-                tool = "mrcal-splined (fov_x %d)" % fov
+                notes.append("mrcal-splined: " + lm)
             elif tool in ("decal", "decal-zhang", "decal-refine"):
                 if not decal_works(a.decal):
                     print("| %s | not available: `decal calibrate` does not exist yet | | | | | | | | |" % tool)
@@ -180,6 +181,8 @@ def main():
         sys.stdout.flush()
         subprocess.run(cmd, check=False)
         sys.stdout.flush()
+    for n in notes:
+        print("\n" + n)
 
 
 if __name__ == "__main__":

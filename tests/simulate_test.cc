@@ -386,3 +386,14 @@ TEST_CASE("every lens simulates the issue 5 set-ups with the corners inside the 
     if (c.lens == Lens::Stereographic) CHECK(max_theta * 180 / kPi > 55);  // a wide-angle set
   }
 }
+
+TEST_CASE("a tilt range of zero gives fronto-parallel boards when asked", "[sim]") {
+  SimulationSpec s = paper_spec();
+  s.min_tilt_deg = s.max_tilt_deg = 0;
+  s.n_images = 9;
+  s.n_test_images = 0;
+  const Simulation sim = simulate(s);
+  REQUIRE(sim.train.size() == 9);
+  CHECK(sim.test.empty());
+  for (const SimulatedView& v : sim.train) CHECK(v.tilt_deg < 1e-5);
+}
