@@ -1,0 +1,120 @@
+// decal correct: the decoupled method's point correction alone (DESIGN.md "Command line"):
+// detected corners -> corrected (pin-hole) corners, written as corners.vnl, plus an optional
+// JSON report (tool/correct_report.h).
+#include <iostream>
+
+#include "core/constraints.h"
+#include "core/correction_paper.h"
+#include "core/correction_projective.h"
+#include "core/corners_io.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "tool/args.h"
+#include "tool/command.h"
+#include "tool/correct_report.h"
+
+namespace decal::tool {
+namespace {
+
+const char* kUsage =
+    "usage: decal correct --corners FILE --board WxH (--spacing LEN | --object-points FILE [--units U])\n"
+    "                     --image-size WxH -o CORRECTED.vnl [--correction projective|paper]\n"
+    "                     [--cai-deg 25] [--focal PX] [--report OUT.json] [--quiet]\n"
+    "\n"
+    "Corrects the detected corners so that every view obeys perspective geometry (Ricolfe-Viala\n"
+    "2013 §III) and writes them as corners.vnl (same images, same missing corners).\n"
+    "  projective (default): a distortion map with a centre plus one homography per view; the\n"
+    "      corrected corners are H_v * p exactly (core/correction_projective.h).\n"
+    "  paper: the paper's method: corners of the central area (incidence < --cai-deg from the\n"
+    "      focal length --focal, or estimated from vanishing points) are held, the others moved\n"
+    "      to minimise J = J_CR + J_ST + J_VP + J_HL + J_FL (NLopt L-BFGS).\n"
+    "--cai-deg and --focal apply to --correction paper only.\n"
+    "--report OUT.json: CAI radius, corners held and moved, J per term before and after (the\n"
+    "paper's five terms, px^2, evaluated on the detected and the corrected corners for both\n"
+    "corrections), iterations, time, warnings.\n"
+    "Exit 2 on bad input, 3 on a numerical failure (e.g. every view nearly fronto-parallel).\n";
+
+int run(const std::vector<std::string>& argv) {
+  auto flags = board_flag_specs();
+  for (const char* f : {"corners", "image-size", "o", "correction", "cai-deg", "focal", "report"}) flags.push_back({f});
+  flags.push_back({"quiet", 0});
+  std::vector<std::string> args;  // "-o" (DESIGN.md) is the flag "o"
+  for (const auto& s : argv) args.push_back(s == "-o" ? "--o" : s);
+  const Args a("correct", args, flags);
+  a.require("corners");
+  a.require("image-size");
+  a.require("o");
+  const Board board = board_from_args(a);
+  const auto [w, h] = parse_size(a.get("image-size"), "--image-size");
+  const cv::Size size(w, h);
+  const std::string correction = a.get_or("correction", "projective");
+  if (correction != "projective" && correction != "paper")
+    throw InputError("--correction: '" + correction + "' is not projective or paper");
+  const bool quiet = a.has("quiet");
+  CornersReadOptions read_opt;
+  read_opt.warn_skipped = !quiet;
+  const std::string corners_file = a.get("corners");
+  const Observations obs = read_corners_vnl(corners_file, board.width, board.height, read_opt);
+
+  CorrectReport report;
+  report.correction = correction;
+  report.corners_file = corners_file;
+  report.image_size = size;
+  report.views = static_cast<int>(obs.views.size());
+  for (const View& v : obs.views) report.corners_present += v.count_present();
+
+  Observations corrected;
+  if (correction == "paper") {
+    PaperCorrectionOptions opt;
+    opt.cai_deg = a.get_double_or("cai-deg", 25.0);
+    if (a.has("focal")) opt.focal_px = a.get_double("focal");
+    const PaperCorrection r = correct_paper(board, obs, size, opt);
+    corrected = r.corrected;
+    report.cai_deg = opt.cai_deg;
+    report.stats = r.stats;
+    report.before = r.before;
+    report.after = r.after;
+    report.warnings = r.warnings;
+    for (int v : r.degenerate_views) report.degenerate_views.push_back(obs.views[v].name);
+    report.seconds = r.seconds;
+    report.focal_px = r.focal_px;
+    report.focal_estimated = r.focal_estimated;
+    report.focal_history = r.focal_history;
+    report.focal_after = r.focal_after;
+    report.stop_reason = r.stop_reason;
+  } else {
+    for (const char* f : {"cai-deg", "focal"})
+      if (a.has(f)) throw InputError(std::string("--") + f + " applies to --correction paper only");
+    ProjectiveOptions opt;
+    opt.quiet = quiet;
+    const ProjectiveCorrection r = correct_projective(board, obs, size, opt);
+    corrected = r.corrected;
+    report.stats = r.stats;
+    report.seconds = r.seconds;
+    report.projective_model = r.model ? r.model->name() : "";
+    report.projective_rms_px = r.rms_px;
+    // the paper's terms on the detected and the corrected corners, for comparison
+    const ProjectiveConstraints c(board, obs, size);
+    report.before = c.evaluate(c.pack(obs));
+    report.after = c.evaluate(c.pack(corrected));
+    for (size_t v = 0; v < obs.views.size(); ++v)
+      if (c.degenerate_views()[v]) report.degenerate_views.push_back(obs.views[v].name);
+  }
+  if (!quiet)
+    for (const auto& wmsg : report.warnings) std::cerr << "decal: warning: " << wmsg << "\n";
+
+  write_corners_vnl(a.get("o"), corrected,
+                    "decal correct --correction " + correction + ": corrected (pin-hole) corners of " + corners_file);
+  if (a.has("report")) write_file_atomic(a.get("report"), format_correct_report_json(report));
+  if (!quiet)
+    std::cerr << "decal: " << correction << " correction: " << report.stats.cai_points << " corners held, "
+              << report.stats.moved_points << " moved, J " << report.before.total() << " -> "
+              << report.after.total() << " px^2, " << report.seconds << " s\n";
+  return kExitOk;
+}
+
+const bool registered = register_command(
+    {"correct", "correct detected corners to perspective geometry (decoupled method step 1)", kUsage, run});
+
+}  // namespace
+}  // namespace decal::tool
