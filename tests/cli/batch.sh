@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# decal batch on three data sets, one broken: the good ones are calibrated, the broken one
+# is reported (status, exit code, file:line), summary.csv/json agree with the YAMLs, exit 1.
+set -euo pipefail
+DECAL=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+BOARD=(--board 8x6 --spacing 20mm)
+SIZE=(--image-size 800x600)
+for s in 1 2; do
+  "$DECAL" simulate --lens stereographic --fx 320 "${SIZE[@]}" "${BOARD[@]}" --images 8 --test-images 3 \
+    --noise 0.2 --seed $s --out "$T/sets/cam$s"
+done
+rm "$T/sets/cam2/test-corners.vnl"          # optional: cam2 has none
+mkdir -p "$T/sets/broken"
+{ grep '^#' "$T/sets/cam1/corners.vnl"; grep -v '^#' "$T/sets/cam1/corners.vnl" | head -48; } > "$T/sets/broken/corners.vnl"
+echo "img_x.png 1.0 oops -" >> "$T/sets/broken/corners.vnl"
+bad_line=$(wc -l < "$T/sets/broken/corners.vnl")
+
+set +e
+"$DECAL" batch --jobs 2 --out-dir "$T/out" "${BOARD[@]}" "${SIZE[@]}" \
+  "$T/sets/cam1" "$T/sets/broken" "$T/sets/cam2/" 2> "$T/err.txt"
+rc=$?
+set -e
+[ $rc -eq 1 ] || fail "exit $rc, expected 1 (one camera failed)"
+# not a terminal: only the failure on stderr
+[ "$(wc -l < "$T/err.txt")" -eq 1 ] || fail "stderr: $(cat "$T/err.txt")"
+grep -q "broken" "$T/err.txt" && grep -q "bad-input" "$T/err.txt" || fail "stderr: $(cat "$T/err.txt")"
+for n in cam1 cam2; do
+  [ -s "$T/out/$n.yaml" ] || fail "no $n.yaml"
+  [ -e "$T/out/$n.log" ] || fail "no $n.log"
+done
+[ ! -e "$T/out/broken.yaml" ] || fail "broken.yaml written"
+ls "$T/out" | grep -q '\.tmp\.' && fail "temporary files left: $(ls "$T/out")"
+
+csv="$T/out/summary.csv"
+[ "$(head -1 "$csv")" = "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error" ] || fail "csv header"
+[ "$(wc -l < "$csv")" -eq 4 ] || fail "csv rows: $(cat "$csv")"
+[ "$(sed -n 2p "$csv" | cut -d, -f1-3)" = "cam1,ok,0" ] || fail "row cam1: $(sed -n 2p "$csv")"
+[ "$(sed -n 3p "$csv" | cut -d, -f1-3)" = "broken,bad-input,2" ] || fail "row broken: $(sed -n 3p "$csv")"
+[ "$(sed -n 4p "$csv" | cut -d, -f1-3)" = "cam2,ok,0" ] || fail "row cam2: $(sed -n 4p "$csv")"
+sed -n 3p "$csv" | grep -q "corners.vnl:$bad_line" || fail "broken's error does not name corners.vnl:$bad_line: $(sed -n 3p "$csv")"
+
+# JSON agrees with the YAMLs (OpenCV reads them); cam1 has a test RMS, cam2 none
+/usr/bin/python3 - "$T/out" <<'PY' || fail "summary.json check"
+import json, sys, cv2, math
+out = sys.argv[1]
+s = json.load(open(out + "/summary.json"))
+assert s["cameras_total"] == 3 and s["cameras_failed"] == 1 and s["jobs"] == 2, s
+cams = {c["name"]: c for c in s["cameras"]}
+assert [c["name"] for c in s["cameras"]] == ["cam1", "broken", "cam2"]
+for n in ("cam1", "cam2"):
+    c = cams[n]
+    fs = cv2.FileStorage(f"{out}/{n}.yaml", cv2.FILE_STORAGE_READ)
+    K = fs.getNode("camera_matrix").mat()
+    rms = fs.getNode("avg_reprojection_error").real()
+    for key, v in (("fx", K[0, 0]), ("fy", K[1, 1]), ("cx", K[0, 2]), ("cy", K[1, 2]), ("rms_px", rms)):
+        assert abs(c[key] - v) <= 1e-8 * max(1, abs(v)), (n, key, c[key], v)
+    assert c["status"] == "ok" and c["exit_code"] == 0 and c["error"] == "" and c["seconds"] > 0
+assert cams["cam1"]["test_rms_px"] is not None and cams["cam1"]["test_rms_px"] > 0
+assert cams["cam2"]["test_rms_px"] is None
+b = cams["broken"]
+assert b["status"] == "bad-input" and b["exit_code"] == 2 and b["rms_px"] is None and "corners.vnl" in b["error"]
+PY
+
+# --quiet: the same single error line; a missing directory is a failed camera, not a stop
+set +e
+"$DECAL" batch --quiet --jobs 1 --out-dir "$T/out2" "${BOARD[@]}" "${SIZE[@]}" "$T/sets/cam1" "$T/nosuch" 2> "$T/err2.txt"
+rc=$?
+set -e
+[ $rc -eq 1 ] || fail "missing dir: exit $rc"
+[ "$(wc -l < "$T/err2.txt")" -eq 1 ] && grep -q nosuch "$T/err2.txt" || fail "missing dir stderr: $(cat "$T/err2.txt")"
+[ -s "$T/out2/cam1.yaml" ] || fail "cam1 not calibrated next to a missing dir"
+
+# usage errors: exit 2
+set +e
+"$DECAL" batch "${BOARD[@]}" "${SIZE[@]}" "$T/sets/cam1" 2>/dev/null; r1=$?
+"$DECAL" batch --out-dir "$T/o3" "${BOARD[@]}" "${SIZE[@]}" "$T/sets/cam1" "$T/sets/cam1/" 2>/dev/null; r2=$?
+"$DECAL" batch --out-dir "$T/o4" --jobs 0 "${BOARD[@]}" "${SIZE[@]}" "$T/sets/cam1" 2>/dev/null; r3=$?
+"$DECAL" batch --out-dir "$T/o5" "${BOARD[@]}" "${SIZE[@]}" 2>/dev/null; r4=$?
+"$DECAL" batch --out-dir "$T/o6" -o x.yaml "${BOARD[@]}" "${SIZE[@]}" "$T/sets/cam1" 2>/dev/null; r5=$?
+set -e
+[ "$r1$r2$r3$r4$r5" = "22222" ] || fail "usage errors gave $r1 $r2 $r3 $r4 $r5"
+echo "batch.sh: ok"
