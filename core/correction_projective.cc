@@ -51,7 +51,10 @@ struct Shared {
   int terms;
   bool free_centre;
   cv::Point2d centre0;
+  mutable Eigen::VectorXd applied;  // skip set_params when xs is unchanged
   void apply(const Eigen::VectorXd& xs, DivisionModel& m) const {
+    if (applied.size() == xs.size() && applied == xs) return;
+    applied = xs;
     m.set_params(std::vector<double>(xs.data(), xs.data() + terms));
     if (free_centre)
       m.set_centre({centre0.x + kCentreScale * xs[terms], centre0.y + kCentreScale * xs[terms + 1]});
@@ -195,7 +198,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   }
   if (options.nlopt_polish) {
     reweight(xs);
-    polish_block_arrow_nlopt(prob, xs, xb, 200);
+    polish_block_arrow_nlopt(prob, xs, xb, 50);
   }
   double cost;
   int nres = 0;

@@ -8,6 +8,7 @@
 #include "core/distortion/rational.h"
 #include "core/distortion_fit.h"
 #include "core/error.h"
+#include "core/opencv_fit.h"
 #include "core/refine_lm.h"
 #include "core/zhang.h"
 
@@ -154,7 +155,11 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   reprojection_errors(cal, board, obs);
 
-  // 6. OpenCV 8-coefficient fit: filled by the caller (core/opencv_fit.h) when available.
+  // 6. OpenCV 8-coefficient fit over the observed region (core/opencv_fit.h).
+  const OpenCVFit ocv = fit_opencv8(cal, obs);
+  cal.opencv8 = ocv.coeffs;
+  cal.opencv_fit_rms_px = ocv.rms_px;
+  cal.opencv_fit_max_px = ocv.max_px;
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cal;
 }

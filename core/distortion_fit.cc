@@ -118,7 +118,10 @@ void fit_distorted_side(DistortionModel& model, const std::vector<cv::Point2d>& 
   const cv::Point2d c0 = model.centre();
   const int nf = int(free.size());
   const double kC = 100.0;  // centre unknowns in units of 100 px
+  Eigen::VectorXd applied;  // set_params recomputes the valid region: only when xs changes
   auto apply = [&](const Eigen::VectorXd& xs) {
+    if (applied.size() == xs.size() && applied == xs) return;
+    applied = xs;
     std::vector<double> p = p0;
     for (int k = 0; k < nf; ++k) p[free[k]] = xs[k];
     model.set_params(p);
@@ -167,7 +170,10 @@ void fit_rational_eq35(RationalModel& model, const std::vector<cv::Point2d>& q_d
   prob.n_shared = 17;
   const int nblocks = int((q_d.size() + kChunk - 1) / kChunk);
   prob.block_sizes.assign(nblocks, 0);
+  Eigen::VectorXd applied;
   auto apply = [&](const Eigen::VectorXd& xs) {
+    if (applied.size() == xs.size() && applied == xs) return;
+    applied = xs;
     std::vector<double> p(18, 1.0);
     for (int k = 0; k < 17; ++k) p[k] = xs[k];
     model.set_params(p);
