@@ -1,0 +1,168 @@
+// calibrate(): method dispatch, outlier rejection around either method, and the fields of
+// Calibration every method shares (timing, names, OpenCV fit). The zhang branch is here;
+// the decoupled branch lives in core/decoupled.cc (helper "decoupled").
+#include "core/pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/decoupled.h"
+#include "core/error.h"
+#include "core/opencv_fit.h"
+#include "core/outliers.h"
+#include "core/refine_lm.h"
+#include "core/zhang.h"
+
+namespace decal {
+
+namespace {
+
+const char* const kZhangModels[] = {"poly-r2-r4", "poly-r2", "poly-r-r2", "opencv8"};
+
+// Per-view and overall RMS of the unweighted 2-D residuals over the used corners
+// (avg_reprojection_error = sqrt(sum |e|^2 / N), DESIGN.md).
+void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs) {
+  cal.per_view_rms.clear();
+  double total = 0;
+  int n_total = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    double s = 0;
+    int n = 0;
+    for (int j = 0; j < board.size(); ++j) {
+      if (!obs.views[v].present(j)) continue;
+      const auto q = cal.project_board(cal.poses[v], board.points[j]);
+      if (!q) throw NumericalError("view " + obs.views[v].name + ": a corner does not project with the final model");
+      const cv::Point2d e = *q - obs.views[v].points[j];
+      s += e.dot(e);
+      ++n;
+    }
+    cal.per_view_rms.push_back(n ? std::sqrt(s / n) : 0.0);
+    total += s;
+    n_total += n;
+  }
+  cal.rms = n_total ? std::sqrt(total / n_total) : 0.0;
+  cal.used_points = n_total;
+}
+
+// Zhang 2000 with the chosen radial model (Normalized domain, centre 0):
+// closed form -> linear distortion guess -> LM on eq. 9 (skew included).
+Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
+                            const std::string& model_name) {
+  auto model = make_distortion_model(model_name);
+  const ZhangInit init = zhang_closed_form(board, obs);
+  std::vector<int> free;
+  // opencv8: k4 k5 k6 would duplicate k1 k2 k3 at zero distortion; they start at 0.
+  const int n_linear = model_name == "opencv8" ? 5 : static_cast<int>(model->params().size());
+  for (int i = 0; i < n_linear; ++i) free.push_back(i);
+  model->set_params(linear_distortion_guess(board, obs, init, *model, free));
+  Calibration cal;
+  cal.K = init.K;
+  cal.poses = init.poses;
+  const LmResult r = refine_lm(board, obs, cal.K, model.get(), cal.poses);
+  cal.iterations = r.iterations;
+  cal.distortion = std::shared_ptr<DistortionModel>(std::move(model));
+  cal.method = "zhang";
+  cal.image_width = image_size.width;
+  cal.image_height = image_size.height;
+  cal.board_width = board.width;
+  cal.board_height = board.height;
+  cal.square_size = board.spacing;
+  cal.length_unit = board.unit;
+  fill_reprojection_stats(cal, board, obs);
+  return cal;
+}
+
+std::string local_time_text() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%a %b %d %H:%M:%S %Y", &tm);
+  return buf;
+}
+
+}  // namespace
+
+Calibration calibrate(const Board& board, const Observations& obs, cv::Size image_size,
+                      const CalibrateOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (image_size.width <= 0 || image_size.height <= 0) throw InputError("--image-size: must be positive");
+  std::function<Calibration(const Observations&)> solve;
+  if (options.method == "zhang") {
+    const std::string model = options.model.empty() ? "poly-r2-r4" : options.model;
+    bool ok = false;
+    for (const char* m : kZhangModels) ok |= model == m;
+    if (!ok)
+      throw InputError("--model " + model + " is not available with --method zhang (poly-r2-r4, poly-r2, poly-r-r2, opencv8)");
+    if (options.correction != "projective" && options.correction != "paper")
+      throw InputError("--correction: unknown '" + options.correction + "'");
+    solve = [&, model](const Observations& o) { return calibrate_zhang(board, o, image_size, model); };
+  } else if (options.method == "decoupled") {
+    // ---- decoupled branch (helper "decoupled", core/decoupled.h) ----
+    solve = [&](const Observations& o) { return calibrate_decoupled(board, o, image_size, options); };
+  } else {
+    throw InputError("--method: unknown '" + options.method + "' (expected decoupled or zhang)");
+  }
+  Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
+  cal.image_names.clear();
+  for (const auto& v : obs.views) cal.image_names.push_back(v.name);
+  // The OpenCV 8-vector (exact copy or fitted over the observed region).
+  const OpenCVFit fit = fit_opencv8(cal, obs);
+  cal.opencv8 = fit.coeffs;
+  cal.opencv_fit_rms_px = fit.rms_px;
+  cal.opencv_fit_max_px = fit.max_px;
+  cal.calibration_time = local_time_text();
+  cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return cal;
+}
+
+double test_reprojection_rms(const Calibration& cal, const Board& board, const Observations& test) {
+  double total = 0;
+  long n_total = 0;
+  for (const auto& view : test.views) {
+    // Pose by PnP on the undistorted normalized points (identity K), then LM on the pixel
+    // reprojection error with K and the distortion fixed.
+    std::vector<cv::Point3d> P;
+    std::vector<cv::Point2d> x;
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const auto u = cal.unproject(view.points[j]);
+      if (!u) continue;
+      P.push_back(board.points[j]);
+      x.push_back(*u);
+    }
+    if (P.size() < 4)
+      throw NumericalError("test view " + view.name + ": fewer than 4 corners can be undistorted");
+    cv::Vec3d rvec, tvec;
+    if (!cv::solvePnP(P, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE) &&
+        !cv::solvePnP(P, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
+      throw NumericalError("test view " + view.name + ": PnP failed");
+    std::vector<Pose> pose{Pose{rvec, tvec}};
+    Observations one;
+    one.width = test.width;
+    one.height = test.height;
+    one.views = {view};
+    cv::Matx33d K = cal.K;
+    std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
+    LmOptions o;
+    o.fix_intrinsics = true;
+    refine_lm(board, one, K, model.get(), pose, o);
+    Calibration c2 = cal;
+    c2.poses = pose;
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const auto q = c2.project_board(pose[0], board.points[j]);
+      if (!q) throw NumericalError("test view " + view.name + ": a corner does not project");
+      const cv::Point2d e = *q - view.points[j];
+      total += e.dot(e);
+      ++n_total;
+    }
+  }
+  if (n_total == 0) throw InputError("test corners: no corner to evaluate");
+  return std::sqrt(total / n_total);
+}
+
+}  // namespace decal

@@ -1,0 +1,30 @@
+// The JSON report of "decal calibrate --report OUT.json": every number of the YAML plus
+// per-view RMS, outliers, iterations and time (one object; numbers %.17g).
+//
+//   {"command": "calibrate", "decal_version", "method", "calibration_time",
+//    "image_width", "image_height", "board_width", "board_height", "square_size",
+//    "length_unit", "nr_of_frames",
+//    "camera_matrix": [9 numbers, row-major], "fx", "fy", "cx", "cy", "skew",
+//    "distortion_model", "distortion_domain", "distortion_params": [...],
+//    "distortion_center": [x, y] | null,
+//    "distortion_coefficients": [k1 k2 p1 p2 k3 k4 k5 k6], "opencv_fit_rms_px", "opencv_fit_max_px",
+//    "avg_reprojection_error", "used_points", "test_reprojection_error": x | null,
+//    "views": [{"image", "rms_px", "outliers", "rvec": [3], "tvec": [3]}, ...],
+//    "correction": {"kind", "cai_radius_px", "cai_points", "moved_points", "objective_before",
+//                   "objective_after", "iterations"} | null,
+//    "iterations", "seconds"}
+#pragma once
+#include <string>
+
+#include "core/calibration.h"
+
+namespace decal::tool {
+
+std::string format_calibrate_report_json(const Calibration& cal);
+
+// JSON string literal of `s` (quotes, backslashes and control characters escaped).
+std::string json_string(const std::string& s);
+// %.17g; non-finite -> null (JSON has no NaN).
+std::string json_number(double v);
+
+}  // namespace decal::tool
