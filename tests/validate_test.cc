@@ -245,6 +245,8 @@ TEST_CASE("mrcal models are read, bad ones rejected", "[validate]") {
   }
   CHECK_FALSE(m->project({0, 0, -1}));  // a pin-hole model cannot project behind the camera
   CHECK_THROWS_AS(make_mrcal_projector("{ 'lensmodel': 'LENSMODEL_NOPE' }", "bad"), InputError);
+  // libmrcal's own complaint ends up in the one-line message
+  CHECK_THROWS_WITH(make_mrcal_projector("{ 'lensmodel': 'LENSMODEL_NOPE' }", "bad"), Catch::Contains("LENSMODEL_NOPE"));
 }
 
 TEST_CASE("missing mrcal and non-uniform boards are input errors", "[validate]") {

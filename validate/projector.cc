@@ -1,8 +1,12 @@
 #include "validate/projector.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "core/calibration_yaml.h"
 #include "core/error.h"
@@ -91,6 +95,35 @@ std::string read_whole_file(const std::string& path) {
   return s.str();
 }
 
+// libmrcal's parser prints its complaint on stderr; decal's contract is one error line, so
+// the complaint is captured (fd 2 -> a pipe for the call) and put into the error message.
+mrcal_cameramodel_t* read_cameramodel_quietly(const std::string& text, std::string* message) {
+  int fds[2];
+  const int saved = ::dup(2);
+  if (saved < 0 || ::pipe(fds) != 0) {
+    if (saved >= 0) ::close(saved);
+    return mrcal_read_cameramodel_string(text.c_str(), static_cast<int>(text.size()));
+  }
+  std::fflush(stderr);
+  ::dup2(fds[1], 2);
+  ::close(fds[1]);
+  mrcal_cameramodel_t* m = mrcal_read_cameramodel_string(text.c_str(), static_cast<int>(text.size()));
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  ::fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  char buf[4096];
+  ssize_t n;
+  std::string all;
+  while ((n = ::read(fds[0], buf, sizeof buf)) > 0) all.append(buf, static_cast<size_t>(n));
+  ::close(fds[0]);
+  for (char& c : all)
+    if (c == '\n') c = ' ';
+  while (!all.empty() && all.back() == ' ') all.pop_back();
+  *message = all;
+  return m;
+}
+
 }  // namespace
 
 std::unique_ptr<Projector> make_decal_projector(const Calibration& cal) {
@@ -100,8 +133,12 @@ std::unique_ptr<Projector> make_decal_projector(const Calibration& cal) {
 }
 
 std::unique_ptr<Projector> make_mrcal_projector(const std::string& text, const std::string& name) {
-  mrcal_cameramodel_t* m = mrcal_read_cameramodel_string(text.c_str(), static_cast<int>(text.size()));
-  if (!m) throw InputError(name, 0, "libmrcal cannot read this .cameramodel (mrcal_read_cameramodel_string failed)");
+  std::string parser_message;
+  mrcal_cameramodel_t* m = read_cameramodel_quietly(text, &parser_message);
+  if (!m)
+    throw InputError(name, 0,
+                     "libmrcal cannot read this .cameramodel" +
+                         (parser_message.empty() ? std::string() : ": " + parser_message));
   if (m->imagersize[0] == 0 || m->imagersize[1] == 0) {
     mrcal_free_cameramodel(&m);
     throw InputError(name, 0, "the .cameramodel has no imagersize");
