@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
+#include <string>
 
 #include "core/error.h"
 
@@ -25,16 +27,30 @@ double normalised_norm(const cv::Point2d& e, double weight) { return std::sqrt(w
 }  // namespace
 
 Residuals reprojection_residuals(const Calibration& cal, const Board& board, const Observations& obs) {
-  if (cal.poses.size() != obs.views.size())
+  // Pose of each view: by index when the calibration kept every view, else by image name
+  // (a method may drop degenerate views); a view without a pose gets no residuals.
+  std::vector<const Pose*> pose_of(obs.views.size(), nullptr);
+  if (cal.poses.size() == obs.views.size()) {
+    for (size_t v = 0; v < obs.views.size(); ++v) pose_of[v] = &cal.poses[v];
+  } else if (cal.image_names.size() == cal.poses.size()) {
+    std::map<std::string, const Pose*> by_name;
+    for (size_t k = 0; k < cal.poses.size(); ++k) by_name.emplace(cal.image_names[k], &cal.poses[k]);
+    for (size_t v = 0; v < obs.views.size(); ++v) {
+      auto it = by_name.find(obs.views[v].name);
+      if (it != by_name.end()) pose_of[v] = it->second;
+    }
+  } else {
     throw NumericalError("outlier rejection: " + std::to_string(cal.poses.size()) + " poses for " +
-                         std::to_string(obs.views.size()) + " views");
+                         std::to_string(obs.views.size()) + " views and no image names to match them");
+  }
   Residuals out(obs.views.size());
   for (size_t v = 0; v < obs.views.size(); ++v) {
     const View& view = obs.views[v];
     out[v].resize(view.points.size());
+    if (!pose_of[v]) continue;
     for (size_t i = 0; i < view.points.size(); ++i) {
       if (!view.present(static_cast<int>(i))) continue;
-      if (auto q = cal.project_board(cal.poses[v], board.points[i])) out[v][i] = view.points[i] - *q;
+      if (auto q = cal.project_board(*pose_of[v], board.points[i])) out[v][i] = view.points[i] - *q;
     }
   }
   return out;

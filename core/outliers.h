@@ -40,8 +40,9 @@ struct OutlierThreshold {
 // (not weight-normalised).
 using Residuals = std::vector<std::vector<std::optional<cv::Point2d>>>;
 
-// q_detected - cal.project_board(cal.poses[v], board.points[i]) for every present corner.
-// cal.poses must follow obs.views.
+// q_detected - cal.project_board(pose, board.points[i]) for every present corner. The pose
+// of view v is cal.poses[v] when there are as many poses as views, else the one whose
+// cal.image_names entry is the view's name (views without one get no residuals).
 Residuals reprojection_residuals(const Calibration& cal, const Board& board, const Observations& obs);
 
 // The threshold of the header comment over all present residuals. nullopt when fewer than
@@ -60,7 +61,7 @@ std::vector<int> mark_outliers(Observations& obs, const Residuals& residuals, do
 // are not sticky: a corner condemned by a spoilt first solution can come back). The result
 // is the last solve, with per_view_outliers = corners rejected per view in the inlier set it
 // was solved on (following obs.views). `solve` must return poses that follow its argument's
-// views.
+// views (or name them in image_names).
 Calibration solve_with_outlier_rejection(const Board& board, const Observations& obs,
                                          const std::function<Calibration(const Observations&)>& solve,
                                          const OutlierOptions& options = {});
