@@ -168,7 +168,8 @@ PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::S
     const auto f = initial.focal_from_vanishing_points(initial.pack(obs));
     if (!f)
       throw NumericalError("the focal length cannot be estimated from the vanishing points of the detected "
-                           "corners (1/f^2 <= 0); give --focal");
+                           "corners (1/f^2 <= 0): the views may be degenerate (nearly fronto-parallel boards, "
+                           "Ricolfe-Viala 2013 §III-I); give --focal or tilted views");
     focal = *f;
   }
 
@@ -187,6 +188,15 @@ PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::S
     focal = next;
     history.push_back(focal);
   }
+  // Distortion bends the lines of a fronto-parallel board so that their fits meet at finite
+  // points: judge degeneracy again on the corrected corners.
+  const ProjectiveConstraints corrected(board, out.corrected, image_size, copt);
+  int still = 0;
+  for (bool d : corrected.degenerate_views()) still += !d;
+  if (still == 0)
+    throw NumericalError("all " + std::to_string(obs.views.size()) +
+                         " views are degenerate for the paper correction: after correction their vanishing "
+                         "points are at infinity (nearly fronto-parallel boards, Ricolfe-Viala 2013 §III-I)");
   out.focal_estimated = !options.focal_px;
   out.focal_history = history;
   out.stats.iterations = evaluations;

@@ -28,7 +28,11 @@
 // distortion (the CAI only bounds it to ~10 %), and the correction inherits it.
 //
 // Degenerate views (§III-I): views whose vanishing points are all (nearly) at infinity are
-// excluded from J_FL with a warning; when every view is degenerate -> NumericalError.
+// excluded from J_FL with a warning; when every view is degenerate -> NumericalError. Lens
+// distortion bends the lines of a fronto-parallel board so that their fits meet at finite
+// points, so this is judged on the detected corners and again on the corrected ones; a focal
+// estimate that fails (1/f^2 <= 0), the usual symptom on distorted fronto-parallel views, is
+// a NumericalError too.
 #pragma once
 #include <optional>
 #include <string>
