@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# Speed benchmark: decal calibrate (each method) vs mrcal-calibrate-cameras (OPENCV8 and
+# splined) vs OpenCV calibrateCamera (rational model, C++: bench/opencv_calibrate.cc, no
+# Python start-up), on the same corners; medians of several runs and ratios side by side;
+# then decal batch --jobs 1 vs --jobs 2 throughput.
+#
+#   bench/speed.sh [BUILD_DIR]         (default build; needs decal and opencv_calibrate built)
+# Environment: REPS (runs per fast tool, default 5), SLOW_REPS (mrcal, default 3),
+#              D750_REPS (runs on the 186-view set, default 1 for mrcal and 3 for the rest),
+#              DATASETS ("sim15 sim60 d750" by default), BATCH_CAMERAS (default 8).
+# Data: simulated with decal simulate (equidistant fisheye fx 700 px, 1280x960, board 11x15
+# = 165 corners, 0.3 px noise, seed 1) with 15 and 60 views; and the 186-view ultra-wide set
+# /work/shared/data/mrcal-d750-samyang12mm (6016x4016, 10x10). Wall times of whole processes
+# (start-up, file reading and writing included) for every tool alike.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${1:-build}
+DECAL=$PWD/$BUILD/decal
+OCV=$PWD/$BUILD/opencv_calibrate
+REPS=${REPS:-5}
+SLOW_REPS=${SLOW_REPS:-3}
+DATASETS=${DATASETS:-"sim15 sim60 d750"}
+BATCH_CAMERAS=${BATCH_CAMERAS:-8}
+D750=${D750:-/work/shared/data/mrcal-d750-samyang12mm}
+for b in "$DECAL" "$OCV"; do [ -x "$b" ] || { echo "speed.sh: $b not built" >&2; exit 2; }; done
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+
+echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(uname -sr)"
+echo "decal $("$DECAL" --version | cut -d' ' -f2), mrcal $(dpkg-query -W -f='${Version}' mrcal 2>/dev/null), OpenCV $(pkg-config --modversion opencv4)"
+echo
+
+now() { date +%s.%N; }
+# median of the numbers on stdin
+median() { sort -g | awk '{a[NR]=$1} END {if (NR==0) print "nan"; else if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
+# time_runs N LOG CMD...: runs CMD N times (output to LOG), prints the median wall time, or
+# "fail" when a run fails
+time_runs() {
+  local n=$1 log=$2; shift 2
+  local times=()
+  for ((r = 0; r < n; r++)); do
+    local t0; t0=$(now)
+    if ! "$@" >"$log" 2>&1; then echo fail; return; fi
+    times+=("$(awk -v a="$t0" -v b="$(now)" 'BEGIN{printf "%.4f", b-a}')")
+  done
+  printf '%s\n' "${times[@]}" | median
+}
+
+# dataset -> corners, board flags, image size, mrcal focal / fov
+setup() {
+  case $1 in
+    sim15|sim60)
+      local n=${1#sim}
+      "$DECAL" simulate --lens equidistant --fx 700 --image-size 1280x960 --board 11x15 --spacing 20mm \
+        --images "$n" --test-images 0 --noise 0.3 --seed 1 --out "$T/$1" >/dev/null
+      CORNERS=$T/$1/corners.vnl; W=11; H=15; SPACING=20mm; SPACING_M=0.02; IW=1280; IH=960
+      FOCAL=700; FOV=110; GLOB='*' ;;
+    d750)
+      CORNERS=$D750/corners.vnl; W=10; H=10; SPACING=77mm; SPACING_M=0.077; IW=6016; IH=4016
+      FOCAL=1700; FOV=170; GLOB='frame*.JPG' ;;
+  esac
+}
+
+row() { printf '%-7s %-34s %10s %9s  %s\n' "$@"; }
+declare -A MED
+for ds in $DATASETS; do
+  setup "$ds"
+  reps=$REPS; slow=$SLOW_REPS
+  if [ "$ds" = d750 ]; then reps=${D750_REPS:-3}; slow=${D750_REPS:-1}; fi
+  views=$(grep -v '^#' "$CORNERS" | awk '{print $1}' | uniq | wc -l)
+  echo "== $ds: $views views x $((W * H)) corners, ${IW}x${IH}"
+  row dataset tool "median_s" "ratio" "(ratio = tool time / decal decoupled time; runs)"
+  CAL=("$DECAL" calibrate --quiet --corners "$CORNERS" --board "${W}x${H}" --spacing "$SPACING"
+       --image-size "${IW}x${IH}")
+  MED[decoupled]=$(time_runs "$reps" "$T/log" "${CAL[@]}" -o "$T/o.yaml")
+  MED[decoupled-paper]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --correction paper -o "$T/o.yaml")
+  MED[zhang]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --method zhang -o "$T/o.yaml")
+  MED[zhang-opencv8]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --method zhang --model opencv8 -o "$T/o.yaml")
+  MED[opencv-rational]=$(time_runs "$reps" "$T/log" "$OCV" --corners "$CORNERS" --board "${W}x${H}" \
+    --spacing "$SPACING" --image-size "${IW}x${IH}")
+  MED[opencv-rational-lu]=$(time_runs "$reps" "$T/log" "$OCV" --corners "$CORNERS" --board "${W}x${H}" \
+    --spacing "$SPACING" --image-size "${IW}x${IH}" --lu)
+  MR=(/usr/bin/mrcal-calibrate-cameras --corners-cache "$CORNERS" --focal "$FOCAL" --object-spacing "$SPACING_M"
+      --object-width-n "$W" --object-height-n "$H" --imagersize "$IW" "$IH" --outdir "$T")
+  MED[mrcal-opencv8]=$(time_runs "$slow" "$T/log" "${MR[@]}" --lensmodel LENSMODEL_OPENCV8 "$GLOB")
+  MED[mrcal-splined]=$(time_runs "$slow" "$T/log" "${MR[@]}" \
+    --lensmodel "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=$FOV" "$GLOB")
+  base=${MED[decoupled]}
+  for tool in decoupled decoupled-paper zhang zhang-opencv8 opencv-rational opencv-rational-lu mrcal-opencv8 mrcal-splined; do
+    m=${MED[$tool]}
+    n=$reps; case $tool in mrcal-*) n=$slow ;; esac
+    case $tool in decoupled|decoupled-paper|zhang|zhang-opencv8) label="decal calibrate $tool" ;;
+                  opencv-*) label="OpenCV calibrateCamera ${tool#opencv-}" ;;
+                  mrcal-*) label="mrcal-calibrate-cameras ${tool#mrcal-}" ;; esac
+    if [ "$m" = fail ] || [ "$base" = fail ]; then ratio=-; else ratio=$(awk -v a="$m" -v b="$base" 'BEGIN{printf "%.2fx", a/b}'); fi
+    row "$ds" "$label" "$m" "$ratio" "($n runs)"
+  done
+  eval "DECOUPLED_$ds=$base; ZHANG_$ds=${MED[zhang]}"
+  echo
+done
+
+if [[ " $DATASETS " == *" sim15 "* && " $DATASETS " == *" sim60 "* ]]; then
+  echo "== cost against views (sim60 / sim15 time; 4.00 = linear)"
+  awk -v a="$DECOUPLED_sim60" -v b="$DECOUPLED_sim15" 'BEGIN{ if (a+0>0 && b+0>0) printf "decal decoupled: %.2f\n", a/b }'
+  awk -v a="$ZHANG_sim60" -v b="$ZHANG_sim15" 'BEGIN{ if (a+0>0 && b+0>0) printf "decal zhang:     %.2f\n", a/b }'
+  echo
+fi
+
+echo "== decal batch throughput: $BATCH_CAMERAS cameras of 15 views x 165 corners (different seeds)"
+for ((k = 1; k <= BATCH_CAMERAS; k++)); do
+  "$DECAL" simulate --lens equidistant --fx 700 --image-size 1280x960 --board 11x15 --spacing 20mm \
+    --images 15 --test-images 0 --noise 0.3 --seed "$k" --out "$T/batch/cam$k" >/dev/null
+done
+B=("$DECAL" batch --quiet --board 11x15 --spacing 20mm --image-size 1280x960)
+j1=$(time_runs "$REPS" "$T/log" "${B[@]}" --jobs 1 --out-dir "$T/bo1" "$T"/batch/cam*)
+j2=$(time_runs "$REPS" "$T/log" "${B[@]}" --jobs 2 --out-dir "$T/bo2" "$T"/batch/cam*)
+awk -v a="$j1" -v b="$j2" -v n="$BATCH_CAMERAS" 'BEGIN{
+  printf "--jobs 1: %.3f s (%.2f cameras/s)\n--jobs 2: %.3f s (%.2f cameras/s)\nthroughput ratio jobs2/jobs1: %.2f\n", a, n/a, b, n/b, a/b }'
