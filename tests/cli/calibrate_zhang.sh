@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# End-to-end: `decal calibrate --method zhang` on Zhang's MSR data (samples/zhang) for the
+# three radial models reproduces paper 2 Table II (same tolerances as tests/zhang_table2_test.cc:
+# J within 0.5 %, alpha beta u0 v0 within 0.2 px, gamma within 0.02, k within 2 %), writes the
+# report JSON, the gate --max-rms exits 1 after writing its outputs, and `decal map` round-trips.
+# Usage: bash calibrate_zhang.sh DECAL_BINARY SOURCE_DIR
+set -u
+DECAL=${1:?usage: calibrate_zhang.sh DECAL_BINARY SOURCE_DIR}
+SRC=${2:?usage: calibrate_zhang.sh DECAL_BINARY SOURCE_DIR}
+DATA="$SRC/samples/zhang"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+BOARD=(--board 16x16 --object-points "$DATA/object-points-16x16.txt" --units in --image-size 640x480)
+
+# value KEY FILE: the first number after "KEY:" (scalar) or the first entries of its data (matrix).
+matrix() {  # KEY FILE -> the numbers of the matrix's data, one a line
+  awk -v key="$1:" '
+    $1 == key { inside = 1; next }
+    inside && /data:/ { sub(/.*\[/, ""); grab = 1 }
+    grab { line = $0; sub(/\].*/, "", line); gsub(/,/, " ", line); n = split(line, a, " ");
+           for (i = 1; i <= n; i++) print a[i]; if ($0 ~ /\]/) exit }' "$2"
+}
+scalar() { awk -v key="$1:" '$1 == key { print $2; exit }' "$2"; }
+near() {  # NAME GOT WANT TOL [rel]
+  awk -v g="$2" -v w="$3" -v t="$4" -v rel="${5:-}" 'BEGIN {
+    d = g - w; if (d < 0) d = -d; lim = (rel == "rel") ? t * (w < 0 ? -w : w) : t; exit !(d <= lim) }' ||
+    fail "$1 = $2, expected $3 +- $4 ${5:-}"
+}
+
+# model J alpha gamma u0 beta v0 k1 k2  (paper 2, Table II)
+while read -r model J alpha gamma u0 beta v0 k1 k2; do
+  out="$TMP/$model.yaml"
+  "$DECAL" calibrate --quiet --corners "$DATA/corners-16x16.vnl" "${BOARD[@]}" --method zhang --model "$model" \
+    -o "$out" --report "$TMP/$model.json" || fail "$model: decal calibrate exit $?"
+  [ -s "$TMP/$model.json" ] || fail "$model: no report"
+  mapfile -t K < <(matrix camera_matrix "$out")
+  mapfile -t k < <(matrix distortion_params "$out")
+  rms=$(scalar avg_reprojection_error "$out")
+  Jgot=$(awk -v r="$rms" 'BEGIN { printf "%.6f", r * r * 1280 }')
+  near "$model J" "$Jgot" "$J" 0.005 rel
+  near "$model alpha" "${K[0]}" "$alpha" 0.2
+  near "$model gamma" "${K[1]}" "$gamma" 0.02
+  near "$model u0" "${K[2]}" "$u0" 0.2
+  near "$model beta" "${K[4]}" "$beta" 0.2
+  near "$model v0" "${K[5]}" "$v0" 0.2
+  near "$model k1" "${k[0]}" "$k1" 0.02 rel
+  [ "$k2" = 0 ] || near "$model k2" "${k[1]}" "$k2" 0.02 rel
+  grep -q '"avg_reprojection_error": ' "$TMP/$model.json" || fail "$model: report lacks avg_reprojection_error"
+  grep -q '"rms_px": ' "$TMP/$model.json" || fail "$model: report lacks per-view RMS"
+done <<'TABLE'
+poly-r2-r4 144.88 832.5010 0.2046 303.9584 832.5309 206.5879 -0.2286 0.1903
+poly-r2 148.279 830.7340 0.2167 303.9583 830.7898 206.5692 -0.1984 0
+poly-r-r2 145.659 833.6623 0.2074 303.9771 833.6982 206.5520 -0.0215 -0.1565
+TABLE
+
+# poly-r2-r4's OpenCV coefficients are its own k1 k2 (exact copy).
+mapfile -t c < <(matrix distortion_coefficients "$TMP/poly-r2-r4.yaml")
+mapfile -t k < <(matrix distortion_params "$TMP/poly-r2-r4.yaml")
+[ "${c[0]}" = "${k[0]}" ] && [ "${c[1]}" = "${k[1]}" ] || fail "poly-r2-r4 opencv coefficients are not a copy"
+fitmax=$(scalar opencv_fit_max_px "$TMP/poly-r-r2.yaml")
+near "poly-r-r2 opencv fit max" "$fitmax" 0 0.02
+
+# --max-rms gate: exit 1, outputs still written.
+"$DECAL" calibrate --quiet --corners "$DATA/corners-16x16.vnl" "${BOARD[@]}" --method zhang -o "$TMP/gate.yaml" \
+  --max-rms 0.2 2>"$TMP/gate.err"
+rc=$?
+[ $rc = 1 ] || fail "--max-rms 0.2: exit $rc, expected 1"
+[ -s "$TMP/gate.yaml" ] || fail "--max-rms: YAML not written"
+grep -q "quality gate" "$TMP/gate.err" || fail "--max-rms: no message"
+
+# decal map: undistort then distort returns the input (poly-r-r2 analytic inverse).
+printf '0 0\n639 479\n320.5 240.25\n100 400\n' >"$TMP/pts"
+"$DECAL" map --calib "$TMP/poly-r-r2.yaml" --undistort <"$TMP/pts" >"$TMP/u" || fail "map --undistort"
+"$DECAL" map --calib "$TMP/poly-r-r2.yaml" --distort <"$TMP/u" >"$TMP/d" || fail "map --distort"
+paste "$TMP/pts" "$TMP/d" | awk '{ d = ($1-$3)^2 + ($2-$4)^2; if (d > 1e-18) { print "round trip", $0; bad = 1 } } END { exit bad }' ||
+  fail "map round trip above 1e-9 px"
+printf '1 2\nnot a number\n' | "$DECAL" map --calib "$TMP/poly-r-r2.yaml" --distort >"$TMP/o" 2>"$TMP/e"
+rc=$?
+[ $rc = 2 ] && grep -q "stdin:2:" "$TMP/e" && [ ! -s "$TMP/o" ] || fail "map bad line: exit $rc, $(cat "$TMP/e")"
+
+# Unknown model for zhang: exit 2.
+"$DECAL" calibrate --quiet --corners "$DATA/corners-16x16.vnl" "${BOARD[@]}" --method zhang --model rational \
+  -o "$TMP/x.yaml" 2>/dev/null
+[ $? = 2 ] && [ ! -e "$TMP/x.yaml" ] || fail "--method zhang --model rational should exit 2 without output"
+echo "calibrate_zhang: ok"
