@@ -78,6 +78,15 @@ std::string shell_quote(const std::vector<std::string>& argv) {
 
 std::optional<ResidualStats> cameramodel_residuals(const std::string& path, const MrcalTools& tools,
                                                    std::string* why) {
+  {  // Skip starting Python (~1 s) for files without a stored solve.
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (text.str().find("optimization_inputs") == std::string::npos) {
+      if (why) *why = path + ": no optimization_inputs";
+      return std::nullopt;
+    }
+  }
   TempDir dir("decal-mrcal-rms");
   ProcessResult r;
   try {
