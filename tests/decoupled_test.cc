@@ -357,3 +357,70 @@ TEST_CASE("decoupled calibration rejects bad options", "[decoupled]") {
   two.views.resize(2);
   CHECK_THROWS_AS(calibrate_decoupled(b, two, {640, 480}, CalibrateOptions{}), NumericalError);
 }
+
+#include <cstdio>
+#include <fstream>
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/calibration_yaml.h"
+#include "core/opencv_fit.h"
+
+TEST_CASE("decoupled YAML works with OpenCV and its opencv_fit figures are what OpenCV sees", "[decoupled]") {
+  const Board b = paper_board();
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.1, 2);
+  const Observations obs = observations_of(sim.train, b);
+  const Calibration cal = calibrate_decoupled(b, obs, {640, 480}, CalibrateOptions{});
+  const std::string path = std::string(DECAL_BINARY) + ".decoupled_yaml_test.yaml";
+  write_calibration_yaml(path, cal);
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  REQUIRE(fs.isOpened());
+  cv::Mat K, D;
+  fs["camera_matrix"] >> K;
+  fs["distortion_coefficients"] >> D;
+  const double rms_reported = double(fs["opencv_fit_rms_px"]), max_reported = double(fs["opencv_fit_max_px"]);
+  fs.release();
+  std::remove(path.c_str());
+  REQUIRE(K.rows == 3);
+  REQUIRE(D.total() == 8);
+  // The observed region: the samples the fit itself uses (core/opencv_fit.h).
+  const auto samples = opencv_fit_samples(cal, obs);
+  REQUIRE(samples.size() > 100);
+  std::vector<cv::Point3d> rays;
+  std::vector<cv::Point2d> pixels;
+  for (const auto& s : samples) {
+    rays.emplace_back(s.ray.x, s.ray.y, 1.0);
+    pixels.push_back(s.pixel);
+  }
+  // projectPoints with the YAML's K and coefficients vs decal's own model
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, projected);
+  double s2 = 0, mx = 0;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const double e = cv::norm(projected[i] - pixels[i]);
+    s2 += e * e;
+    mx = std::max(mx, e);
+  }
+  const double rms = std::sqrt(s2 / pixels.size());
+  CHECK(rms == Approx(rms_reported).epsilon(1e-6).margin(1e-9));
+  CHECK(mx == Approx(max_reported).epsilon(1e-6).margin(1e-9));
+  CHECK(rms_reported < 0.5);  // f = 750: measured 0.12 px (OpenCV's 8 coefficients, observed region)
+  // undistortPoints (iterated to convergence) then decal's projection: the same difference
+  // seen from the other side, equal to first order
+  std::vector<cv::Point2d> undist;
+  cv::undistortPoints(pixels, undist, K, D, cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-15));
+  double u2 = 0, round_trip = 0;
+  std::vector<cv::Point3d> back_rays;
+  for (const auto& u : undist) back_rays.emplace_back(u.x, u.y, 1.0);
+  std::vector<cv::Point2d> reprojected;
+  cv::projectPoints(back_rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, reprojected);
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    round_trip = std::max(round_trip, cv::norm(reprojected[i] - pixels[i]));
+    auto q = cal.project({undist[i].x, undist[i].y, 1.0});
+    REQUIRE(q);
+    u2 += (*q - pixels[i]).dot(*q - pixels[i]);
+  }
+  CHECK(round_trip < 1e-6);  // the TermCriteria made OpenCV's undistortion exact
+  CHECK(std::sqrt(u2 / pixels.size()) == Approx(rms_reported).epsilon(0.25));
+}
