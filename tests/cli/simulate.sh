@@ -87,4 +87,30 @@ LIST
 rc=$?
 [ $rc = 3 ] || fail "impossible lens exit $rc, expected 3"
 [ -e "$tmp/ortho/truth.yaml" ] && fail "impossible lens wrote output"
+# independent check of the camera model: with the distortion centre at the principal point and
+# no skew, the stereographic lens is exactly mrcal's LENSMODEL_STEREOGRAPHIC (also with fx != fy),
+# and the ideal positions are cv2.projectPoints with K.
+if /usr/bin/python3 -c 'import mrcal, cv2' 2>/dev/null; then
+  "$decal" simulate --lens stereographic --fx 750 --fy 740 --image-size 640x480 --board 11x15 \
+    --spacing 19.8mm --principal-point 318,243 --distortion-center 318,243 --out "$tmp/m" ||
+    fail "mrcal check simulation"
+  /usr/bin/python3 - "$tmp/m/truth.yaml" <<'PY' || fail "truth differs from mrcal/OpenCV projection"
+import sys, cv2, numpy as np, mrcal
+fs = cv2.FileStorage(sys.argv[1], cv2.FILE_STORAGE_READ)
+P = fs.getNode("object_points").mat()
+intr = np.array([fs.getNode(k).real() for k in ("fx", "fy", "cx", "cy")])
+K = np.array([[intr[0], 0, intr[2]], [0, intr[1], intr[3]], [0, 0, 1]])
+for key in ("train_views", "test_views"):
+    views = fs.getNode(key)
+    assert views.size() > 0
+    for i in range(views.size()):
+        v = views.at(i)
+        r, t = v.getNode("rvec").mat().ravel(), v.getNode("tvec").mat().ravel()
+        X = P @ cv2.Rodrigues(r)[0].T + t
+        d = np.abs(mrcal.project(X, "LENSMODEL_STEREOGRAPHIC", intr) - v.getNode("distorted_px").mat()).max()
+        u = np.abs(cv2.projectPoints(P, r, t, K, None)[0].reshape(-1, 2) - v.getNode("ideal_px").mat()).max()
+        if d > 1e-9 or u > 1e-9:
+            sys.exit("%s %d: mrcal %.3g px, projectPoints %.3g px" % (key, i, d, u))
+PY
+fi
 echo "simulate.sh: all checks passed"
