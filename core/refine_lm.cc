@@ -202,14 +202,21 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
   double lambda = 1e-3;
   Mat2X Ja;
   Mat26 Jb;
-  for (int it = 0; it < options.max_iterations; ++it) {
-    // Normal equations, block by block.
-    Eigen::MatrixXd U = Eigen::MatrixXd::Zero(m, m);
-    Eigen::VectorXd ga = Eigen::VectorXd::Zero(m);
-    std::vector<Mat6> V(nv, Mat6::Zero());
-    std::vector<Vec6> gb(nv, Vec6::Zero());
-    std::vector<Eigen::MatrixXd> W(nv, Eigen::MatrixXd::Zero(m, 6));
-    for (int v = 0; v < nv; ++v)
+  std::vector<Mat6> V(nv);
+  std::vector<Vec6> gb(nv);
+  std::vector<Eigen::MatrixXd> W(nv);
+  Eigen::MatrixXd U;
+  Eigen::VectorXd ga;
+  int n_residuals = 0;
+  // Normal equations, block by block, at the current parameters.
+  auto build = [&]() {
+    U = Eigen::MatrixXd::Zero(m, m);
+    ga = Eigen::VectorXd::Zero(m);
+    n_residuals = 0;
+    for (int v = 0; v < nv; ++v) {
+      V[v].setZero();
+      gb[v].setZero();
+      W[v] = Eigen::MatrixXd::Zero(m, 6);
       for (int j = 0; j < board.size(); ++j) {
         const double w = obs.views[v].weights[j];
         if (!(w > 0)) continue;
@@ -223,7 +230,12 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
         V[v].noalias() += w * Jb.transpose() * Jb;
         gb[v].noalias() += w * Jb.transpose() * e;
         W[v].noalias() += w * Jaf.transpose() * Jb;
+        n_residuals += 2;
       }
+    }
+  };
+  for (int it = 0; it < options.max_iterations; ++it) {
+    build();
     bool accepted = false;
     double step_rel = 0;
     for (int tries = 0; tries < 40 && !accepted; ++tries) {
@@ -288,11 +300,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
         res.iterations = it + 1;
         const bool small = decrease <= options.cost_tolerance * cost || step_rel <= options.step_tolerance;
         cost = *c2;
-        if (small) {
-          res.converged = true;
-          res.final_cost = cost;
-          return res;
-        }
+        if (small) res.converged = true;
       } else {
         lambda *= 4.0;
       }
@@ -300,10 +308,23 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
     if (!accepted) {  // no descent at any damping: at a minimum to machine precision
       res.converged = true;
       res.iterations = it;
-      break;
     }
+    if (res.converged) break;
   }
   res.final_cost = cost;
+  // Covariance of the free intrinsics: sigma^2 S^-1 with the undamped Schur complement.
+  res.free_intrinsics = L.free;
+  if (m > 0) {
+    build();
+    Eigen::MatrixXd S = U;
+    for (int v = 0; v < nv; ++v) {
+      Eigen::LDLT<Mat6> Vl(V[v]);
+      S.noalias() -= W[v] * Vl.solve(W[v].transpose());
+    }
+    const int dof = n_residuals - m - 6 * nv;
+    const double sigma2 = dof > 0 ? cost / dof : 0.0;
+    res.intrinsics_covariance = sigma2 * S.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
+  }
   return res;
 }
 

@@ -52,6 +52,11 @@ struct LmResult {
   int iterations = 0;
   double initial_cost = 0, final_cost = 0;  // J
   bool converged = false;                   // a tolerance was met (not the iteration cap)
+  // Free entries of the intrinsic vector (fx fy cx cy skew k.. c..) and their covariance
+  // sigma^2 S^-1 at the solution (S the Schur complement of J^T J on the intrinsics,
+  // sigma^2 = J / (residuals - parameters)): the poses' uncertainty is marginalised.
+  std::vector<int> free_intrinsics;
+  Eigen::MatrixXd intrinsics_covariance;
 };
 
 // Projection of board point P through `pose`, with the Jacobians

@@ -143,7 +143,8 @@ TEST_CASE("LM without noise converges to the truth and poses-only mode keeps K",
 }
 
 TEST_CASE("LM cost per iteration grows linearly with the number of views", "[zhang]") {
-  // Block-arrow solve: 40 views take about 4x the time of 10 (a dense solve would be ~64x).
+  // Block-arrow solve: 80 views take about 8x the time of 10 per iteration (a dense solve of
+  // the 6n + 7 parameters would be ~500x). Best of 3 runs against the machine's load.
   Calibration truth;
   truth.K = cv::Matx33d(700, 0, 320, 0, 700, 240, 0, 0, 1);
   truth.distortion = make_distortion_model("poly-r2-r4", {-0.2, 0.05});
@@ -161,8 +162,8 @@ TEST_CASE("LM cost per iteration grows linearly with the number of views", "[zha
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return dt / std::max(1, r.iterations);
   };
-  run(10);
-  const double t10 = run(10), t40 = run(40);
-  INFO("per iteration: 10 views " << t10 << " s, 40 views " << t40 << " s");
-  CHECK(t40 / t10 < 8.0);
+  double t10 = 1e9, t80 = 1e9;
+  for (int k = 0; k < 3; ++k) t10 = std::min(t10, run(10)), t80 = std::min(t80, run(80));
+  INFO("per iteration: 10 views " << t10 << " s, 80 views " << t80 << " s");
+  CHECK(t80 / t10 < 24.0);
 }
