@@ -397,3 +397,20 @@ TEST_CASE("a tilt range of zero gives fronto-parallel boards when asked", "[sim]
   CHECK(sim.test.empty());
   for (const SimulatedView& v : sim.train) CHECK(v.tilt_deg < 1e-5);
 }
+
+TEST_CASE("stereographic about an offset centre is exactly a one-parameter division model", "[sim]") {
+  // r_u = f tan(theta) = r_d / (1 - r_d^2 / (4 f^2)) for r_d = 2 f tan(theta/2): a Pixel-domain
+  // division model about c with lambda = -1/(4 f^2) (fx = fy, no skew) represents the lens.
+  SimulationSpec s = paper_spec();
+  s.skew = 0;
+  s.n_images = 3;
+  s.n_test_images = 0;
+  const Simulation sim = simulate(s);
+  const cv::Point2d c = s.distortion_centre;
+  for (const SimulatedView& v : sim.train)
+    for (size_t i = 0; i < v.ideal.size(); ++i) {
+      const cv::Point2d d = v.distorted[i] - c;
+      const cv::Point2d u = d * (1.0 / (1.0 - d.dot(d) / (4 * s.fx * s.fx)));
+      CHECK(cv::norm(c + u - v.ideal[i]) <= kPixelTol);
+    }
+}
