@@ -297,23 +297,27 @@ TermValues ProjectiveConstraints::evaluate(const std::vector<double>& x, std::ve
       for (int k : lines_[l].idx) gy[k] += 2 * f.n.dot(w.y[k] - f.m) * f.n;
   }
 
-  // J_CR
+  // J_CR (squared distances: one sqrt and one division per quadruple)
   for (const Quad& q : quads_) {
     const Vector2d& a = w.y[q.idx[0]];
     const Vector2d& b = w.y[q.idx[1]];
     const Vector2d& c = w.y[q.idx[2]];
     const Vector2d& d = w.y[q.idx[3]];
-    const double ac = (c - a).norm(), bd = (d - b).norm(), bc = (c - b).norm(), ad = (d - a).norm();
-    const double cr = ac * bd / (bc * ad);
+    const Vector2d ca = c - a, db = d - b, cb = c - b, da = d - a;
+    const double ac2 = ca.squaredNorm(), bd2 = db.squaredNorm(), bc2 = cb.squaredNorm(), ad2 = da.squaredNorm();
+    const double num = ac2 * bd2, den = bc2 * ad2;
+    const double inv = 1.0 / (num * den);
+    const double cr = std::sqrt(num * num * inv);  // sqrt(num / den)
     const double e = cr - q.cr_board;
     out.cross_ratio += q.weight * e * e;
     if (grad && (terms & kTermCrossRatio)) {
+      // d log cr = dac/ac + dbd/bd - dbc/bc - dad/ad, dac/ac = (c - a).d(c - a) / ac^2
       const double k = 2 * q.weight * e * cr;
-      const Vector2d uac = (c - a) / (ac * ac), ubd = (d - b) / (bd * bd), ubc = (c - b) / (bc * bc),
-                     uad = (d - a) / (ad * ad);
-      // d log cr = dac/ac + dbd/bd - dbc/bc - dad/ad
-      gy[q.idx[0]] += k * (-uac + uad);
-      gy[q.idx[1]] += k * (-ubd + ubc);
+      const double inv_ac2 = bd2 * den * inv, inv_bd2 = ac2 * den * inv;
+      const double inv_bc2 = ad2 * num * inv, inv_ad2 = bc2 * num * inv;
+      const Vector2d uac = ca * inv_ac2, ubd = db * inv_bd2, ubc = cb * inv_bc2, uad = da * inv_ad2;
+      gy[q.idx[0]] += k * (uad - uac);
+      gy[q.idx[1]] += k * (ubc - ubd);
       gy[q.idx[2]] += k * (uac - ubc);
       gy[q.idx[3]] += k * (ubd - uad);
     }

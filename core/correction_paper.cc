@@ -173,21 +173,31 @@ PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::S
     focal = *f;
   }
 
-  // Rounds: correct with the current focal length; re-estimate it from the corrected points.
+  // Rounds (estimated focal only): correct loosely (ftol focal_round_ftol) with the current
+  // focal length and re-estimate it from the corrected points, until it changes by less than
+  // focal_rtol; then the final correction to ftol_rel with the last estimate, warm-started
+  // from the last round's corrected points.
   std::vector<cv::Vec2d> history{focal};
   int evaluations = 0;
-  PaperCorrection out;
-  for (int round = 0;; ++round) {
-    const Observations previous = round > 0 ? out.corrected : Observations();
-    out = correct_with_focal(board, obs, image_size, options, focal, round > 0 ? &previous : nullptr);
-    evaluations += out.stats.iterations;
-    if (options.focal_px || round + 1 >= options.focal_rounds || !out.focal_after) break;
-    const cv::Vec2d next = *out.focal_after;
-    const double change = std::max(std::abs(next[0] - focal[0]) / focal[0], std::abs(next[1] - focal[1]) / focal[1]);
-    if (change < options.focal_rtol) break;
-    focal = next;
-    history.push_back(focal);
+  std::optional<Observations> start;
+  if (!options.focal_px) {
+    PaperCorrectionOptions loose = options;
+    loose.ftol_rel = std::max(options.ftol_rel, options.focal_round_ftol);
+    for (int round = 1; round < options.focal_rounds; ++round) {
+      const PaperCorrection r = correct_with_focal(board, obs, image_size, loose, focal, start ? &*start : nullptr);
+      evaluations += r.stats.iterations;
+      start = r.corrected;
+      if (!r.focal_after) break;
+      const cv::Vec2d next = *r.focal_after;
+      const double change =
+          std::max(std::abs(next[0] - focal[0]) / focal[0], std::abs(next[1] - focal[1]) / focal[1]);
+      focal = next;
+      history.push_back(focal);
+      if (change < options.focal_rtol) break;
+    }
   }
+  PaperCorrection out = correct_with_focal(board, obs, image_size, options, focal, start ? &*start : nullptr);
+  evaluations += out.stats.iterations;
   // Distortion bends the lines of a fronto-parallel board so that their fits meet at finite
   // points: judge degeneracy again on the corrected corners.
   const ProjectiveConstraints corrected(board, out.corrected, image_size, copt);

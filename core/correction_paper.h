@@ -4,11 +4,12 @@
 //  1. focal length: the one given, or the vanishing-point estimate of eq. 19-20 on the
 //     detected points (principal point at the image centre, no skew; two focal lengths).
 //     The distorted lines bias that estimate (measured: 390/530 px for a true 250 px
-//     stereographic lens), so when it is estimated, steps 2-3 are repeated with the estimate
-//     from the corrected points (the paper recomputes fx, fy inside J_FL, §III-G) until it
-//     changes by less than focal_rtol or focal_rounds corrections were run (the CAI is
-//     re-selected each round; its corners are the detected ones, the other corners start from
-//     the previous round's result);
+//     stereographic lens), so when it is estimated, steps 2-3 are run in rounds (the paper
+//     recomputes fx, fy inside J_FL, §III-G): a loose correction (ftol focal_round_ftol) with
+//     the current estimate, then the estimate from the corrected points, until it changes by
+//     less than focal_rtol or focal_rounds - 1 rounds were run; then the final correction with
+//     the last estimate. The CAI is re-selected each round; its corners are the detected ones,
+//     the others start from the previous round's result;
 //  2. central area of the image (CAI, §III-F): a present corner q with incidence angle
 //       theta = atan( sqrt( ((u - cu)/fx)^2 + ((v - cv)/fy)^2 ) ) < cai_deg
 //     (c = image centre) is held fixed; cai_radius_px = sqrt(fx fy) tan(cai_deg);
@@ -57,6 +58,7 @@ struct PaperCorrectionOptions {
   double max_seconds = 0;            // stop: wall time (0 = no limit)
   int focal_rounds = 4;              // estimated focal: at most this many corrections
   double focal_rtol = 0.01;          // ... stopping when fx, fy change less than this
+  double focal_round_ftol = 1e-3;    // ftol_rel of the rounds before the final correction
   int lbfgs_memory = 10;             // L-BFGS stored corrections (NLopt's default, 1.3e6 / n,
                                      // makes each step O(n^2) for thousands of unknowns)
   ConstraintOptions constraints;     // normalization_px is set to sqrt(fx fy)
@@ -68,7 +70,8 @@ struct PaperCorrection {
   TermValues before, after;          // per term (px^2, core/constraints.h weights)
   cv::Vec2d focal_px{0, 0};          // (fx, fy) used for the CAI and the normalisation
   bool focal_estimated = false;      // from the vanishing points (else given)
-  std::vector<cv::Vec2d> focal_history;  // per round (the first from the detected points)
+  std::vector<cv::Vec2d> focal_history;  // per round (the first from the detected points, the
+                                         // last the one used)
   std::optional<cv::Vec2d> focal_after;  // vanishing-point estimate on the corrected points
   std::vector<int> degenerate_views; // excluded from J_FL
   std::vector<std::string> warnings; // one line each, for "decal: warning: ..."
