@@ -7,6 +7,8 @@
 // approximation of decal's native model, the one the YAML's distortion_coefficients carry.
 // Numbers are written with %.17g (mrcal's C writer prints only 6 decimals).
 // Extrinsics are the identity (rt_cam_ref = 0): the camera is the reference frame.
+// A comment line "# reprojection RMS of the calibration (native model): X px" carries the
+// calibration's RMS (decal validate reads it back as decal_rms_px).
 //
 // What is lost, stated in the file's comment:
 //   - the OpenCV fit of the native model (opencv_fit_rms_px / opencv_fit_max_px);

@@ -12,7 +12,7 @@ namespace decal::validate {
 
 struct DiffPlotOptions {
   std::string title;
-  double vmax_px = 1.0;       // top of the colour scale
+  double vmax_px = 1.0;       // top of the colour scale (values above it saturate)
   bool show_focus_circle = false;
   int max_width_px = 960;     // the imager is drawn scaled down to at most this width
 };

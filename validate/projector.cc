@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -158,6 +159,13 @@ LoadedModel load_model(const std::string& path) {
   } else {
     out.projector = make_mrcal_projector(text, path);
     out.is_cameramodel = true;
+    // decal's own export (core/cameramodel_io) states its calibration's RMS in a comment.
+    const std::string tag = "# reprojection RMS of the calibration (native model): ";
+    if (const size_t at = text.find(tag); at != std::string::npos) {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str() + at + tag.size(), &end);
+      if (end != text.c_str() + at + tag.size() && std::isfinite(v)) out.reprojection_rms_px = v;
+    }
   }
   return out;
 }

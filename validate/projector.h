@@ -36,8 +36,9 @@ std::unique_ptr<Projector> make_decal_projector(const Calibration& cal);
 std::unique_ptr<Projector> make_mrcal_projector(const std::string& text, const std::string& name);
 
 // A model to check, loaded from a file: decal's YAML (%YAML:1.0 ...) or an mrcal
-// .cameramodel. reprojection_rms_px is decal's avg_reprojection_error for a YAML, and
-// empty for a .cameramodel (its optimization_inputs are read separately, see mrcal_fit.h).
+// .cameramodel. reprojection_rms_px is decal's avg_reprojection_error for a YAML, the RMS
+// that decal's own .cameramodel export states in its comment, else empty (an mrcal model's
+// optimization_inputs are read separately, see mrcal_fit.h).
 struct LoadedModel {
   std::unique_ptr<Projector> projector;
   std::optional<double> reprojection_rms_px;

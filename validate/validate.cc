@@ -40,7 +40,7 @@ ValidationResult run_validation(const ValidateOptions& opt) {
   r.calib_lensmodel = m0.projector->lensmodel();
   r.calib_fxycxy = m0.projector->fxycxy();
   r.decal_rms_px = m0.reprojection_rms_px;
-  if (m0.is_cameramodel) {
+  if (m0.is_cameramodel && !r.decal_rms_px) {
     std::string why;
     if (auto s = cameramodel_residuals(opt.calib_path, opt.tools, &why)) r.decal_rms_px = s->rms_px;
     else r.notes.push_back("decal_rms_px unavailable: " + why);
@@ -98,13 +98,23 @@ ValidationResult run_validation(const ValidateOptions& opt) {
   observed.fit_cells = r.observed_cells;
   r.observed_diff = projection_diff(*m0.projector, *fit.projector, observed);
   r.observed = diff_stats(r.observed_diff, &r.observed_cells);
-  r.pass = std::isfinite(r.observed.rms) && r.observed.rms <= opt.tolerance_px;
+  // A model that cannot project where the data was is not validated there: more than 5 %
+  // of the observed cells missing fails the verdict whatever the RMS of the others.
+  const int observed_total = r.observed.cells + r.observed.missing;
+  const bool too_many_missing = r.observed.missing > 0.05 * observed_total;
+  if (r.observed.missing > 0)
+    r.notes.push_back(std::to_string(r.observed.missing) + " of " + std::to_string(observed_total) +
+                      " observed cells have no difference (a model failed to unproject or project there)");
+  r.pass = std::isfinite(r.observed.rms) && r.observed.rms <= opt.tolerance_px && !too_many_missing;
 
   if (opt.plots_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*opt.plots_dir, ec);
     if (ec) throw InputError(*opt.plots_dir, 0, "cannot create directory: " + ec.message());
-    const double vmax = nice_ceiling(std::max(opt.tolerance_px, std::isfinite(r.observed.max) ? r.observed.max : 0.0));
+    // The scale tops at the observed region's largest difference, but at no less than a
+    // quarter of the tolerance (so that differences far inside it do not look alarming).
+    const double vmax =
+        nice_ceiling(std::max(opt.tolerance_px / 4, std::isfinite(r.observed.max) ? r.observed.max : 0.0));
     DiffPlotOptions po;
     po.vmax_px = vmax;
     po.title = "|q_mrcal - q_calib| px; rotation fitted on the observed region (white): RMS " +

@@ -8,7 +8,8 @@
 //                    comparable with mrcal.projection_diff(use_uncertainties=False)
 //   observed figure  the same with the rotation fitted on the cells inside the convex hull
 //                    of the observed corners, RMS/max over those cells: the verdict's figure
-//   verdict          pass when observed RMS <= tolerance_px
+//   verdict          pass when observed RMS <= tolerance_px and at most 5 % of the observed
+//                    cells lack a difference (a model failed to unproject/project there)
 #pragma once
 #include <optional>
 #include <string>

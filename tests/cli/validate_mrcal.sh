@@ -78,6 +78,16 @@ assert abs(r['delta_cx'] + 1.5) < 1e-9, r['delta_cx']
 assert r['verdict'] == 'pass' and r['mrcal_lensmodel'] == 'LENSMODEL_OPENCV8'
 PYEOF
 
+# 2b. The same corners split over two --corners files give the same figures
+{ head -2 "$T/corners.vnl"; sed -n '3,322p' "$T/corners.vnl"; } > "$T/a.vnl"
+{ head -2 "$T/corners.vnl"; sed -n '323,642p' "$T/corners.vnl"; } > "$T/b.vnl"
+"$DECAL" validate --calib "$T/truth.cameramodel" --mrcal-model "$T/perturbed.cameramodel" --board 10x8 --spacing 30mm \
+  --image-size 640x480 --corners "$T/a.vnl" --corners "$T/b.vnl" --tolerance-px 100 --report "$T/split.json" \
+  > /dev/null 2> "$T/err.txt" || fail "split corners: $(cat "$T/err.txt")"
+a=$(grep observed_diff_rms_px "$T/r.json"); b=$(grep observed_diff_rms_px "$T/split.json")
+[ "$a" = "$b" ] || fail "split corners changed the observed figure: $a / $b"
+grep -q '"views": 8,' "$T/split.json" || fail "split corners: not 8 views"
+
 # 3. Gate and missing mrcal
 "$DECAL" validate --calib "$T/truth.cameramodel" --mrcal-model "$T/perturbed.cameramodel" $BOARD \
   --tolerance-px 0.01 --report "$T/gate.json" > "$T/out.txt" 2> "$T/err.txt"
@@ -131,8 +141,19 @@ print('exported .cameramodel vs cv2.projectPoints: max %.3g px' % err)
 assert err < 1e-6
 PYEOF
   "$DECAL" validate --calib "$T/cal.yaml" --mrcal-model "$T/truth.cameramodel" $BOARD --tolerance-px 100 \
-    > "$T/out.txt" 2> "$T/err.txt" || fail "validate of decal's YAML: $(cat "$T/err.txt")"
+    --report "$T/yaml.json" > "$T/out.txt" 2> "$T/err.txt" || fail "validate of decal's YAML: $(cat "$T/err.txt")"
   cat "$T/out.txt"
+  "$DECAL" validate --calib "$T/cal.cameramodel" --mrcal-model "$T/truth.cameramodel" $BOARD --tolerance-px 100 \
+    --report "$T/export.json" > /dev/null 2> "$T/err.txt" || fail "validate of decal's export: $(cat "$T/err.txt")"
+  $PY - "$T" <<'PYEOF' || exit 1
+import sys, json
+out = sys.argv[1]
+y = json.load(open(out + '/yaml.json')); e = json.load(open(out + '/export.json'))
+print('native model vs truth: observed %.4f px; OPENCV8 export vs truth: observed %.4f px' %
+      (y['observed_diff_rms_px'], e['observed_diff_rms_px']))
+assert y['decal_rms_px'] is not None and abs(y['decal_rms_px'] - e['decal_rms_px']) < 1e-12, 'export must carry the RMS'
+assert y['observed_diff_rms_px'] < 0.3, 'decal should recover the simulated truth'
+PYEOF
 else
   echo "NOTE: decal calibrate --cameramodel not available yet: export checked by the [validate] unit tests only"
 fi
