@@ -29,10 +29,10 @@ const char* kUsage =
     "per coordinate, default 0; a fraction --outliers of the corners moved by 5-50 px),\n"
     "DIR/test-corners.vnl (--test-images views, default 5, noise only; not written for 0) and\n"
     "DIR/truth.yaml (K, lens, centre, per-view poses, ideal pin-hole and noise-free distorted\n"
-    "position of every corner, outlier mask). Defaults: fy = fx, skew 0, principal point and\n"
-    "distortion centre at the image centre ((W-1)/2, (H-1)/2), seed 1. The same flags give\n"
-    "byte-identical files. Exit 2 on a bad value, 3 when no valid pose can be drawn (the lens\n"
-    "cannot image the board inside the image).\n";
+    "position of every corner, outlier mask). Defaults: fy = fx, skew 0, principal point at the\n"
+    "image centre ((W-1)/2, (H-1)/2), distortion centre at the principal point, seed 1. The same\n"
+    "flags give byte-identical files. Exit 2 on a bad value, 3 when no valid pose can be drawn\n"
+    "(the lens cannot image the board inside the image).\n";
 
 cv::Point2d parse_point(const Args& a, const std::string& flag, const cv::Point2d& fallback) {
   if (!a.has(flag)) return fallback;
@@ -60,7 +60,7 @@ int run(const std::vector<std::string>& argv) {
   SimulationSpec s = default_spec(*lens, a.get_double("fx"), w, h, board_from_args(a));
   s.fy = a.get_double_or("fy", s.fx);
   s.principal_point = parse_point(a, "principal-point", s.principal_point);
-  s.distortion_centre = parse_point(a, "distortion-center", s.distortion_centre);
+  s.distortion_centre = parse_point(a, "distortion-center", s.principal_point);  // a centred lens unless told
   s.skew = a.get_double_or("skew", 0.0);
   s.n_images = static_cast<int>(std::max(-1L, std::min(a.get_int_or("images", 15), 1000000L)));
   s.n_test_images = static_cast<int>(std::max(-1L, std::min(a.get_int_or("test-images", 5), 1000000L)));
