@@ -30,7 +30,9 @@ double smallest_positive_root(double a, double b) {
 }  // namespace
 
 RadialPolyModel::RadialPolyModel(std::string name, std::vector<int> exponents)
-    : name_(std::move(name)), exponents_(std::move(exponents)), k_(exponents_.size(), 0.0) {}
+    : name_(std::move(name)), exponents_(std::move(exponents)), k_(exponents_.size(), 0.0) {
+  update_limits();
+}
 
 std::vector<std::string> RadialPolyModel::param_names() const {
   std::vector<std::string> n;
@@ -45,32 +47,37 @@ void RadialPolyModel::set_params(const std::vector<double>& p) {
   for (double v : p)
     if (!std::isfinite(v)) throw InputError(name_ + ": parameters must be finite");
   k_ = p;
+  update_limits();
 }
+
+namespace {
+double ipow(double r, int e) {
+  double v = 1.0;
+  for (int i = 0; i < e; ++i) v *= r;
+  return v;
+}
+}  // namespace
 
 double RadialPolyModel::f(double r) const {
   double v = 1.0;
-  for (size_t i = 0; i < k_.size(); ++i) v += k_[i] * std::pow(r, exponents_[i]);
+  for (size_t i = 0; i < k_.size(); ++i) v += k_[i] * ipow(r, exponents_[i]);
   return v;
 }
 
 double RadialPolyModel::radial_derivative(double r) const {
   double v = 1.0;
-  for (size_t i = 0; i < k_.size(); ++i) v += (exponents_[i] + 1) * k_[i] * std::pow(r, exponents_[i]);
+  for (size_t i = 0; i < k_.size(); ++i) v += (exponents_[i] + 1) * k_[i] * ipow(r, exponents_[i]);
   return v;
 }
 
-double RadialPolyModel::max_ideal_radius() const {
+void RadialPolyModel::update_limits() {
   // F'(r) = 1 + b s + a s^2 with s = r^e: (e+1) k1 and (2e+1) k2.
   const int e = exponents_[0];
   const double b = (e + 1) * k_[0];
   const double a = k_.size() > 1 ? (exponents_[1] + 1) * k_[1] : 0.0;
   const double s = smallest_positive_root(a, b);
-  return std::isinf(s) ? kInf : std::pow(s, 1.0 / e);
-}
-
-double RadialPolyModel::max_distorted_radius() const {
-  const double r = max_ideal_radius();
-  return std::isinf(r) ? kInf : radial(r);
+  max_ideal_radius_ = std::isinf(s) ? kInf : std::pow(s, 1.0 / e);
+  max_distorted_radius_ = std::isinf(max_ideal_radius_) ? kInf : radial(max_ideal_radius_);
 }
 
 std::optional<cv::Point2d> RadialPolyModel::distort(const cv::Point2d& ideal) const {
@@ -146,7 +153,8 @@ std::optional<cv::Point2d> RadialPolyModel::distort_with_jacobians(const cv::Poi
     if (r > 0.0) {
       // f'(r)/r = sum k_i e_i r^(e_i - 2); the u u^T factor keeps it bounded as r -> 0.
       double fp_over_r = 0.0;
-      for (size_t i = 0; i < k_.size(); ++i) fp_over_r += k_[i] * exponents_[i] * std::pow(r, exponents_[i] - 2);
+      for (size_t i = 0; i < k_.size(); ++i)
+        fp_over_r += exponents_[i] == 1 ? k_[i] / r : k_[i] * exponents_[i] * ipow(r, exponents_[i] - 2);
       const Eigen::Vector2d uv(u.x, u.y);
       J += fp_over_r * uv * uv.transpose();
     }
@@ -156,7 +164,7 @@ std::optional<cv::Point2d> RadialPolyModel::distort_with_jacobians(const cv::Poi
   if (d_out_d_params) {
     d_out_d_params->resize(2, static_cast<Eigen::Index>(k_.size()));
     for (size_t i = 0; i < k_.size(); ++i) {
-      const double re = std::pow(r, exponents_[i]);
+      const double re = ipow(r, exponents_[i]);
       (*d_out_d_params)(0, i) = u.x * re;
       (*d_out_d_params)(1, i) = u.y * re;
     }
@@ -178,7 +186,8 @@ std::optional<double> solve_ma_chen_moore_cubic(double r_d, double k1, double k2
   const double p = k1 * r_d;
   const double q = k2 * r_d * r_d;
   const double s_max = r_max / r_d;
-  std::vector<C> roots;
+  C roots[3];
+  int n_roots = 0;
   const double disc_q0 = 1.0 + 4.0 * p;  // quadratic p s^2 + s - 1 = 0
   const double s0 = disc_q0 >= 0.0 ? 2.0 / (1.0 + std::sqrt(disc_q0)) : 0.0;
   const double g1 = 1.0 + 2.0 * p * s0;  // d/ds (s + p s^2) at s0
@@ -187,26 +196,33 @@ std::optional<double> solve_ma_chen_moore_cubic(double r_d, double k1, double k2
     // s + p s^2 + q s^3 = 1 at q = 0 (closed form; error O(q^3)).
     const double s1 = -s0 * s0 * s0 / g1;
     const double s2 = -(2.0 * p * s1 * s1 + 6.0 * s0 * s0 * s1) / (2.0 * g1);
-    roots.emplace_back(s0 + q * s1 + q * q * s2, 0.0);
+    roots[n_roots++] = C(s0 + q * s1 + q * q * s2, 0.0);
   } else {
-    const C radicand(4.0 * q - p * p + 18.0 * p * q * y + 27.0 * y * y * q * q - 4.0 * y * p * p * p, 0.0);
+    const double radicand = 4.0 * q - p * p + 18.0 * p * q * y + 27.0 * y * y * q * q - 4.0 * y * p * p * p;
+    const double A = 36.0 * p * q + 108.0 * y * q * q - 8.0 * p * p * p;
     // Either square root gives the same three roots (E1 <-> E2 swap); take the sign that
     // avoids cancellation in E1 (it is ~0 e.g. when p^2 = 3q and the other sign is used).
-    const C A(36.0 * p * q + 108.0 * y * q * q - 8.0 * p * p * p, 0.0);
-    const C Bq = 12.0 * std::sqrt(3.0) * q * std::sqrt(radicand);
-    const C inner = std::abs(A + Bq) >= std::abs(A - Bq) ? A + Bq : A - Bq;
-    const C E1 = std::pow(inner, 1.0 / 3.0);
-    if (std::abs(E1) == 0.0) return std::nullopt;
+    C E1;
+    if (radicand >= 0.0) {  // one real root: real arithmetic (cube root of a real number)
+      const double B = 12.0 * std::sqrt(3.0) * q * std::sqrt(radicand);
+      E1 = C(std::cbrt(std::abs(A + B) >= std::abs(A - B) ? A + B : A - B), 0.0);
+    } else {  // three real roots: principal cube root of A + iB in polar form (|A + iB| = |A - iB|)
+      const double B = 12.0 * std::sqrt(3.0) * q * std::sqrt(-radicand);
+      const double mod = std::cbrt(std::sqrt(A * A + B * B)), arg = std::atan2(B, A) / 3.0;
+      E1 = C(mod * std::cos(arg), mod * std::sin(arg));
+    }
+    if (E1 == C(0.0, 0.0)) return std::nullopt;
     const C E2 = (p * p - 3.0 * q) / (q * E1);
     const C a = E1 / (6.0 * q), b = 2.0 * E2 / 3.0, shift(-p / (3.0 * q), 0.0);
     const C j(0.0, 1.0);
-    roots.push_back(a + b + shift);
-    roots.push_back(-a / 2.0 - b / 2.0 + shift + (std::sqrt(3.0) / 2.0) * (a - b) * j);
-    roots.push_back(-a / 2.0 - b / 2.0 + shift - (std::sqrt(3.0) / 2.0) * (a - b) * j);
+    roots[n_roots++] = a + b + shift;
+    roots[n_roots++] = -a / 2.0 - b / 2.0 + shift + (std::sqrt(3.0) / 2.0) * (a - b) * j;
+    roots[n_roots++] = -a / 2.0 - b / 2.0 + shift - (std::sqrt(3.0) / 2.0) * (a - b) * j;
   }
   // Keep real, non-negative roots inside the valid domain; pick the one closest to r_d (s = 1).
   std::optional<double> best;
-  for (const C& s : roots) {
+  for (int i = 0; i < n_roots; ++i) {
+    const C& s = roots[i];
     if (std::abs(s.imag()) > 1e-7 * std::max(1.0, std::abs(s.real()))) continue;
     if (s.real() < 0.0 || !(s.real() <= s_max)) continue;
     if (!best || std::abs(s.real() - 1.0) < std::abs(*best - 1.0)) best = s.real();

@@ -47,9 +47,9 @@ class RadialPolyModel : public DistortionModel, public DifferentiableDistortion 
   double radial(double r) const { return r * f(r); }  // F(r)
   double radial_derivative(double r) const;           // F'(r)
   // r_max of the header (ideal radius), +infinity when F is increasing everywhere.
-  double max_ideal_radius() const;
+  double max_ideal_radius() const { return max_ideal_radius_; }
   // F(r_max): distorted radii at or beyond it have no valid inverse (+infinity if none).
-  double max_distorted_radius() const;
+  double max_distorted_radius() const { return max_distorted_radius_; }
 
   std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const override;
   std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;
@@ -72,9 +72,11 @@ class RadialPolyModel : public DistortionModel, public DifferentiableDistortion 
                                                     Eigen::Matrix2d* d_out_d_centre) const override;
 
  private:
+  void update_limits();  // caches r_max and F(r_max) when the parameters change
   std::string name_;
   std::vector<int> exponents_;
   std::vector<double> k_;
+  double max_ideal_radius_ = 0, max_distorted_radius_ = 0;
 };
 
 class PolyR2Model : public RadialPolyModel {
