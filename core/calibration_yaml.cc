@@ -42,6 +42,14 @@ cv::Mat row_matrix(const std::vector<double>& v) {
   return cv::Mat(1, static_cast<int>(v.size()), CV_64F, const_cast<double*>(v.data())).clone();
 }
 
+// Row-major elements of a CV_64F matrix (MatIterator divides by zero on an empty one).
+std::vector<double> elements(const cv::Mat& m) {
+  std::vector<double> v;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) v.push_back(m.at<double>(r, c));
+  return v;
+}
+
 // ---- reading helpers: every problem names the file and the key -------------------------
 
 class YamlReader {
@@ -136,7 +144,7 @@ class YamlReader {
 };
 
 std::vector<double> opencv8_from(const YamlReader& y, const cv::Mat& d) {
-  const std::vector<double> v(d.begin<double>(), d.end<double>());
+  const std::vector<double> v = elements(d);
   if (d.rows != 1 && d.cols != 1) y.fail("distortion_coefficients", "is not a vector");
   const size_t n = v.size();
   if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
@@ -293,7 +301,7 @@ Calibration read_calibration_yaml(const std::string& path) {
   const bool need_views = decal && frames.value_or(0) > 0;
   const int rows = frames.value_or(-1);
   if (auto e = y.matrix("per_view_reprojection_errors", need_views, rows, 1))
-    cal.per_view_rms.assign(e->begin<double>(), e->end<double>());
+    cal.per_view_rms = elements(*e);
   if (auto x = y.matrix("extrinsic_parameters", need_views, rows, 6)) {
     for (int i = 0; i < x->rows; ++i) {
       Pose p;
@@ -346,7 +354,7 @@ Calibration read_calibration_yaml(const std::string& path) {
   if (model && *model != "none") {
     const auto params = y.matrix("distortion_params", false, 1, -1);
     const std::vector<double> p =
-        params ? std::vector<double>(params->begin<double>(), params->end<double>()) : std::vector<double>{};
+        params ? elements(*params) : std::vector<double>{};
     const std::string domain = y.text("distortion_domain", decal).value_or("normalized");
     cv::Point2d centre(0, 0);
     if (auto c = y.matrix("distortion_center", false, 1, 2)) centre = {c->at<double>(0), c->at<double>(1)};

@@ -369,3 +369,21 @@ TEST_CASE("writing is atomic and reports the path", "[yaml]") {
   bad.per_view_rms.pop_back();
   CHECK_THROWS_AS(format_calibration_yaml(bad), InputError);
 }
+
+TEST_CASE("a calibration without views or distortion model round trips", "[yaml]") {
+  Calibration c;  // empty matrices and sequences must read back (MatIterator on 0xN divides by 0)
+  c.image_width = 320;
+  c.image_height = 200;
+  c.method = "zhang";
+  c.K = cv::Matx33d(300, 0, 160, 0, 300, 100, 0, 0, 1);
+  const std::string path = tmp_path("empty.yaml");
+  write_calibration_yaml(path, c);
+  const Calibration r = read_calibration_yaml(path);
+  std::remove(path.c_str());
+  CHECK(r.poses.empty());
+  CHECK(r.per_view_rms.empty());
+  CHECK(r.image_names.empty());
+  CHECK_FALSE(r.distortion);
+  CHECK(r.K(0, 2) == 160);
+  CHECK(r.opencv8 == std::vector<double>(8, 0.0));
+}
