@@ -30,32 +30,34 @@ std::string fmt(const char* f, double v) {
 
 // Maps a region of pixel coordinates onto a canvas kPlotWidth wide, below a title band.
 struct Canvas {
-  cv::Mat img;
-  cv::Point2d origin;  // pixel coordinates of the canvas' top-left plot corner
+  cv::Mat img;         // the whole PNG: title band + plot area
+  cv::Mat area;        // the plot area (a view into img below the title band); drawing clips to it
+  cv::Point2d origin;  // pixel coordinates of the plot area's top-left corner
   double scale = 1;    // canvas px per pixel
 
   Canvas(const cv::Rect2d& region, const std::string& title) {
     scale = kPlotWidth / region.width;
     origin = region.tl();
-    const int h = static_cast<int>(std::ceil(region.height * scale)) + kTitleBand;
-    img = cv::Mat(h, kPlotWidth, CV_8UC3, kWhite);
+    const int h = static_cast<int>(std::ceil(region.height * scale));
+    img = cv::Mat(h + kTitleBand, kPlotWidth, CV_8UC3, kWhite);
+    area = img(cv::Rect(0, kTitleBand, kPlotWidth, h));
     cv::putText(img, title, cv::Point(10, 27), kFont, 0.6, kBlack, 1, cv::LINE_AA);
   }
   // Pixel (0,0)-centre convention: pixel p covers [p-0.5, p+0.5].
   cv::Point2d map(const cv::Point2d& q) const {
-    return {(q.x - origin.x + 0.5) * scale, (q.y - origin.y + 0.5) * scale + kTitleBand};
+    return {(q.x - origin.x + 0.5) * scale, (q.y - origin.y + 0.5) * scale};
   }
   cv::Point fixed(const cv::Point2d& c) const {  // for cv:: drawing with kShift
     return {static_cast<int>(std::lround(c.x * (1 << kShift))), static_cast<int>(std::lround(c.y * (1 << kShift)))};
   }
   void line(const cv::Point2d& a, const cv::Point2d& b, const cv::Scalar& col, int w = 1) {
-    cv::line(img, fixed(a), fixed(b), col, w, cv::LINE_AA, kShift);
+    cv::line(area, fixed(a), fixed(b), col, w, cv::LINE_AA, kShift);
   }
   void dot(const cv::Point2d& a, double r, const cv::Scalar& col) {
-    cv::circle(img, fixed(a), static_cast<int>(std::lround(r * (1 << kShift))), col, cv::FILLED, cv::LINE_AA, kShift);
+    cv::circle(area, fixed(a), static_cast<int>(std::lround(r * (1 << kShift))), col, cv::FILLED, cv::LINE_AA, kShift);
   }
   void outline(const cv::Size& image) {
-    cv::rectangle(img, fixed(map({-0.5, -0.5}) ), fixed(map({image.width - 0.5, image.height - 0.5})), kBlack, 1,
+    cv::rectangle(area, fixed(map({-0.5, -0.5})), fixed(map({image.width - 0.5, image.height - 0.5})), kBlack, 1,
                   cv::LINE_AA, kShift);
   }
 };
@@ -123,11 +125,11 @@ cv::Mat plot_residuals(const Observations& obs, const Residuals& res,
   }
   // scale bar, bottom left: a round number of residual pixels
   const double bar_px = round_down_125(0.1 * kPlotWidth / canvas_per_px_residual);
-  const cv::Point2d b0(20, c.img.rows - 20), b1(20 + bar_px * canvas_per_px_residual, c.img.rows - 20);
+  const cv::Point2d b0(20, c.area.rows - 20), b1(20 + bar_px * canvas_per_px_residual, c.area.rows - 20);
   c.line(b0, b1, kBlack, 2);
   c.line(b0 + cv::Point2d(0, -5), b0 + cv::Point2d(0, 5), kBlack, 2);
   c.line(b1 + cv::Point2d(0, -5), b1 + cv::Point2d(0, 5), kBlack, 2);
-  cv::putText(c.img, fmt("%g px residual", bar_px), cv::Point(static_cast<int>(b1.x) + 10, c.img.rows - 14), kFont,
+  cv::putText(c.area, fmt("%g px residual", bar_px), cv::Point(static_cast<int>(b1.x) + 10, c.area.rows - 14), kFont,
               0.5, kBlack, 1, cv::LINE_AA);
   return c.img;
 }
@@ -185,41 +187,78 @@ cv::Mat plot_magnitude(const Observations& obs, const Residuals& res, double thr
   return c.img;
 }
 
-cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Size image) {
-  std::vector<std::pair<cv::Point2d, cv::Point2d>> pairs;
-  // the region: the imager and the corrected points, at most 3 image sizes about the centre
-  const cv::Point2d centre((image.width - 1) / 2.0, (image.height - 1) / 2.0);
-  cv::Rect2d region(-0.5, -0.5, image.width, image.height);
-  const cv::Rect2d limit(centre.x - 1.5 * image.width, centre.y - 1.5 * image.height, 3.0 * image.width,
-                         3.0 * image.height);
-  int off_canvas = 0;
-  for (const View& v : obs.views)
-    for (size_t i = 0; i < v.points.size(); ++i) {
-      if (!v.present(static_cast<int>(i))) continue;
-      const auto x = cal.unproject(v.points[i]);
-      if (!x) continue;
-      const cv::Point2d qo = apply_K(cal.K, *x);
-      if (!limit.contains(qo)) {
-        ++off_canvas;
-        continue;
-      }
-      pairs.emplace_back(v.points[i], qo);
-      region |= cv::Rect2d(qo.x, qo.y, 0, 0);
+// The view whose present corners span the largest convex hull (the most of the field).
+size_t widest_view(const Observations& obs) {
+  size_t best = 0;
+  double best_area = -1;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    std::vector<cv::Point2f> pts;
+    for (size_t i = 0; i < obs.views[v].points.size(); ++i)
+      if (obs.views[v].present(static_cast<int>(i))) pts.emplace_back(obs.views[v].points[i]);
+    if (pts.size() < 3) continue;
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(pts, hull);
+    const double a = cv::contourArea(hull);
+    if (a > best_area) {
+      best_area = a;
+      best = v;
     }
+  }
+  return best;
+}
+
+cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Size image) {
+  // The field on a 24 x 18 grid over the imager (grey), and one view's corners as in
+  // Ricolfe-Viala 2013 Fig. 3: detected blue, corrected red.
+  const cv::Point2d centre((image.width - 1) / 2.0, (image.height - 1) / 2.0);
+  const cv::Rect2d limit(centre.x - image.width, centre.y - image.height, 2.0 * image.width, 2.0 * image.height);
+  cv::Rect2d region(-0.5, -0.5, image.width, image.height);
+  int off_canvas = 0;
+  auto corrected = [&](const cv::Point2d& qd) -> std::optional<cv::Point2d> {
+    const auto x = cal.unproject(qd);
+    if (!x) return std::nullopt;
+    const cv::Point2d qo = apply_K(cal.K, *x);
+    if (!limit.contains(qo)) {
+      ++off_canvas;
+      return std::nullopt;
+    }
+    // (cv::Rect's |= ignores empty rectangles: grow the box by hand)
+    const double x0 = std::min(region.x, qo.x), y0 = std::min(region.y, qo.y);
+    const double x1 = std::max(region.x + region.width, qo.x), y1 = std::max(region.y + region.height, qo.y);
+    region = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
+    return qo;
+  };
+  std::vector<std::pair<cv::Point2d, cv::Point2d>> grid, view_pairs;
+  constexpr int kGx = 24, kGy = 18;
+  for (int gy = 0; gy < kGy; ++gy)
+    for (int gx = 0; gx < kGx; ++gx) {
+      const cv::Point2d qd((gx + 0.5) * image.width / kGx - 0.5, (gy + 0.5) * image.height / kGy - 0.5);
+      if (auto qo = corrected(qd)) grid.emplace_back(qd, *qo);
+    }
+  const size_t v = widest_view(obs);
+  const std::string view_name = obs.views.empty() ? "" : obs.views[v].name;
+  if (!obs.views.empty())
+    for (size_t i = 0; i < obs.views[v].points.size(); ++i)
+      if (obs.views[v].present(static_cast<int>(i)))
+        if (auto qo = corrected(obs.views[v].points[i])) view_pairs.emplace_back(obs.views[v].points[i], *qo);
   const double margin = 0.03 * std::max(region.width, region.height);
   region = cv::Rect2d(region.x - margin, region.y - margin, region.width + 2 * margin, region.height + 2 * margin);
   const bool paper = cal.correction && cal.correction->kind == "paper" && cal.correction->cai_radius_px > 0;
-  Canvas c(region, "distortion: detected (blue) -> corrected (red), model " +
-                       std::string(cal.distortion ? cal.distortion->name() : "none") +
-                       (paper ? ", CAI circle green" : "") +
-                       (off_canvas ? ", " + std::to_string(off_canvas) + " corrected points off the plot" : ""));
+  Canvas c(region, "distortion (" + std::string(cal.distortion ? cal.distortion->name() : "none") + "): " +
+                       view_name + " detected (blue) -> corrected (red), grid field grey" +
+                       (paper ? ", CAI green" : "") +
+                       (off_canvas ? ", " + std::to_string(off_canvas) + " off the plot" : ""));
   c.outline(image);
-  for (const auto& [qd, qo] : pairs) c.line(c.map(qd), c.map(qo), kGrey, 1);
-  for (const auto& [qd, qo] : pairs) c.dot(c.map(qd), 1.6, kBlue);
-  for (const auto& [qd, qo] : pairs) c.dot(c.map(qo), 1.6, kRed);
+  for (const auto& [qd, qo] : grid) {
+    c.line(c.map(qd), c.map(qo), kGrey, 1);
+    c.dot(c.map(qo), 1.5, kGrey);
+  }
+  for (const auto& [qd, qo] : view_pairs) c.line(c.map(qd), c.map(qo), kBlack, 1);
+  for (const auto& [qd, qo] : view_pairs) c.dot(c.map(qd), 2.5, kBlue);
+  for (const auto& [qd, qo] : view_pairs) c.dot(c.map(qo), 2.5, kRed);
   if (paper) {
     const cv::Point2d m = c.map(centre);
-    cv::circle(c.img, c.fixed(m), static_cast<int>(std::lround(cal.correction->cai_radius_px * c.scale * (1 << kShift))),
+    cv::circle(c.area, c.fixed(m), static_cast<int>(std::lround(cal.correction->cai_radius_px * c.scale * (1 << kShift))),
                kGreen, 2, cv::LINE_AA, kShift);
   }
   return c.img;

@@ -6,11 +6,13 @@
 //                           corners beyond the outlier threshold (core/outliers.h) magenta.
 //   residual_magnitude.png  RMS of |e| in cells of the imager (inliers only), colour bar in
 //                           px; cells without corners grey.
-//   distortion.png          the distortion field in the style of Ricolfe-Viala 2013 Fig. 3:
-//                           detected points q_d blue, corrected (ideal pin-hole) points
-//                           q_o = K x, x = unproject(q_d), red, joined by grey lines; the
-//                           image outline; the CAI circle (radius cai_radius_px about the
-//                           image centre) when the paper correction ran.
+//   distortion.png          the distortion field: grey arrows q_d -> q_o on a 24 x 18 grid
+//                           over the imager, q_o = K x, x = unproject(q_d) the ideal
+//                           pin-hole point; and, as in Ricolfe-Viala 2013 Fig. 3, the
+//                           corners of one view (the one spanning the largest area) detected
+//                           blue, corrected red; the image outline; the CAI circle (radius
+//                           cai_radius_px about the image centre) when the paper correction
+//                           ran. Corrected points farther than one image size from the centre are left out.
 // The canvases are kPlotWidth px wide (the imager, or for distortion.png the region holding
 // the points, scaled to that width). Files are written atomically (core/atomic_file.h).
 #pragma once

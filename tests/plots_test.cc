@@ -79,7 +79,7 @@ TEST_CASE("plots: three PNGs of the expected size with residuals, outliers and t
   CHECK(count_colour(res, {200, 0, 200}) > 20);  // the outlier vector, magenta
   CHECK(count_colour(dist, {0, 160, 0}) > 200);  // the CAI circle
   CHECK(count_colour(dist, {0, 0, 220}) > 500);  // corrected points
-  CHECK(count_colour(dist, {200, 60, 0}) > 500); // detected points
+  CHECK(count_colour(dist, {200, 60, 0}) > 200); // detected points (partly under the red)
   // no temporary files left
   for (const auto& e : std::filesystem::directory_iterator(dir))
     CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);

@@ -9,7 +9,7 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 BOARD=(--board 8x6 --spacing 20mm)
 SIZE=(--image-size 800x600)
-"$DECAL" simulate --lens equidistant --fx 300 "${SIZE[@]}" "${BOARD[@]}" --images 10 --test-images 0 \
+"$DECAL" simulate --lens equidistant --fx 450 "${SIZE[@]}" "${BOARD[@]}" --images 10 --test-images 0 \
   --noise 0.3 --outliers 0.02 --seed 5 --out "$T/cam"
 strip() { grep -v '^calibration_time:' "$1"; }
 for method in decoupled zhang; do

@@ -9,7 +9,7 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 BOARD=(--board 11x15 --spacing 20mm)
 SIZE=(--image-size 1280x960)
-"$DECAL" simulate --lens equisolid --fx 420 "${SIZE[@]}" "${BOARD[@]}" --images 40 --test-images 0 \
+"$DECAL" simulate --lens equisolid --fx 600 "${SIZE[@]}" "${BOARD[@]}" --images 25 --test-images 0 \
   --noise 0.3 --seed 9 --out "$T/cam"
 CAL=("$DECAL" calibrate --quiet --corners "$T/cam/corners.vnl" "${BOARD[@]}" "${SIZE[@]}")
 # the full run's time, to kill at fractions of it
