@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <unistd.h>
 
@@ -386,4 +387,37 @@ TEST_CASE("a calibration without views or distortion model round trips", "[yaml]
   CHECK_FALSE(r.distortion);
   CHECK(r.K(0, 2) == 160);
   CHECK(r.opencv8 == std::vector<double>(8, 0.0));
+}
+
+TEST_CASE("random mutations of a YAML file read or raise InputError naming the file", "[yaml]") {
+  const std::string good = format_calibration_yaml(sample_calibration());
+  const std::string alphabet = "0123456789.-e:[]{}!, \n#\"'abcxyz";
+  std::mt19937 rng(7);
+  const auto pick = [&](size_t n) { return static_cast<size_t>(rng() % n); };
+  const std::string path = tmp_path("fuzz.yaml");
+  int read_ok = 0, rejected = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string t = good;
+    for (int e = 0, n = 1 + static_cast<int>(pick(3)); e < n; ++e) {
+      const size_t at = pick(t.size());
+      switch (pick(3)) {
+        case 0: t.erase(at, 1 + pick(8)); break;
+        case 1: t.insert(at, 1, alphabet[pick(alphabet.size())]); break;
+        default: t[at] = alphabet[pick(alphabet.size())];
+      }
+    }
+    spit(path, t);
+    try {
+      read_calibration_yaml(path);
+      ++read_ok;
+    } catch (const InputError& e) {
+      ++rejected;
+      INFO("text:\n" << t << "\nmessage: " << e.what());
+      CHECK(std::string(e.what()).rfind(path + ": ", 0) == 0);
+      CHECK(std::string(e.what()).find('\n') == std::string::npos);
+    }
+  }
+  std::remove(path.c_str());
+  CHECK(read_ok > 20);
+  CHECK(rejected > 20);
 }
