@@ -184,3 +184,68 @@ TEST_CASE("solve, reject, re-solve recovers poses hidden by gross outliers", "[o
     CHECK(cv::norm(robust.poses[v].rvec - oracle.poses[v].rvec) < 1e-12);
   }
 }
+
+#include "core/pipeline.h"
+#include "core/simulate.h"
+
+namespace {
+
+struct Fit {
+  double fx, fy, cx, cy;
+  int rejected;
+};
+
+Fit fit_of(const Calibration& c) {
+  int n = 0;
+  for (int k : c.per_view_outliers) n += k;
+  return {c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2), n};
+}
+
+}  // namespace
+
+TEST_CASE("simulated 2 percent gross outliers: both methods recover the no-outlier result", "[outliers]") {
+  const Board board = make_uniform_board(8, 6, 20.0, "mm");
+  SimulationSpec spec = default_spec(Lens::Equidistant, 450, 800, 600, board);
+  spec.n_images = 12;
+  spec.n_test_images = 0;
+  spec.noise_px = 0.3;
+  spec.seed = 3;
+  const Simulation clean_sim = simulate(spec);
+  spec.outlier_fraction = 0.02;  // same poses and noise (separate random streams), plus outliers
+  const Simulation dirty_sim = simulate(spec);
+  int injected = 0;
+  for (const auto& v : dirty_sim.train)
+    for (unsigned char o : v.outlier) injected += o;
+  REQUIRE(injected == static_cast<int>(std::lround(0.02 * 12 * 48)));
+  const Observations clean = observations_of(clean_sim.train, board);
+  const Observations dirty = observations_of(dirty_sim.train, board);
+  for (const char* method : {"decoupled", "zhang"}) {
+    CalibrateOptions o;
+    o.method = method;
+    o.quiet = true;
+    const Fit c = fit_of(calibrate(board, clean, cv::Size(800, 600), o));
+    const Fit d = fit_of(calibrate(board, dirty, cv::Size(800, 600), o));
+    o.reject_outliers = false;
+    const Fit raw = fit_of(calibrate(board, dirty, cv::Size(800, 600), o));
+    INFO(method << ": truth fx 450 cx 399.5 cy 299.5 | clean fx " << c.fx << " fy " << c.fy << " cx " << c.cx
+                << " cy " << c.cy << " (" << c.rejected << " rejected) | outliers fx " << d.fx << " fy " << d.fy
+                << " cx " << d.cx << " cy " << d.cy << " (" << d.rejected << " rejected of " << injected
+                << ") | no rejection fx " << raw.fx << " fy " << raw.fy << " cx " << raw.cx << " cy " << raw.cy);
+    // every injected outlier (5..50 px) is rejected, and few inliers besides
+    CHECK(d.rejected >= injected);
+    CHECK(d.rejected <= injected + c.rejected + 5);
+    // "the no-outlier result's noise": its own error against the truth (0.3 px noise, model
+    // misfit for zhang's polynomial on a fisheye), at least 0.5 px. Measured (seed 3):
+    // decoupled fx 450.58 -> 450.45, cx 398.80 -> 399.22 (error of clean 0.58 / 0.70);
+    // zhang fx 446.91 -> 446.58, cx 396.31 -> 394.81 (error of clean 3.1 / 3.2).
+    auto noise = [](double clean_value, double truth) { return std::max(std::abs(clean_value - truth), 0.5); };
+    CHECK(std::abs(d.fx - c.fx) <= noise(c.fx, 450));
+    CHECK(std::abs(d.fy - c.fy) <= noise(c.fy, 450));
+    CHECK(std::abs(d.cx - c.cx) <= noise(c.cx, 399.5));
+    CHECK(std::abs(d.cy - c.cy) <= noise(c.cy, 299.5));
+    if (std::string(method) == "decoupled") {
+      // and the outliers matter: without rejection fx is off by ~6 px (measured 455.9)
+      CHECK(std::abs(raw.fx - c.fx) > 3 * noise(c.fx, 450));
+    }
+  }
+}
