@@ -86,18 +86,12 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
                      "always writes an opencv8 fit in distortion_coefficients)");
   std::unique_ptr<DistortionModel> start =
       make_distortion_model(model_name, {}, DistortionModel::Domain::Pixel, centre);
-  // Start a division fit from the correction's coefficients; the ones the correction's
-  // BIC choice dropped stay zero (and fixed).
+  // A division fit starts from the correction's own map, with as many coefficients as the
+  // correction's BIC choice kept (division.h: 1 to 3).
   std::vector<int> fixed;
-  if (correction_model && correction_model->name() == start->name()) {
-    std::vector<double> p = start->params();
-    const std::vector<double> pc = correction_model->params();
-    for (size_t k = 0; k < p.size(); ++k) {
-      if (k < pc.size()) p[k] = pc[k];
-      else fixed.push_back(int(k));
-    }
-    start->set_params(p);
-  }
+  if (correction_model && correction_model->name() == start->name() &&
+      start->accepts_param_count(correction_model->params().size()))
+    start->set_params(correction_model->params());
   std::vector<cv::Point2d> q_d, q_o;
   for (size_t v = 0; v < obs.views.size(); ++v)
     for (int i = 0; i < board.size(); ++i)

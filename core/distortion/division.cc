@@ -22,7 +22,7 @@ std::vector<std::string> DivisionModel::param_names() const {
 }
 
 void DivisionModel::set_params(const std::vector<double>& p) {
-  if (p.size() != lambda_.size()) throw InputError("division model: wrong number of parameters");
+  if (!accepts_param_count(p.size())) throw InputError("division model takes 1 to 3 coefficients");
   lambda_ = p;
   update_valid_radius();
 }

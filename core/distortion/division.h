@@ -1,7 +1,9 @@
 // Fitzgibbon's division model (A. Fitzgibbon, "Simultaneous linear estimation of multiple
-// view geometry and lens distortion", CVPR 2001), with a distortion centre c and up to
-// three coefficients. Registered as "division" with two coefficients (lambda1, lambda2);
-// lambda2 = 0 is the one-parameter model of the paper.
+// view geometry and lens distortion", CVPR 2001), with a distortion centre c and 1 to 3
+// coefficients. Registered as "division"; the default instance has two (lambda1, lambda2),
+// and set_params with 1, 2 or 3 values sets that many (the YAML keeps the count). One
+// coefficient is Fitzgibbon's model; the third is an extension for lenses no 2-term
+// family represents (equisolid, equidistant), chosen by the projective correction's BIC.
 //
 //   undistort (exact):  q_o = c + (q_d - c) / D(s),   D(s) = 1 + l1 s + l2 s^2 [+ l3 s^3],
 //                       s = |q_d - c|^2 / L^2
@@ -36,7 +38,8 @@ class DivisionModel : public DistortionModel, public DifferentiableDistortion {
   std::vector<std::string> param_names() const override;
   std::unique_ptr<DistortionModel> clone() const override { return std::make_unique<DivisionModel>(*this); }
   std::vector<double> params() const override { return lambda_; }
-  void set_params(const std::vector<double>& p) override;
+  void set_params(const std::vector<double>& p) override;  // 1..3 values: sets terms()
+  bool accepts_param_count(size_t n) const override { return n >= 1 && n <= 3; }
 
   std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const override;
   std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;

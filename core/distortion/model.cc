@@ -47,7 +47,7 @@ std::unique_ptr<DistortionModel> make_distortion_model(const std::string& name,
   model->set_domain(domain);
   model->set_centre(centre);
   if (!params.empty()) {
-    if (params.size() != model->param_names().size())
+    if (!model->accepts_param_count(params.size()))
       throw InputError("distortion model '" + name + "' takes " +
                        std::to_string(model->param_names().size()) + " parameters, got " +
                        std::to_string(params.size()));

@@ -37,6 +37,9 @@ class DistortionModel {
   // Parameters in the order of param_names().
   virtual std::vector<double> params() const = 0;
   virtual void set_params(const std::vector<double>& p) = 0;
+  // Whether set_params accepts n parameters (models with a variable number of
+  // coefficients, e.g. division with 1-3, override it; param_names() then follows).
+  virtual bool accepts_param_count(size_t n) const { return n == param_names().size(); }
 
   // Distortion centre in the domain's coordinates (Normalized: usually (0,0)).
   virtual bool has_centre() const { return true; }
