@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
       throw decal::InputError("usage: opencv_calibrate --corners FILE --board WxH --spacing LEN --image-size WxH [--lu] [--repeat N]");
     const auto [w, h] = decal::parse_board_size(board_text);
     const auto [spacing, unit] = decal::parse_length(spacing_text);
-    const auto [iw, ih] = decal::parse_board_size(size_text, "--image-size");
+    const auto x = size_text.find('x');
+    if (x == std::string::npos) throw decal::InputError("--image-size: '" + size_text + "' is not WxH");
+    const int iw = std::stoi(size_text.substr(0, x)), ih = std::stoi(size_text.substr(x + 1));
     const decal::Board board = decal::make_uniform_board(w, h, spacing, unit);
     decal::CornersReadOptions ro;
     ro.warn_skipped = false;

@@ -10,8 +10,9 @@
 #              DATASETS ("sim15 sim60 d750" by default), BATCH_CAMERAS (default 8).
 # Data: simulated with decal simulate (equidistant fisheye fx 700 px, 1280x960, board 11x15
 # = 165 corners, 0.3 px noise, seed 1) with 15 and 60 views; and the 186-view ultra-wide set
-# /work/shared/data/mrcal-d750-samyang12mm (6016x4016, 10x10). Wall times of whole processes
-# (start-up, file reading and writing included) for every tool alike.
+# /work/shared/data/mrcal-d750-samyang12mm (6016x4016, 10x10). Wall and CPU (user + sys) times
+# of whole processes (start-up, file reading and writing included) for every tool alike; the
+# ratios use CPU time, which a loaded machine disturbs far less than wall time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
@@ -31,19 +32,21 @@ echo "decal $("$DECAL" --version | cut -d' ' -f2), mrcal $(dpkg-query -W -f='${V
 echo
 
 now() { date +%s.%N; }
+[ -x /usr/bin/time ] || { echo "speed.sh: needs /usr/bin/time (Debian package 'time')" >&2; exit 2; }
 # median of the numbers on stdin
 median() { sort -g | awk '{a[NR]=$1} END {if (NR==0) print "nan"; else if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
-# time_runs N LOG CMD...: runs CMD N times (output to LOG), prints the median wall time, or
-# "fail" when a run fails
+# time_runs N LOG CMD...: runs CMD N times (output to LOG); prints "WALL CPU", the medians of
+# the wall time and of the CPU time (user + sys), or "fail fail" when a run fails
 time_runs() {
   local n=$1 log=$2; shift 2
-  local times=()
+  local walls=() cpus=()
   for ((r = 0; r < n; r++)); do
-    local t0; t0=$(now)
-    if ! "$@" >"$log" 2>&1; then echo fail; return; fi
-    times+=("$(awk -v a="$t0" -v b="$(now)" 'BEGIN{printf "%.4f", b-a}')")
+    if ! /usr/bin/time -f "%e %U %S" -o "$T/time" "$@" >"$log" 2>&1; then echo "fail fail"; return; fi
+    read -r w u s < <(tail -1 "$T/time")
+    walls+=("$w")
+    cpus+=("$(awk -v u="$u" -v s="$s" 'BEGIN{printf "%.2f", u+s}')")
   done
-  printf '%s\n' "${times[@]}" | median
+  echo "$(printf '%s\n' "${walls[@]}" | median) $(printf '%s\n' "${cpus[@]}" | median)"
 }
 
 # dataset -> corners, board flags, image size, mrcal focal / fov
@@ -61,7 +64,7 @@ setup() {
   esac
 }
 
-row() { printf '%-7s %-34s %10s %9s  %s\n' "$@"; }
+row() { printf '%-7s %-38s %9s %9s %9s  %s\n' "$@"; }
 declare -A MED
 for ds in $DATASETS; do
   setup "$ds"
@@ -69,7 +72,7 @@ for ds in $DATASETS; do
   if [ "$ds" = d750 ]; then reps=${D750_REPS:-3}; slow=${D750_REPS:-1}; fi
   views=$(grep -v '^#' "$CORNERS" | awk '{print $1}' | uniq | wc -l)
   echo "== $ds: $views views x $((W * H)) corners, ${IW}x${IH}"
-  row dataset tool "median_s" "ratio" "(ratio = tool time / decal decoupled time; runs)"
+  row dataset tool "wall_s" "cpu_s" "cpu_ratio" "(medians; ratio = tool CPU time / decal decoupled CPU time)"
   CAL=("$DECAL" calibrate --quiet --corners "$CORNERS" --board "${W}x${H}" --spacing "$SPACING"
        --image-size "${IW}x${IH}")
   MED[decoupled]=$(time_runs "$reps" "$T/log" "${CAL[@]}" -o "$T/o.yaml")
@@ -85,22 +88,22 @@ for ds in $DATASETS; do
   MED[mrcal-opencv8]=$(time_runs "$slow" "$T/log" "${MR[@]}" --lensmodel LENSMODEL_OPENCV8 "$GLOB")
   MED[mrcal-splined]=$(time_runs "$slow" "$T/log" "${MR[@]}" \
     --lensmodel "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=$FOV" "$GLOB")
-  base=${MED[decoupled]}
+  base=${MED[decoupled]#* }
   for tool in decoupled decoupled-paper zhang zhang-opencv8 opencv-rational opencv-rational-lu mrcal-opencv8 mrcal-splined; do
-    m=${MED[$tool]}
+    read -r wall cpu <<<"${MED[$tool]}"
     n=$reps; case $tool in mrcal-*) n=$slow ;; esac
     case $tool in decoupled|decoupled-paper|zhang|zhang-opencv8) label="decal calibrate $tool" ;;
                   opencv-*) label="OpenCV calibrateCamera ${tool#opencv-}" ;;
                   mrcal-*) label="mrcal-calibrate-cameras ${tool#mrcal-}" ;; esac
-    if [ "$m" = fail ] || [ "$base" = fail ]; then ratio=-; else ratio=$(awk -v a="$m" -v b="$base" 'BEGIN{printf "%.2fx", a/b}'); fi
-    row "$ds" "$label" "$m" "$ratio" "($n runs)"
+    if [ "$cpu" = fail ] || [ "$base" = fail ]; then ratio=-; else ratio=$(awk -v a="$cpu" -v b="$base" 'BEGIN{printf "%.2fx", a/b}'); fi
+    row "$ds" "$label" "$wall" "$cpu" "$ratio" "($n runs)"
   done
-  eval "DECOUPLED_$ds=$base; ZHANG_$ds=${MED[zhang]}"
+  eval "DECOUPLED_$ds=$base; ZHANG_$ds=${MED[zhang]#* }"
   echo
 done
 
 if [[ " $DATASETS " == *" sim15 "* && " $DATASETS " == *" sim60 "* ]]; then
-  echo "== cost against views (sim60 / sim15 time; 4.00 = linear)"
+  echo "== cost against views (sim60 / sim15 CPU time; 4.00 = linear)"
   awk -v a="$DECOUPLED_sim60" -v b="$DECOUPLED_sim15" 'BEGIN{ if (a+0>0 && b+0>0) printf "decal decoupled: %.2f\n", a/b }'
   awk -v a="$ZHANG_sim60" -v b="$ZHANG_sim15" 'BEGIN{ if (a+0>0 && b+0>0) printf "decal zhang:     %.2f\n", a/b }'
   echo
@@ -114,5 +117,5 @@ done
 B=("$DECAL" batch --quiet --board 11x15 --spacing 20mm --image-size 1280x960)
 j1=$(time_runs "$REPS" "$T/log" "${B[@]}" --jobs 1 --out-dir "$T/bo1" "$T"/batch/cam*)
 j2=$(time_runs "$REPS" "$T/log" "${B[@]}" --jobs 2 --out-dir "$T/bo2" "$T"/batch/cam*)
-awk -v a="$j1" -v b="$j2" -v n="$BATCH_CAMERAS" 'BEGIN{
-  printf "--jobs 1: %.3f s (%.2f cameras/s)\n--jobs 2: %.3f s (%.2f cameras/s)\nthroughput ratio jobs2/jobs1: %.2f\n", a, n/a, b, n/b, a/b }'
+awk -v a="${j1%% *}" -v b="${j2%% *}" -v n="$BATCH_CAMERAS" 'BEGIN{
+  printf "--jobs 1: %.3f s wall (%.2f cameras/s)\n--jobs 2: %.3f s wall (%.2f cameras/s)\nthroughput ratio jobs2/jobs1: %.2f (wall time: only meaningful on an otherwise idle machine)\n", a, n/a, b, n/b, a/b }'
