@@ -1,5 +1,6 @@
 #include "core/correction_projective.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -8,6 +9,7 @@
 
 #include "core/decoupled_lm.h"
 #include "core/distortion/division.h"
+#include "core/distortion_fit.h"
 #include "core/error.h"
 
 namespace decal {
@@ -227,12 +229,167 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   return out;
 }
 
+
+// The projective correction with any differentiable Pixel-domain family (poly-*, rational,
+// division through its implicit distort Jacobians), on the distorted side exactly:
+//   J = sum_v sum_i w_vi |q_d,vi - D(H_v p_i)|^2,
+// started from a division correction `base` (its homographies, and the family fitted to
+// its q_d -> q_o pairs by core/distortion_fit.h). Radial families move their centre; the
+// rational family keeps base's centre and its linear/projective part at the identity
+// (a14 a15 a16 a24 a25 a26 a34 a35 a36 = 1 0 0 0 1 0 0 0 1: identity to first order at c,
+// the gauge that the homographies would otherwise absorb).
+ProjectiveCorrection correct_with_family(const Board& board, const Observations& obs, cv::Size image_size,
+                                         const ProjectiveOptions& options, const ProjectiveCorrection& base) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<DistortionModel> model =
+      make_distortion_model(options.family, {}, DistortionModel::Domain::Pixel, base.model->centre());
+  auto* diff = dynamic_cast<const DifferentiableDistortion*>(model.get());
+  if (!diff) throw InputError("projective correction: family '" + options.family + "' has no analytic Jacobians");
+  const bool rational = options.family == "rational";
+  // Start: the family fitted to the division correction's pairs.
+  std::vector<cv::Point2d> qd_all, qo_all;
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int i = 0; i < board.size(); ++i)
+      if (obs.views[v].present(i)) {
+        qd_all.push_back(obs.views[v].points[i]);
+        qo_all.push_back(base.corrected.views[v].points[i]);
+      }
+  std::vector<int> fixed;
+  if (rational) {
+    // identity to first order at the centre: linear, translation and projective parts fixed
+    fixed = {3, 4, 5, 9, 10, 11, 15, 16, 17};
+    model->set_params({0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1});
+  }
+  DistortionFitOptions fo;
+  fo.fit_centre = !rational;
+  fo.fixed_params = fixed;
+  if (rational) {
+    // the closed form ignores the gauge; fit the free entries from the identity instead
+    std::unique_ptr<DistortionModel> m2 = model->clone();
+    DistortionFitResult fr = fit_distortion_lm(*m2, qd_all, qo_all, fo);
+    model = std::move(m2);
+  } else {
+    model = fit_distortion(*model, qd_all, qo_all, image_size, fo).model->clone();
+  }
+  diff = dynamic_cast<const DifferentiableDistortion*>(model.get());
+  const std::vector<double> p0 = model->params();
+  std::vector<int> free;
+  for (int k = 0; k < int(p0.size()); ++k)
+    if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free.push_back(k);
+  const int nf = int(free.size());
+  const bool free_centre = !rational && options.free_centre;
+  const cv::Point2d c0 = model->centre();
+
+  Normaliser nz;
+  nz.o = {(image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0};
+  nz.si = 0.5 * std::max(image_size.width, image_size.height);
+  {
+    double sx = 0, sy = 0;
+    for (const auto& p : board.points) { sx += p.x; sy += p.y; }
+    nz.pbar = {sx / board.size(), sy / board.size()};
+    double s2 = 0;
+    for (const auto& p : board.points) s2 += (p.x - nz.pbar.x) * (p.x - nz.pbar.x) + (p.y - nz.pbar.y) * (p.y - nz.pbar.y);
+    nz.sb = std::sqrt(s2 / board.size());
+  }
+  std::vector<std::vector<PointRef>> pts(obs.views.size());
+  std::vector<Eigen::VectorXd> xb;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    for (int i = 0; i < board.size(); ++i) {
+      if (!obs.views[v].present(i)) continue;
+      PointRef pr;
+      pr.qd = obs.views[v].points[i];
+      pr.pn = {(board.points[i].x - nz.pbar.x) / nz.sb, (board.points[i].y - nz.pbar.y) / nz.sb};
+      pr.sqrt_w = std::sqrt(obs.views[v].weights[i]);
+      pts[v].push_back(pr);
+    }
+    xb.push_back(nz.normalised_from_pixel(base.homographies[v]));
+  }
+  Eigen::VectorXd applied;
+  auto apply = [&](const Eigen::VectorXd& xs) {
+    if (applied.size() == xs.size() && applied == xs) return;
+    applied = xs;
+    std::vector<double> p = p0;
+    for (int k = 0; k < nf; ++k) p[free[k]] = xs[k];
+    model->set_params(p);
+    if (free_centre) model->set_centre({c0.x + kCentreScale * xs[nf], c0.y + kCentreScale * xs[nf + 1]});
+  };
+  BlockArrowProblem prob;
+  prob.n_shared = nf + (free_centre ? 2 : 0);
+  prob.block_sizes.assign(obs.views.size(), 8);
+  prob.residuals = [&](int b, const Eigen::VectorXd& xs, const Eigen::VectorXd& h, Eigen::VectorXd& r,
+                       Eigen::MatrixXd* Js, Eigen::MatrixXd* Jb) {
+    apply(xs);
+    const auto& P = pts[b];
+    const int m = int(P.size());
+    r.resize(2 * m);
+    if (Js) Js->resize(2 * m, prob.n_shared);
+    if (Jb) Jb->resize(2 * m, 8);
+    Eigen::Matrix2d Jin, Jc;
+    Matrix2Xd Jp;
+    for (int i = 0; i < m; ++i) {
+      const PointRef& pr = P[i];
+      const double x = pr.pn.x, y = pr.pn.y;
+      const double nx = h[0] * x + h[1] * y + h[2], ny = h[3] * x + h[4] * y + h[5], w = h[6] * x + h[7] * y + 1.0;
+      if (!(std::abs(w) > 1e-12)) return false;
+      const cv::Point2d pred(nz.o.x + nz.si * nx / w, nz.o.y + nz.si * ny / w);
+      auto d = diff->distort_with_jacobians(pred, (Js || Jb) ? &Jin : nullptr, Js ? &Jp : nullptr,
+                                            Js && free_centre ? &Jc : nullptr);
+      if (!d) return false;
+      r[2 * i] = pr.sqrt_w * (pr.qd.x - d->x);
+      r[2 * i + 1] = pr.sqrt_w * (pr.qd.y - d->y);
+      if (Js) {
+        for (int k = 0; k < nf; ++k) Js->block<2, 1>(2 * i, k) = -pr.sqrt_w * Jp.col(free[k]);
+        if (free_centre) Js->block<2, 2>(2 * i, nf) = -pr.sqrt_w * Jc * kCentreScale;
+      }
+      if (Jb) {
+        Eigen::Matrix<double, 2, 8> dp;
+        const double iw = nz.si / w;
+        dp << x * iw, y * iw, iw, 0, 0, 0, -nx / w * x * iw, -nx / w * y * iw,
+              0, 0, 0, x * iw, y * iw, iw, -ny / w * x * iw, -ny / w * y * iw;
+        Jb->block<2, 8>(2 * i, 0) = -pr.sqrt_w * Jin * dp;
+      }
+    }
+    return true;
+  };
+  Eigen::VectorXd xs = Eigen::VectorXd::Zero(prob.n_shared);
+  for (int k = 0; k < nf; ++k) xs[k] = p0[free[k]];
+  LmSettings lm;
+  lm.max_iterations = options.max_iterations;
+  auto rep = solve_block_arrow(prob, xs, xb, lm);
+  if (options.nlopt_polish) polish_block_arrow_nlopt(prob, xs, xb, 50);
+  double cost;
+  int nres = 0;
+  if (!block_arrow_cost(prob, xs, xb, cost, nullptr, nullptr, &nres))
+    throw NumericalError("projective correction diverged (points left the distortion's valid region)");
+  apply(xs);
+  ProjectiveCorrection out;
+  out.model = std::shared_ptr<DistortionModel>(model->clone());
+  out.corrected = obs;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    const cv::Matx33d H = nz.pixel_from_normalised(xb[v]);
+    out.homographies.push_back(H);
+    for (int i = 0; i < board.size(); ++i)
+      out.corrected.views[v].points[i] = apply_h(H, {board.points[i].x, board.points[i].y});
+  }
+  out.stats = base.stats;
+  out.stats.objective_after = cost;
+  out.stats.iterations = base.stats.iterations + rep.iterations;
+  out.rms_px = std::sqrt(cost / std::max(1, nres / 2));
+  out.residual_count = nres;
+  out.seconds = base.seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
 }  // namespace
 
 ProjectiveCorrection correct_projective(const Board& board, const Observations& obs, cv::Size image_size,
                                         const ProjectiveOptions& options) {
-  if (options.family != "division")
-    throw InputError("projective correction: unsupported family '" + options.family + "' (supported: division)");
+  if (options.family != "division") {
+    ProjectiveOptions o = options;
+    o.family = "division";
+    o.terms = 0;
+    return correct_with_family(board, obs, image_size, options, correct_projective(board, obs, image_size, o));
+  }
   if (options.terms < 0 || options.terms > 3) throw InputError("projective correction: terms must be 0 (auto) or 1..3");
   if (options.focal_weight != 0.0)
     throw InputError("projective correction: the J_FL regulariser is not implemented");

@@ -50,8 +50,12 @@ namespace decal {
 
 struct ProjectiveOptions {
   // Undistortion family used by the correction: "division" (radial, 1/(1 + sum l_k r^2k),
-  // `terms` coefficients) is the one with a closed-form U. "rational" runs the division
-  // correction first (for the centre), then re-fits with the rational family, centre fixed.
+  // `terms` coefficients) is the one with a closed-form U and the fast whitened residual.
+  // Any other differentiable Pixel-domain family ("poly-r2", "poly-r2-r4", "poly-r-r2",
+  // "rational") runs the division correction first, then re-solves the distorted-side
+  // error |q_d - D(H_v p)|^2 exactly with that family from there. Radial families keep
+  // their centre free; "rational" keeps the division centre (its centre is a gauge) and its
+  // linear/projective part at the identity (identity to first order at c).
   std::string family = "division";
   // division coefficients 1..3, or 0 = automatic: each of 1, 2, 3 is fitted and the one
   // with the smallest BIC  J_k + k ln(N) s^2  is kept (s^2 = J_3 / (N - p_3), N residuals).

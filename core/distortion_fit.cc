@@ -209,6 +209,21 @@ void fit_rational_eq35(RationalModel& model, const std::vector<cv::Point2d>& q_d
 
 }  // namespace
 
+DistortionFitResult fit_distortion_lm(DistortionModel& m, const std::vector<cv::Point2d>& q_d,
+                                      const std::vector<cv::Point2d>& q_o, const DistortionFitOptions& options) {
+  std::vector<int> free;
+  for (int k = 0; k < int(m.params().size()); ++k)
+    if (std::find(options.fixed_params.begin(), options.fixed_params.end(), k) == options.fixed_params.end())
+      free.push_back(k);
+  fit_distorted_side(m, q_d, q_o, free, options.fit_centre, options.max_iterations);
+  DistortionFitResult res;
+  int failures = 0;
+  distorted_side_errors(m, q_d, q_o, res.rms_px, res.max_px, failures);
+  if (failures) throw NumericalError("distortion fit: " + std::to_string(failures) + " corrected points not invertible");
+  res.model = std::shared_ptr<DistortionModel>(m.clone());
+  return res;
+}
+
 DistortionFitResult fit_distortion(const DistortionModel& start, const std::vector<cv::Point2d>& q_d,
                                    const std::vector<cv::Point2d>& q_o, cv::Size image_size,
                                    const DistortionFitOptions& options) {

@@ -54,6 +54,11 @@ DistortionFitResult fit_distortion(const DistortionModel& start, const std::vect
                                    const std::vector<cv::Point2d>& q_o, cv::Size image_size,
                                    const DistortionFitOptions& options = {});
 
+// Step 3 alone (LM on the distorted-side error from m's current parameters, the
+// options' fixed_params kept, the centre free if fit_centre), in place; no fold check.
+DistortionFitResult fit_distortion_lm(DistortionModel& m, const std::vector<cv::Point2d>& q_d,
+                                      const std::vector<cv::Point2d>& q_o, const DistortionFitOptions& options = {});
+
 // |q_d - distort(q_o)| statistics; nullopt-free: unprojectable pairs count as failures
 // (returned in `failures`).
 void distorted_side_errors(const DistortionModel& m, const std::vector<cv::Point2d>& q_d,
