@@ -1,5 +1,6 @@
 #include "core/board.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -27,6 +28,8 @@ std::vector<std::vector<int>> lines_along(const Board& b, int dr, int dc) {
 }
 
 bool parse_number(const std::string& s, double* v) {
+  // Decimal only: strtod would also take hex ("0x1p3"), "inf" and "nan".
+  if (s.empty() || s.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
   errno = 0;
   char* end = nullptr;
   *v = std::strtod(s.c_str(), &end);
@@ -96,6 +99,7 @@ Board read_object_points(const std::string& path, int width, int height, const s
   b.unit = unit;
   std::string line;
   long lineno = 0;
+  std::vector<long> point_line;  // line of each point, for messages
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -115,15 +119,23 @@ Board read_object_points(const std::string& path, int width, int height, const s
       throw InputError(path, lineno, "more than " + std::to_string(width * height) + " points for a " +
                                          std::to_string(width) + "x" + std::to_string(height) + " board");
     b.points.emplace_back(v[0], v[1], 0.0);
+    point_line.push_back(lineno);
   }
   if (static_cast<int>(b.points.size()) != width * height)
-    throw InputError(path, lineno, "has " + std::to_string(b.points.size()) + " points, the " +
+    throw InputError(path, std::max(lineno, 1L), "has " + std::to_string(b.points.size()) + " points, the " +
                                        std::to_string(width) + "x" + std::to_string(height) +
                                        " board needs " + std::to_string(width * height));
-  for (size_t i = 0; i < b.points.size(); ++i)
-    for (size_t j = i + 1; j < b.points.size() && j < i + 2; ++j)
-      if (b.points[i] == b.points[j])
-        throw InputError(path, 0, "points " + std::to_string(i + 1) + " and " + std::to_string(j + 1) + " coincide");
+  // Any two coincident points make the board degenerate: sort, then compare neighbours.
+  std::vector<size_t> order(b.points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto key = [&](size_t i) { return std::make_pair(b.points[i].x, b.points[i].y); };
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t c) { return key(a) < key(c); });
+  for (size_t k = 1; k < order.size(); ++k)
+    if (key(order[k]) == key(order[k - 1])) {
+      const size_t i = std::min(order[k], order[k - 1]), j = std::max(order[k], order[k - 1]);
+      throw InputError(path, point_line[j], "point " + std::to_string(j + 1) + " coincides with point " +
+                                                std::to_string(i + 1) + " (line " + std::to_string(point_line[i]) + ")");
+    }
   return b;
 }
 
