@@ -6,8 +6,12 @@
 //   correction_bench accuracy [SEEDS]   markdown table, mean (max) over seeds 1..SEEDS (default 5)
 //   correction_bench speed              CPU time of the paper correction of 15, 60, 240 views
 //
-// Accuracy: corrected corners q_o vs the simulator's ideal pin-hole corners K [R t] p.
-//   raw  = RMS |q_o - q_ideal| over all corners of the 15 training views;
+// Accuracy: corrected corners q_o vs the simulator's ideal pin-hole corners K [R t] p, over
+// the corners of the 15 training views with incidence <= 65 deg (the ideal position of a
+// corner near 90 deg is far outside the image and would dominate any RMS; "all" = every corner):
+//   raw  = RMS |q_o - q_ideal|;
+//   anchored views = raw over the views with >= 10 CAI corners (the others are fixed only up
+//          to a homography by J, §III-G: their correction floats);
 //   sim  = the same after the one similarity q -> a q + b (a complex: scale and rotation about
 //          the image, b a translation), fitted by least squares over all corners of all views:
 //          the freedom the corrections' gauge leaves (the undistorted image is defined up to the
@@ -15,6 +19,7 @@
 //          sim ~ raw when the gauge holds).
 // Speed: CPU time of the process (one thread), stereographic f = 250, sigma = 0.1, seed 1,
 // estimated focal length; evaluations of J and time per evaluation per view show linearity.
+#include <cmath>
 #include <complex>
 #include <cstdio>
 #include <ctime>
@@ -42,12 +47,20 @@ struct Errors {
   double raw = 0, sim = 0;
 };
 
-Errors errors(const Observations& corrected, const std::vector<SimulatedView>& truth) {
+// Over the corners whose incidence angle (from the ideal position, principal point and focal
+// length of the truth) is at most max_deg.
+Errors errors(const Observations& corrected, const Simulation& sim, double max_deg = 90,
+              const std::vector<bool>* use_view = nullptr) {
   using C = std::complex<double>;
+  const auto& truth = sim.train;
+  const double tan_max = max_deg < 90 ? std::tan(max_deg * CV_PI / 180) : 1e300;
   std::vector<C> w, z;
   for (size_t v = 0; v < truth.size(); ++v)
     for (size_t i = 0; i < truth[v].ideal.size(); ++i) {
+      if (use_view && !(*use_view)[v]) continue;
       if (!corrected.views[v].present(static_cast<int>(i))) continue;
+      const cv::Point2d m = truth[v].ideal[i] - sim.spec.principal_point;
+      if (std::hypot(m.x / sim.spec.fx, m.y / sim.spec.fy) > tan_max) continue;
       w.emplace_back(corrected.views[v].points[i].x, corrected.views[v].points[i].y);
       z.emplace_back(truth[v].ideal[i].x, truth[v].ideal[i].y);
     }
@@ -101,6 +114,9 @@ struct Stat {
   }
 };
 
+constexpr double kMaxDeg = 65;  // incidence limit of the accuracy figures
+constexpr int kAnchored = 10;   // a view with at least this many CAI corners is "anchored"
+
 int accuracy(int seeds) {
   struct Case {
     Lens lens;
@@ -111,35 +127,64 @@ int accuracy(int seeds) {
       {Lens::Stereographic, 250, 0}, {Lens::Stereographic, 250, 0.1}, {Lens::Stereographic, 250, 0.5},
       {Lens::Equidistant, 200, 0.1}, {Lens::Equisolid, 320, 0.1},
   };
-  std::printf("| lens | f | sigma | paper raw | paper sim | paper f est | paper moved | paper s | "
-              "projective raw | projective sim | detected raw |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| lens | f | sigma | corners > 65 deg | detected raw | paper raw | paper sim | paper sim all | "
+              "paper raw anchored views | anchored views | paper f | paper moved | paper CPU s | projective raw | "
+              "projective sim |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
   for (const Case& c : cases) {
-    Stat p_raw, p_sim, p_f, p_moved, p_t, q_raw, q_sim, d_raw;
-    int failures = 0;
+    Stat p_anchor, p_anchor_views, p_raw, p_sim, p_all, p_f, p_moved, p_t, q_raw, q_sim, d_raw, beyond;
+    int focal_given = 0;
     for (int s = 1; s <= seeds; ++s) {
       const Simulation sim = simulated(c.lens, c.f, c.sigma, static_cast<unsigned>(s), 15);
       const Observations obs = observations_of(sim.train, board);
-      d_raw.add(errors(obs, sim.train).raw);
+      d_raw.add(errors(obs, sim, kMaxDeg).raw);
+      {
+        int n_beyond = 0;
+        const double tan_max = std::tan(kMaxDeg * CV_PI / 180);
+        for (const auto& v : sim.train)
+          for (const auto& q : v.ideal) n_beyond += cv::norm(q - sim.spec.principal_point) / c.f > tan_max;
+        beyond.add(n_beyond);
+      }
       try {
-        const double t0 = cpu_seconds();
-        const PaperCorrection r = correct_paper(board, obs, cv::Size(640, 480));
+        PaperCorrectionOptions opt;
+        double t0 = cpu_seconds();
+        PaperCorrection r;
+        try {
+          r = correct_paper(board, obs, cv::Size(640, 480), opt);
+        } catch (const NumericalError& e) {  // the focal estimate failed: give the true one
+          std::fprintf(stderr, "paper %s f=%g sigma=%g seed %d: %s -> rerun with --focal %g\n",
+                       lens_name(c.lens).c_str(), c.f, c.sigma, s, e.what(), c.f);
+          ++focal_given;
+          opt.focal_px = c.f;
+          t0 = cpu_seconds();
+          r = correct_paper(board, obs, cv::Size(640, 480), opt);
+        }
         p_t.add(cpu_seconds() - t0);
-        const Errors e = errors(r.corrected, sim.train);
+        const Errors e = errors(r.corrected, sim, kMaxDeg);
         p_raw.add(e.raw);
         p_sim.add(e.sim);
+        p_all.add(errors(r.corrected, sim).sim);
+        std::vector<bool> anchored(obs.views.size());
+        int n_anchored = 0;
+        for (size_t v = 0; v < obs.views.size(); ++v) {
+          int held = 0;
+          for (int i = 0; i < board.size(); ++i) held += r.corrected.views[v].points[i] == obs.views[v].points[i];
+          anchored[v] = held >= kAnchored;
+          n_anchored += anchored[v];
+        }
+        p_anchor_views.add(n_anchored);
+        if (n_anchored) p_anchor.add(errors(r.corrected, sim, kMaxDeg, &anchored).raw);
         p_f.add(std::sqrt(r.focal_px[0] * r.focal_px[1]));
         p_moved.add(r.stats.moved_points);
       } catch (const std::exception& e) {
-        ++failures;
         std::fprintf(stderr, "paper %s f=%g sigma=%g seed %d: %s\n", lens_name(c.lens).c_str(), c.f, c.sigma, s,
                      e.what());
       }
       try {
         ProjectiveOptions po;
         const ProjectiveCorrection r = correct_projective(board, obs, cv::Size(640, 480), po);
-        const Errors e = errors(r.corrected, sim.train);
+        const Errors e = errors(r.corrected, sim, kMaxDeg);
         q_raw.add(e.raw);
         q_sim.add(e.sim);
       } catch (const std::exception& e) {
@@ -147,10 +192,12 @@ int accuracy(int seeds) {
                      s, e.what());
       }
     }
-    std::printf("| %s | %g | %g | %s | %s | %s | %s | %s | %s | %s | %s |%s\n", lens_name(c.lens).c_str(), c.f,
-                c.sigma, p_raw.text().c_str(), p_sim.text().c_str(), p_f.text().c_str(), p_moved.text().c_str(),
-                p_t.text().c_str(), q_raw.text().c_str(), q_sim.text().c_str(), d_raw.text().c_str(),
-                failures ? (" paper failed " + std::to_string(failures)).c_str() : "");
+    const std::string note = focal_given ? " f given in " + std::to_string(focal_given) + " runs" : "";
+    std::printf("| %s | %g | %g | %s | %s | %s | %s | %s | %s | %s | %s%s | %s | %s | %s | %s |\n",
+                lens_name(c.lens).c_str(), c.f, c.sigma, beyond.text().c_str(), d_raw.text().c_str(),
+                p_raw.text().c_str(), p_sim.text().c_str(), p_all.text().c_str(), p_anchor.text().c_str(),
+                p_anchor_views.text().c_str(), p_f.text().c_str(), note.c_str(), p_moved.text().c_str(), p_t.text().c_str(),
+                q_raw.text().c_str(), q_sim.text().c_str());
     std::fflush(stdout);
   }
   return 0;

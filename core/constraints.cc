@@ -408,7 +408,8 @@ TermValues ProjectiveConstraints::evaluate(const std::vector<double>& x, std::ve
   return out;
 }
 
-std::optional<cv::Vec2d> ProjectiveConstraints::focal_from_vanishing_points(const std::vector<double>& x) const {
+std::optional<cv::Vec2d> ProjectiveConstraints::focal_from_vanishing_points(const std::vector<double>& x,
+                                                                             bool force_equal) const {
   if (pairs_.empty()) return std::nullopt;
   Work w;
   fit(x, &w);
@@ -417,7 +418,7 @@ std::optional<cv::Vec2d> ProjectiveConstraints::focal_from_vanishing_points(cons
     const Vector3d va = w.vp[p.a].v(), vb = w.vp[p.b].v();
     rows.push_back({va.x() * vb.x(), va.y() * vb.y(), va.z() * vb.z(), p.weight});
   }
-  const auto phi = solve_phi(rows, equal_focal_);
+  const auto phi = solve_phi(rows, equal_focal_ || force_equal);
   if (!phi || !((*phi)(0) > 0) || !((*phi)(1) > 0)) return std::nullopt;
   return cv::Vec2d(s_ / std::sqrt((*phi)(0)), s_ / std::sqrt((*phi)(1)));
 }

@@ -111,8 +111,10 @@ class ProjectiveConstraints {
 
   // Focal lengths (fx, fy) in px from the vanishing points of x (eq. 19-20, principal point at
   // the centre, no skew), over the non-degenerate views; nullopt when no pair is usable or the
-  // fit gives a non-positive 1/f^2.
-  std::optional<cv::Vec2d> focal_from_vanishing_points(const std::vector<double>& x) const;
+  // fit gives a non-positive 1/f^2. force_equal: one focal length (fx = fy) whatever the
+  // constructor chose.
+  std::optional<cv::Vec2d> focal_from_vanishing_points(const std::vector<double>& x,
+                                                       bool force_equal = false) const;
 
   const std::vector<bool>& degenerate_views() const { return degenerate_; }
   int focal_pairs() const { return static_cast<int>(pairs_.size()); }

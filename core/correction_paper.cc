@@ -165,7 +165,8 @@ PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::S
   if (options.focal_px) {
     focal = cv::Vec2d(*options.focal_px, *options.focal_px);
   } else {
-    const auto f = initial.focal_from_vanishing_points(initial.pack(obs));
+    auto f = initial.focal_from_vanishing_points(initial.pack(obs));
+    if (!f) f = initial.focal_from_vanishing_points(initial.pack(obs), true);  // fx = fy is better posed
     if (!f)
       throw NumericalError("the focal length cannot be estimated from the vanishing points of the detected "
                            "corners (1/f^2 <= 0): the views may be degenerate (nearly fronto-parallel boards, "

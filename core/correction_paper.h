@@ -2,7 +2,8 @@
 // §III-E..G), taken literally:
 //
 //  1. focal length: the one given, or the vanishing-point estimate of eq. 19-20 on the
-//     detected points (principal point at the image centre, no skew; two focal lengths).
+//     detected points (principal point at the image centre, no skew; two focal lengths, or
+//     one, fx = fy, when the two-parameter fit gives a non-positive 1/f^2).
 //     The distorted lines bias that estimate (measured: 390/530 px for a true 250 px
 //     stereographic lens), so when it is estimated, steps 2-3 are run in rounds (the paper
 //     recomputes fx, fy inside J_FL, §III-G): a loose correction (ftol focal_round_ftol) with
