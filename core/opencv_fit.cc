@@ -69,6 +69,8 @@ std::vector<FitSample> opencv_fit_samples(const Calibration& cal, const Observat
 
 OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   OpenCVFit fit;
+  cv::Matx33d K0 = cal.K;  // what OpenCV uses of camera_matrix: no skew
+  K0(0, 1) = 0.0;
   const auto s = opencv_fit_samples(cal, obs);
   if (s.empty()) throw NumericalError("opencv8 fit: no usable sample in the observed region");
   OpenCV8Model m;
@@ -88,11 +90,11 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   }
   if (fit.exact) {
     fit.coeffs = m.params();
-    fill_figures(cal.K, m, s, fit);
+    fill_figures(K0, m, s, fit);
     return fit;
   }
   Eigen::Matrix2d Kl;
-  Kl << cal.K(0, 0), cal.K(0, 1), 0, cal.K(1, 1);
+  Kl << K0(0, 0), 0, 0, K0(1, 1);
   // Normal equations of the pixel residuals over the free coefficients.
   auto build = [&](const OpenCV8Model& cur, const std::vector<int>& free, Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtr) {
     const int n = static_cast<int>(free.size());
@@ -102,7 +104,7 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
       Matrix2Xd Jk;
       const auto dd = cur.distort_with_jacobians(smp.ray, nullptr, &Jk, nullptr);
       if (!dd) return false;
-      const cv::Point2d q = apply_K(cal.K, *dd);
+      const cv::Point2d q = apply_K(K0, *dd);
       const Eigen::Vector2d r(q.x - smp.pixel.x, q.y - smp.pixel.y);
       Eigen::MatrixXd J(2, n);
       for (int c = 0; c < n; ++c) J.col(c) = Kl * Jk.col(free[c]);
@@ -125,7 +127,7 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   // LM on all 8.
   const std::vector<int> all = {0, 1, 2, 3, 4, 5, 6, 7};
   auto cost_of = [&](const OpenCV8Model& cur) {
-    const auto r = residuals(cal.K, cur, s);
+    const auto r = residuals(K0, cur, s);
     return r ? r->squaredNorm() : std::numeric_limits<double>::infinity();
   };
   double cost = cost_of(m);
@@ -162,7 +164,7 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
     if (!accepted) break;
   }
   fit.coeffs = m.params();
-  fill_figures(cal.K, m, s, fit);
+  fill_figures(K0, m, s, fit);
   return fit;
 }
 

@@ -6,11 +6,15 @@
 // convex hull, plus the hull's vertices (the observed region; nothing is claimed outside
 // it). Each sample pixel q gives its ray x = unproject(q) through the native model
 // (x = (X/Z, Y/Z)); the fit minimises
-//     sum |K * opencv8(x; c) - q|^2      (pixels)
-// over c by Levenberg-Marquardt from the linear solution for k1 k2 p1 p2 k3. Reported:
-// RMS and max of |K * opencv8(x; c) - q| over the samples.
-// Exact (copied) when the native model is opencv8, or poly-r2 / poly-r2-r4 in the
-// Normalized domain with centre 0 (OpenCV's k1, k2 are the same numbers).
+//     sum |K0 * opencv8(x; c) - q|^2      (pixels)
+// over c by Levenberg-Marquardt from the linear solution for k1 k2 p1 p2 k3, where K0 is K
+// WITHOUT its skew K(0,1): OpenCV's projectPoints / undistortPoints / initUndistortRectifyMap
+// read fx, fy, cx, cy only and ignore the skew of camera_matrix, so this is what an OpenCV
+// program gets from the YAML. Reported: RMS and max of |K0 * opencv8(x; c) - q| over the
+// samples (they include the dropped skew, ~|skew| * |y_d|, e.g. 0.07 px on Zhang's data).
+// Copied, not fitted, when the native model is opencv8, or poly-r2 / poly-r2-r4 in the
+// Normalized domain with centre 0 (OpenCV's k1, k2 are the same numbers; exact when the
+// skew is 0).
 #pragma once
 #include <vector>
 

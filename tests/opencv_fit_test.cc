@@ -1,5 +1,7 @@
 // The OpenCV 8-coefficient fit: its reported figures equal an independent re-evaluation
-// with cv::projectPoints; exact for poly-r2-r4; small for poly-r-r2 on Zhang's data.
+// with cv::projectPoints (given the full camera matrix, skew included, as an OpenCV program
+// reading the YAML would; OpenCV ignores the skew); exact for poly-r2-r4 without skew;
+// small for poly-r-r2 on Zhang's data.
 #include <catch2/catch.hpp>
 
 #include <opencv2/calib3d.hpp>
@@ -30,7 +32,7 @@ std::pair<double, double> reevaluate(const Calibration& cal, const Observations&
 TEST_CASE("opencv8 fit of poly-r-r2 is checked by cv::projectPoints", "[zhang]") {
   const auto d = test::load_zhang_msr();
   Calibration cal;
-  // Table II model #3 (cv::projectPoints takes no skew: K(0,1) = 0 here).
+  // Table II model #3, without its skew 0.2074 first.
   cal.K = cv::Matx33d(833.6623, 0.0, 303.9771, 0, 833.6982, 206.5520, 0, 0, 1);
   cal.distortion = make_distortion_model("poly-r-r2", {-0.0215, -0.1565});
   const OpenCVFit fit = fit_opencv8(cal, d.obs);
@@ -42,6 +44,15 @@ TEST_CASE("opencv8 fit of poly-r-r2 is checked by cv::projectPoints", "[zhang]")
   CHECK(fit.max_px == Approx(mx).epsilon(1e-9));
   CHECK(fit.rms_px < 0.005);  // measured 0.00034 px: the two models agree inside the observed region
   CHECK(fit.max_px < 0.02);   // measured 0.0033 px
+  // With Table II's skew: OpenCV drops it, and the figures say what that costs.
+  cal.K(0, 1) = 0.2074;
+  const OpenCVFit skewed = fit_opencv8(cal, d.obs);
+  const auto [rms2, mx2] = reevaluate(cal, d.obs, skewed.coeffs);
+  INFO("with skew: fit rms " << skewed.rms_px << " max " << skewed.max_px);
+  CHECK(skewed.rms_px == Approx(rms2).epsilon(1e-9));
+  CHECK(skewed.max_px == Approx(mx2).epsilon(1e-9));
+  CHECK(skewed.max_px > fit.max_px);
+  CHECK(skewed.max_px < 0.2074 * 0.35);  // |skew| * max |y_d| over the observed region
 }
 
 TEST_CASE("opencv8 fit is an exact copy for poly-r2-r4 about 0", "[zhang]") {

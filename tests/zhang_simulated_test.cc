@@ -85,7 +85,9 @@ TEST_CASE("calibrate --method zhang fills the calibration and test RMS matches t
   double s2 = 0;
   for (double r : cal.per_view_rms) s2 += r * r * 165;
   CHECK(std::sqrt(s2 / (15 * 165)) == Approx(cal.rms).epsilon(0.01));
-  CHECK(cal.opencv_fit_max_px < 0.01);  // poly-r-r2 at k ~ 0 is nearly OpenCV's
+  // poly-r-r2 at k ~ 0 is nearly OpenCV's; what remains is the skew OpenCV ignores
+  // (|skew| * |y_d|, |y_d| < 0.4 on this imager).
+  CHECK(cal.opencv_fit_max_px < std::abs(cal.K(0, 1)) * 0.4 + 0.01);
   const Observations test = observations_of(sim.test, spec.board);
   const double test_rms = test_reprojection_rms(cal, spec.board, test);
   CHECK(test_rms == Approx(0.5 * std::sqrt(2.0)).epsilon(0.1));

@@ -59,8 +59,10 @@ TABLE
 mapfile -t c < <(matrix distortion_coefficients "$TMP/poly-r2-r4.yaml")
 mapfile -t k < <(matrix distortion_params "$TMP/poly-r2-r4.yaml")
 [ "${c[0]}" = "${k[0]}" ] && [ "${c[1]}" = "${k[1]}" ] || fail "poly-r2-r4 opencv coefficients are not a copy"
+# poly-r-r2's OpenCV fit: 0.0033 px from the model difference plus what OpenCV's dropping of
+# the skew (0.2 px) costs, 0.2 * |y_d| <= 0.07 px.
 fitmax=$(scalar opencv_fit_max_px "$TMP/poly-r-r2.yaml")
-near "poly-r-r2 opencv fit max" "$fitmax" 0 0.02
+near "poly-r-r2 opencv fit max" "$fitmax" 0 0.08
 
 # --max-rms gate: exit 1, outputs still written.
 "$DECAL" calibrate --quiet --corners "$DATA/corners-16x16.vnl" "${BOARD[@]}" --method zhang -o "$TMP/gate.yaml" \
