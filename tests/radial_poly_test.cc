@@ -43,21 +43,23 @@ TEST_CASE("poly-r-r2 analytic undistort round-trips over the whole image", "[zha
   PolyRR2Model m;
   m.set_params(kRR2);
   double worst_px = 0, worst_vs_newton = 0;
+  int refused = 0;  // counted, not asserted per pixel (keeps the test fast under ASan)
   const cv::Matx33d Ki = kK.inv();
   for (double v = 0; v <= 479; v += 2)
     for (double u = 0; u <= 639; u += 2) {
       const cv::Vec3d xd = Ki * cv::Vec3d(u, v, 1);
       const cv::Point2d pd(xd[0], xd[1]);
       const auto x = m.undistort(pd);
-      REQUIRE(x);
-      const auto back = m.distort(*x);
-      REQUIRE(back);
+      const auto back = x ? m.distort(*x) : std::nullopt;
+      const auto rn = m.undistort_radius_newton(std::hypot(pd.x, pd.y));
+      if (!back || !rn) {
+        ++refused;
+        continue;
+      }
       worst_px = std::max(worst_px, cv::norm(to_pixel(*back) - cv::Point2d(u, v)));
-      const double rd = std::hypot(pd.x, pd.y);
-      const auto rn = m.undistort_radius_newton(rd);
-      REQUIRE(rn);
       worst_vs_newton = std::max(worst_vs_newton, 834.0 * std::abs(*rn - std::hypot(x->x, x->y)));
     }
+  CHECK(refused == 0);
   INFO("worst round trip " << worst_px << " px, worst analytic vs Newton " << worst_vs_newton << " px");
   CHECK(worst_px < 1e-9);
   CHECK(worst_vs_newton < 1e-9);
