@@ -5,10 +5,10 @@
 #include <iostream>
 
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/image_io.h"
 
 namespace decal {
 
@@ -191,7 +191,7 @@ Observations detect_images(const std::vector<std::string>& paths, const Board& b
   obs.width = board.width;
   obs.height = board.height;
   for (const std::string& path : paths) {
-    const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    const cv::Mat gray = read_image_gray(path);
     if (gray.empty()) throw InputError(path, 0, "cannot read image");
     if (auto q = detect_chessboard(gray, board)) {
       View v;

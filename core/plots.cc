@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/image_io.h"
 #include "core/outliers.h"
 
 namespace decal {
@@ -63,8 +63,7 @@ struct Canvas {
 };
 
 void write_png(const std::string& path, const cv::Mat& img) {
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", img, buf)) throw InputError(path, 0, "cannot encode PNG");
+  const std::vector<unsigned char> buf = encode_png(img, path);
   write_file_atomic(path, std::string(buf.begin(), buf.end()));
 }
 

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/image_io.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 
@@ -110,8 +110,7 @@ void write_diff_heatmap(const std::string& path, const DiffGrid& d, const Observ
                 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
 
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", canvas, png)) throw InputError(path, 0, "cannot encode PNG");
+  const std::vector<unsigned char> png = encode_png(canvas, path);  // core/image_io.h
   write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 
