@@ -26,8 +26,13 @@
 // evaluated is returned in every case. "iterations" counts evaluations of J and its gradient
 // (summed over the focal rounds).
 //
-// Known limitation, measured in issue 4: the CAI corners themselves carry the lens's
-// distortion (the CAI only bounds it to ~10 %), and the correction inherits it.
+// Known limitations, measured (bench/correction_bench.cc, `decal simulate` data):
+//  - the CAI corners themselves carry the lens's distortion (the CAI only bounds it to ~10 %),
+//    and the correction inherits it: at f = 750 px (stereographic, 640x480) nearly every corner
+//    is in the CAI and nothing moves (6 px RMS from the pin-hole positions, as detected);
+//  - J is invariant under a homography of one view's points, so a view with no (or < 4) CAI
+//    corners is fixed only through J_FL and its correction floats (f = 250: 80-150 px RMS on
+//    such views vs 6-15 px on views with ~100 CAI corners).
 //
 // Degenerate views (§III-I): views whose vanishing points are all (nearly) at infinity are
 // excluded from J_FL with a warning; when every view is degenerate -> NumericalError. Lens

@@ -72,6 +72,10 @@ TEST_CASE("paper constraints vanish on exact pin-hole images and not on distorte
     REQUIRE(focal);
     CHECK((*focal)[0] == Approx(f).epsilon(1e-8));
     CHECK((*focal)[1] == Approx(f).epsilon(1e-8));
+    const auto equal = ideal.focal_from_vanishing_points(ideal.pack(views.ideal), true);
+    REQUIRE(equal);
+    CHECK((*equal)[0] == Approx(f).epsilon(1e-8));
+    CHECK((*equal)[1] == (*equal)[0]);
   }
 }
 
