@@ -183,7 +183,11 @@ void add_noise(const SimulationSpec& spec, PortableRandom& rng, std::vector<Simu
   for (SimulatedView& v : views)
     for (size_t i = 0; i < v.observed.size(); ++i) {
       cv::Point2d q;
+      int tries = 0;
       do {
+        if (++tries > kMaxPoseDraws)
+          throw NumericalError("simulate: noise of " + std::to_string(spec.noise_px) +
+                               " px keeps pushing corners out of the image");
         const double nx = rng.normal(), ny = rng.normal();
         q = v.distorted[i] + cv::Point2d(spec.noise_px * nx, spec.noise_px * ny);
       } while (!inside(q, spec.image_width, spec.image_height, 0));

@@ -414,3 +414,9 @@ TEST_CASE("stereographic about an offset centre is exactly a one-parameter divis
       CHECK(cv::norm(c + u - v.ideal[i]) <= kPixelTol);
     }
 }
+
+TEST_CASE("absurd noise is a numerical failure and not an endless loop", "[sim]") {
+  SimulationSpec s = paper_spec();
+  s.noise_px = 1e7;
+  CHECK_THROWS_AS(simulate(s), NumericalError);
+}
