@@ -125,8 +125,14 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
     LmOptions jo;
     jo.fix_skew = true;
     if (is_rational(*model)) {
-      jo.refine_centre = false;                      // gauge of A
-      jo.fixed_params = {3, 4, 5, 9, 10, 11, 15, 16, 17};  // linear, translation, projective part
+      // A joint refinement of A is ill-posed: besides the centre (a gauge of A) and A's
+      // linear/projective part (absorbed by K and a common rotation of the poses), A's
+      // quadratic terms alias with the second-order terms of that rotation homography, so
+      // the principal point drifts (measured: |dc| 0.4 -> 4 px at f = 750, sigma = 0.1).
+      // The rational map therefore stays as fitted; K and the poses are refined through it.
+      jo.refine_centre = false;
+      jo.fixed_params.resize(18);
+      for (int k = 0; k < 18; ++k) jo.fixed_params[k] = k;
     } else {
       jo.refine_centre = true;
       jo.fixed_params = fixed;

@@ -10,8 +10,10 @@
 //  3. Zhang's pin-hole (core/zhang.h closed form) from the board points to q_o with no
 //     distortion, zero skew, then LM on q_o alone (pin-hole only, core/refine_lm.h).
 //  4. --refine: joint LM of K, poses and the distortion model (with its centre for the
-//     radial families; for rational with its linear/projective part fixed, which K and the
-//     poses would otherwise absorb) on the detected points (eq. 36).
+//     radial families) on the detected points (eq. 36). For "rational" the map is held as
+//     fitted and only K and the poses are refined through it: A's centre, linear and
+//     projective parts are gauges of K and the poses, and its quadratic terms alias with a
+//     common camera rotation at second order (the principal point drifts by pixels).
 //  5. reprojection error eq. 36: q_d - D(K [R t] p), per view and overall.
 //  6. OpenCV 8-coefficient model fitted to the native one (core/opencv_fit.h).
 #pragma once

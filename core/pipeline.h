@@ -15,7 +15,7 @@ struct CalibrateOptions {
   std::string method = "decoupled";      // decoupled | zhang
   std::string correction = "projective"; // projective | paper (decoupled only)
   std::string model;                     // empty: the method's default model
-  bool refine = false;                   // decoupled: final joint refinement
+  bool refine = true;                    // decoupled: final joint refinement (on: issue 5 table)
   double cai_deg = 25.0;                 // paper correction: central-area incidence
   std::optional<double> focal_px;        // known focal length, if given
   bool reject_outliers = true;
