@@ -36,8 +36,11 @@ LineFit fit_line(int count, PointAt point_at, double s) {
     b += r.x() * r.y();
     c += r.y() * r.y();
   }
-  const double theta = 0.5 * std::atan2(2 * b, a - c);
-  f.t = Vector2d(std::cos(theta), std::sin(theta));
+  // major eigenvector from (S - lambda2 I) t = 0, using the better-conditioned row
+  const double l2 = 0.5 * (a + c) + std::hypot(0.5 * (a - c), b);
+  f.t = a >= c ? Vector2d(l2 - c, b) : Vector2d(b, l2 - a);
+  const double tn = f.t.norm();
+  f.t = tn > 0 ? Vector2d(f.t / tn) : Vector2d(1, 0);
   f.n = Vector2d(-f.t.y(), f.t.x());
   // lambda1 as a sum of squares (no cancellation), lambda2 from the trace
   double l1 = 0;
