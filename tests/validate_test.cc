@@ -10,10 +10,13 @@
 #include <unistd.h>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/board.h"
 #include "core/calibration_yaml.h"
 #include "core/error.h"
+#include "validate/diff_plot.h"
 #include "validate/implied_rotation.h"
 #include "validate/lensmodel_choice.h"
 #include "validate/mrcal_fit.h"
@@ -312,4 +315,48 @@ TEST_CASE("decal's native opencv8 model from YAML equals mrcal's OPENCV8 with th
   const DiffStats s = diff_stats(d);
   CHECK(s.cells > 0.95 * 60 * 45);
   CHECK(s.max < 1e-6);
+}
+
+TEST_CASE("heat map shows the difference where it is", "[validate]") {
+  // 1 % focal change: zero difference at the centre, 0.01 |q - c| ~= 4 px at the corners.
+  const auto m0 = make_decal_projector(pinhole(500));
+  const auto m1 = make_decal_projector(pinhole(505));
+  const DiffGrid d = projection_diff(*m0, *m1);
+  char dir[] = "/tmp/decal-validate-png-XXXXXX";
+  REQUIRE(::mkdtemp(dir));
+  const std::string path = std::string(dir) + "/diff.png";
+  DiffPlotOptions o;
+  o.vmax_px = 4.0;
+  o.title = "test";
+  write_diff_heatmap(path, d, ObservedRegion{}, o);
+  const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  std::remove(path.c_str());
+  ::rmdir(dir);
+  REQUIRE(!img.empty());
+  CHECK(img.cols > 640);
+  CHECK(img.rows > 480);
+  cv::Mat lut_in(1, 256, CV_8UC1), lut;
+  for (int i = 0; i < 256; ++i) lut_in.at<uchar>(0, i) = static_cast<uchar>(i);
+  cv::applyColorMap(lut_in, lut, cv::COLORMAP_TURBO);
+  // The imager is drawn at scale 1 from (12, 44) (margin, title band).
+  auto at = [&](int x, int y) { return img.at<cv::Vec3b>(44 + y, 12 + x); };
+  // The colour-map index whose colour is nearest to a pixel's.
+  auto index_of = [&](cv::Vec3b c) {
+    int best = 0;
+    double bd = 1e9;
+    for (int i = 0; i < 256; ++i) {
+      const double dd = cv::norm(cv::Vec3d(lut.at<cv::Vec3b>(0, i)) - cv::Vec3d(c));
+      if (dd < bd) bd = dd, best = i;
+    }
+    return best;
+  };
+  // Centre: ~0 (bilinear between grid nodes ~5 px away: <= 0.06 px -> index <= 4).
+  CHECK(index_of(at(320, 240)) <= 4);
+  // (20, 20): 0.01 * |(20,20) - (319.5,239.5)| = 3.71 px -> index 237 of 255.
+  CHECK(std::abs(index_of(at(20, 20)) - 237) <= 3);
+  // The colour bar's top is the saturated colour.
+  CHECK(index_of(img.at<cv::Vec3b>(44 + 1, 12 + 640 + 20 + 12)) >= 250);
+  CHECK(nice_ceiling(1.78) == 2.0);
+  CHECK(nice_ceiling(0.13) == Approx(0.2));
+  CHECK(nice_ceiling(6.8) == 10.0);
 }
