@@ -424,3 +424,55 @@ TEST_CASE("decoupled YAML works with OpenCV and its opencv_fit figures are what 
   CHECK(round_trip < 1e-6);  // the TermCriteria made OpenCV's undistortion exact
   CHECK(std::sqrt(u2 / pixels.size()) == Approx(rms_reported).epsilon(0.25));
 }
+
+TEST_CASE("projective correction with the rational and poly families", "[decoupled]") {
+  // Noise-free stereographic f = 750: the rational family contains the 1-coefficient
+  // division map, so in its first-order gauge at the division centre it is exact; poly-r2
+  // (distort direction r_d = r (1 + k1 r^2)) is not, and must still be close at f = 750.
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.0, 3);
+  const Board b = paper_board();
+  Observations obs = observations_of(sim.train, b);
+  obs.views.resize(6);  // the rational path iterates distort(): keep the test short
+  auto rms_vs_ideal = [&](const ProjectiveCorrection& pc) {
+    double e2 = 0;
+    int n = 0;
+    for (size_t v = 0; v < obs.views.size(); ++v)
+      for (int i = 0; i < b.size(); ++i) {
+        const auto d = pc.corrected.views[v].points[i] - sim.train[v].ideal[i];
+        e2 += d.dot(d);
+        ++n;
+      }
+    return std::sqrt(e2 / n);
+  };
+  ProjectiveOptions o;
+  o.family = "rational";
+  const ProjectiveCorrection rat = correct_projective(b, obs, {640, 480}, o);
+  CHECK(rat.model->name() == "rational");
+  CHECK(rat.rms_px < 1e-6);
+  CHECK(rms_vs_ideal(rat) < 0.05);
+  o.family = "poly-r2";
+  const ProjectiveCorrection poly = correct_projective(b, obs, {640, 480}, o);
+  CHECK(poly.model->name() == "poly-r2");
+  CHECK(poly.rms_px > 1e-4);   // not exact for this lens ...
+  CHECK(poly.rms_px < 0.5);    // ... but close at f = 750
+  o.family = "nonsense";
+  CHECK_THROWS_AS(correct_projective(b, obs, {640, 480}, o), InputError);
+}
+
+TEST_CASE("decoupled calibration without the joint refinement", "[decoupled]") {
+  // Steps 1-3 only: K from Zhang on the corrected points. Equisolid f = 320 (no family is
+  // exact; BIC keeps 3 division coefficients), sigma = 0.1: measured |df| 0.2, |dc| 0.25 px.
+  const Board b = paper_board();
+  const Simulation sim = paper_simulation(Lens::Equisolid, 320, 0.1, 1);
+  CalibrateOptions o;
+  o.refine = false;
+  DecoupledExtras ex;
+  const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o, &ex);
+  CHECK(std::abs(cal.K(0, 0) - 320) < 1.0);
+  CHECK(std::abs(cal.K(1, 1) - 320) < 1.0);
+  CHECK(std::abs(cal.K(0, 2) - 318) < 1.0);
+  CHECK(std::abs(cal.K(1, 2) - 243) < 1.0);
+  CHECK(cal.distortion->params().size() == 3);
+  CHECK(ex.fit_rms_px < 0.2);
+  CHECK(ex.pinhole_rms_px < 1.0);
+}
