@@ -3,7 +3,8 @@
 // `decal simulate` data (core/simulate.h: 640x480, 11x15 board of 19.8 mm, principal point and
 // distortion centre at the image centre).
 //
-//   correction_bench accuracy [SEEDS]   markdown table, mean (max) over seeds 1..SEEDS (default 5)
+//   correction_bench accuracy [SEEDS [FOCAL_ROUNDS]]   markdown table, mean (max) over seeds
+//                                       1..SEEDS (default 5); FOCAL_ROUNDS as in PaperCorrectionOptions
 //   correction_bench speed              CPU time of the paper correction of 15, 60, 240 views
 //
 // Accuracy: corrected corners q_o vs the simulator's ideal pin-hole corners K [R t] p, over
@@ -117,7 +118,7 @@ struct Stat {
 constexpr double kMaxDeg = 65;  // incidence limit of the accuracy figures
 constexpr int kAnchored = 10;   // a view with at least this many CAI corners is "anchored"
 
-int accuracy(int seeds) {
+int accuracy(int seeds, int focal_rounds) {
   struct Case {
     Lens lens;
     double f, sigma;
@@ -148,6 +149,7 @@ int accuracy(int seeds) {
       }
       try {
         PaperCorrectionOptions opt;
+        opt.focal_rounds = focal_rounds;
         double t0 = cpu_seconds();
         PaperCorrection r;
         try {
@@ -226,12 +228,13 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   const std::string mode = argc > 1 ? argv[1] : "";
   try {
-    if (mode == "accuracy") return accuracy(argc > 2 ? std::atoi(argv[2]) : 5);
+    if (mode == "accuracy")
+      return accuracy(argc > 2 ? std::atoi(argv[2]) : 5, argc > 3 ? std::atoi(argv[3]) : PaperCorrectionOptions().focal_rounds);
     if (mode == "speed") return speed();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "correction_bench: %s\n", e.what());
     return 3;
   }
-  std::fprintf(stderr, "usage: correction_bench accuracy [SEEDS] | speed\n");
+  std::fprintf(stderr, "usage: correction_bench accuracy [SEEDS [FOCAL_ROUNDS]] | speed\n");
   return 2;
 }

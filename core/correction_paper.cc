@@ -140,6 +140,33 @@ PaperCorrection correct_with_focal(const Board& board, const Observations& obs, 
   return out;
 }
 
+// The vanishing-point focal length (eq. 19-20) from the corners inside a central disc of
+// radius kCentralFractions[k] x the image half-diagonal (the least distorted ones: on 640x480
+// stereographic f = 250 px data all corners give 390/530 px, the inner 0.3 give 245-260 px),
+// widening the disc until at least kMinFocalPairs orthogonal pairs are usable and 1/f^2 > 0;
+// two focal lengths, else one (fx = fy).
+constexpr double kCentralFractions[] = {0.3, 0.45, 0.6, 1.0};
+constexpr int kMinFocalPairs = 3;
+
+std::optional<cv::Vec2d> estimate_focal(const Board& board, const Observations& obs, cv::Size image_size,
+                                        const ConstraintOptions& copt) {
+  const cv::Point2d c((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  const double half_diagonal = 0.5 * std::hypot(image_size.width, image_size.height);
+  for (double fraction : kCentralFractions) {
+    Observations central = obs;
+    for (View& v : central.views)
+      for (int i = 0; i < board.size(); ++i)
+        if (cv::norm(v.points[i] - c) > fraction * half_diagonal) v.weights[i] = 0;
+    const ProjectiveConstraints pc(board, central, image_size, copt);
+    if (pc.focal_pairs() < kMinFocalPairs && fraction < 1.0) continue;
+    const std::vector<double> x = pc.pack(central);
+    auto f = pc.focal_from_vanishing_points(x);
+    if (!f) f = pc.focal_from_vanishing_points(x, true);
+    if (f) return f;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::Size image_size,
@@ -165,8 +192,7 @@ PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::S
   if (options.focal_px) {
     focal = cv::Vec2d(*options.focal_px, *options.focal_px);
   } else {
-    auto f = initial.focal_from_vanishing_points(initial.pack(obs));
-    if (!f) f = initial.focal_from_vanishing_points(initial.pack(obs), true);  // fx = fy is better posed
+    const auto f = estimate_focal(board, obs, image_size, copt);
     if (!f)
       throw NumericalError("the focal length cannot be estimated from the vanishing points of the detected "
                            "corners (1/f^2 <= 0): the views may be degenerate (nearly fronto-parallel boards, "

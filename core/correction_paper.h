@@ -1,16 +1,21 @@
 // The paper's point correction (`--correction paper`; Ricolfe-Viala et al. 2013, seed 1,
 // §III-E..G), taken literally:
 //
-//  1. focal length: the one given, or the vanishing-point estimate of eq. 19-20 on the
-//     detected points (principal point at the image centre, no skew; two focal lengths, or
-//     one, fx = fy, when the two-parameter fit gives a non-positive 1/f^2).
-//     The distorted lines bias that estimate (measured: 390/530 px for a true 250 px
-//     stereographic lens), so when it is estimated, steps 2-3 are run in rounds (the paper
-//     recomputes fx, fy inside J_FL, §III-G): a loose correction (ftol focal_round_ftol) with
-//     the current estimate, then the estimate from the corrected points, until it changes by
-//     less than focal_rtol or focal_rounds - 1 rounds were run; then the final correction with
-//     the last estimate. The CAI is re-selected each round; its corners are the detected ones,
-//     the others start from the previous round's result;
+//  1. focal length: the one given, or the vanishing-point estimate of eq. 19-20
+//     (principal point at the image centre, no skew; two focal lengths, or one, fx = fy, when
+//     the two-parameter fit gives a non-positive 1/f^2) on the detected corners inside a
+//     central disc (0.3 x the image half-diagonal, widened to 0.45, 0.6, 1 until >= 3
+//     orthogonal pairs are usable): the least distorted corners, the CAI idea before f is known
+//     (measured on 640x480 stereographic f = 250 px: all corners give 390/530 px, the central
+//     ones 245-260 px; 5 seeds: 251-253 px; equidistant f = 200: 200; equisolid f = 320: 314;
+//     stereographic f = 750: 734-749). Optionally (focal_rounds > 1) steps 2-3 are run in
+//     rounds (the paper recomputes fx, fy inside J_FL, §III-G): a loose correction (ftol
+//     focal_round_ftol) with the current estimate, then the estimate from all the corrected
+//     points, until it changes by less than focal_rtol or focal_rounds - 1 rounds were run;
+//     then the final correction with the last estimate (the CAI re-selected each round, its
+//     corners the detected ones, the others starting from the previous round's result). Off by
+//     default: where the CAI covers nearly everything (f = 750) nothing moves and the
+//     re-estimate brings back the all-corners bias (780 px);
 //  2. central area of the image (CAI, §III-F): a present corner q with incidence angle
 //       theta = atan( sqrt( ((u - cu)/fx)^2 + ((v - cv)/fy)^2 ) ) < cai_deg
 //     (c = image centre) is held fixed; cai_radius_px = sqrt(fx fy) tan(cai_deg);
@@ -62,7 +67,7 @@ struct PaperCorrectionOptions {
   double xtol_px = 1e-6;             // stop: change of every coordinate, px
   int max_evaluations = 20000;       // stop: evaluations of J
   double max_seconds = 0;            // stop: wall time (0 = no limit)
-  int focal_rounds = 4;              // estimated focal: at most this many corrections
+  int focal_rounds = 1;              // estimated focal: at most this many corrections
   double focal_rtol = 0.01;          // ... stopping when fx, fy change less than this
   double focal_round_ftol = 1e-3;    // ftol_rel of the rounds before the final correction
   int lbfgs_memory = 10;             // L-BFGS stored corrections (NLopt's default, 1.3e6 / n,
