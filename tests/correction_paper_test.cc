@@ -103,3 +103,18 @@ TEST_CASE("paper correction rejects bad options", "[paper]") {
   opt.focal_px = -3;
   CHECK_THROWS_AS(correct_paper(board, views.distorted, kSize, opt), InputError);
 }
+
+TEST_CASE("paper correction estimates the focal length from the central corners of distorted views", "[paper]") {
+  // all corners of these strongly distorted views give a focal length far too long; the
+  // central ones are nearly rectilinear (core/correction_paper.h step 1)
+  const Board board = make_uniform_board(11, 15, 20.0, "mm");
+  const double f = 300;
+  const auto views = make_synthetic_views(board, kSize, f, 6, 26, 0.1, 25, 50);
+  const ProjectiveConstraints all(board, views.distorted, kSize);
+  const auto f_all = all.focal_from_vanishing_points(all.pack(views.distorted), true);
+  const PaperCorrection r = correct_paper(board, views.distorted, kSize);
+  REQUIRE(r.focal_estimated);
+  INFO("all corners: " << (f_all ? (*f_all)[0] : -1.0) << ", estimate " << r.focal_px[0] << " " << r.focal_px[1]);
+  CHECK(std::abs(std::sqrt(r.focal_px[0] * r.focal_px[1]) / f - 1) < 0.05);
+  if (f_all) CHECK(std::abs(std::sqrt(r.focal_px[0] * r.focal_px[1]) - f) < std::abs((*f_all)[0] - f));
+}
