@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <opencv2/calib3d.hpp>
 
 #include "core/decoupled_lm.h"
@@ -178,9 +179,41 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   lm.max_iterations = options.max_iterations;
   int iterations = 0;
 
-  // Round 0: centre fixed, unweighted (undistorted side), from the identity distortion.
+  // Round 0: centre fixed, unweighted (undistorted side). Start: Fitzgibbon's linear
+  // estimate of the coefficients with the central homographies' predictions H_v p standing
+  // for q_o:  (q_o - c) sum_k l_k s^k = (q_d - c) - (q_o - c)  (least squares over all
+  // corners); the identity distortion when that start is not valid for every corner.
   Eigen::VectorXd xs = Eigen::VectorXd::Zero(options.terms);
   prob.n_shared = sh.size();
+  {
+    Eigen::MatrixXd A(2 * total_points, options.terms);
+    Eigen::VectorXd rhs(2 * total_points);
+    int row = 0;
+    const double L = model.norm_length();
+    for (size_t v = 0; v < pts.size(); ++v) {
+      const cv::Matx33d H = nz.pixel_from_normalised(xb[v]);
+      for (const auto& pr : pts[v]) {
+        const cv::Point2d P(pr.pn.x * nz.sb + nz.pbar.x, pr.pn.y * nz.sb + nz.pbar.y);
+        const cv::Point2d qo = apply_h(H, P);
+        const Eigen::Vector2d o(qo.x - centre0.x, qo.y - centre0.y), d(pr.qd.x - centre0.x, pr.qd.y - centre0.y);
+        const double s = d.squaredNorm() / (L * L);
+        double sk = 1.0;
+        for (int k = 0; k < options.terms; ++k) {
+          sk *= s;
+          A(row, k) = o.x() * sk;
+          A(row + 1, k) = o.y() * sk;
+        }
+        rhs.segment<2>(row) = d - o;
+        row += 2;
+      }
+    }
+    const Eigen::VectorXd l0 = A.colPivHouseholderQr().solve(rhs);
+    double cost0;
+    if (l0.allFinite() && block_arrow_cost(prob, l0, xb, cost0, nullptr, nullptr)) {
+      double cost_id;
+      if (!block_arrow_cost(prob, xs, xb, cost_id, nullptr, nullptr) || cost0 < cost_id) xs = l0;
+    }
+  }
   auto rep0 = solve_block_arrow(prob, xs, xb, lm);
   iterations += rep0.iterations;
   out.stats.objective_before = rep0.cost_before;
