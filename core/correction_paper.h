@@ -62,8 +62,10 @@ namespace decal {
 struct PaperCorrectionOptions {
   double cai_deg = 25.0;             // CAI incidence angle (paper eq. 27)
   std::optional<double> focal_px;    // known focal length (fx = fy); else estimated
-  double ftol_rel = 1e-5;            // stop: relative change of J (measured: 1e-8 changes the
-                                     // corrected points by < 0.5 % of their error, at 3.5x the time)
+  double ftol_rel = 1e-4;            // stop: relative change of J. Measured (stereographic
+                                     // f = 250, 15 views): 1e-4 757 evaluations, J 1072 px^2;
+                                     // 1e-5 1044, 1059; 1e-7 3606, 1048; corrected points' RMS
+                                     // from the pin-hole ones 72.8 / 72.4 / 70.9 px
   double xtol_px = 1e-6;             // stop: change of every coordinate, px
   int max_evaluations = 20000;       // stop: evaluations of J
   double max_seconds = 0;            // stop: wall time (0 = no limit)
