@@ -73,6 +73,14 @@ set -e
 [ "$(wc -l < "$T/err2.txt")" -eq 1 ] && grep -q nosuch "$T/err2.txt" || fail "missing dir stderr: $(cat "$T/err2.txt")"
 [ -s "$T/out2/cam1.yaml" ] || fail "cam1 not calibrated next to a missing dir"
 
+# on a terminal (script(1) gives one): the progress line, done/total and failures
+if command -v script >/dev/null; then
+  script -qec "'$DECAL' batch --jobs 2 --out-dir '$T/out3' ${BOARD[*]} ${SIZE[*]} '$T/sets/cam1' '$T/sets/broken' '$T/sets/cam2'" \
+    /dev/null < /dev/null > "$T/tty.txt" 2>&1 || true
+  grep -q '3/3 done, 1 failed' "$T/tty.txt" || fail "no progress line on a terminal: $(cat -v "$T/tty.txt")"
+  grep -q 'ETA' "$T/tty.txt" || fail "no ETA on a terminal: $(cat -v "$T/tty.txt")"
+fi
+
 # usage errors: exit 2
 set +e
 "$DECAL" batch "${BOARD[@]}" "${SIZE[@]}" "$T/sets/cam1" 2>/dev/null; r1=$?
