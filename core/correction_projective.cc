@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
 
 #include "core/decoupled_lm.h"
@@ -44,7 +46,15 @@ struct PointRef {
   cv::Point2d pn;        // normalised board point
   double sqrt_w = 1;
   Eigen::Matrix2d M = Eigen::Matrix2d::Identity();  // whitening (dU/dq_d)^-1, fixed per round
+  int index = 0;         // board index
+  bool active = true;    // used in the current solve (see the growing region below)
 };
+
+// A corner is dropped when the fitted map stretches its neighbourhood more than this
+// (|dU/dq_d| largest singular value): incidence near 90 deg, where the pin-hole image is
+// at infinity and no Pixel-domain model can place it (e.g. an equidistant lens beyond
+// ~82 deg). Stereographic f = 250 at 77 deg stretches by 12.
+constexpr double kMaxStretch = 50.0;
 
 // The unknowns shared by all views: the division coefficients and (optionally) the
 // centre offset from its start, in units of kCentreScale px (keeps NLopt well scaled).
@@ -106,6 +116,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
       pr.qd = view.points[i];
       pr.pn = {(board.points[i].x - nz.pbar.x) / nz.sb, (board.points[i].y - nz.pbar.y) / nz.sb};
       pr.sqrt_w = std::sqrt(view.weights[i]);
+      pr.index = i;
       pts[v].push_back(pr);
       bp_all.emplace_back(float(board.points[i].x), float(board.points[i].y));
       qd_all.emplace_back(float(pr.qd.x), float(pr.qd.y));
@@ -142,6 +153,12 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     Matrix2Xd Jp;
     for (int i = 0; i < m; ++i) {
       const PointRef& pr = P[i];
+      if (!pr.active) {
+        r.segment<2>(2 * i).setZero();
+        if (Js) Js->middleRows(2 * i, 2).setZero();
+        if (Jb) Jb->middleRows(2 * i, 2).setZero();
+        continue;
+      }
       auto u = model.undistort_with_jacobians(pr.qd, nullptr, Js ? &Jp : nullptr, Js ? &Jc : nullptr);
       if (!u) return false;
       const double x = pr.pn.x, y = pr.pn.y;
@@ -165,14 +182,32 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     return true;
   };
 
+  // (De)activates the corners: inside `radius` about the start centre, inside the map's
+  // valid region and below kMaxStretch. Returns the number active.
+  auto activate = [&](const Eigen::VectorXd& xs, double radius) {
+    sh.apply(xs, model);
+    int n = 0;
+    for (auto& P : pts)
+      for (auto& pr : P) {
+        Eigen::Matrix2d J;
+        pr.active = std::hypot(pr.qd.x - centre0.x, pr.qd.y - centre0.y) <= radius &&
+                    model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr) &&
+                    Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues()[0] < kMaxStretch;
+        n += pr.active;
+      }
+    return n;
+  };
   auto reweight = [&](const Eigen::VectorXd& xs) {
     sh.apply(xs, model);
     for (auto& P : pts)
       for (auto& pr : P) {
         Eigen::Matrix2d J;
-        if (model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr)) pr.M = J.inverse();
+        if (pr.active && model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr)) pr.M = J.inverse();
       }
   };
+  double far = 0;
+  for (const auto& P : pts)
+    for (const auto& pr : P) far = std::max(far, std::hypot(pr.qd.x - centre0.x, pr.qd.y - centre0.y));
 
   ProjectiveCorrection out;
   LmSettings lm;
@@ -214,9 +249,22 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
       if (!block_arrow_cost(prob, xs, xb, cost_id, nullptr, nullptr) || cost0 < cost_id) xs = l0;
     }
   }
-  auto rep0 = solve_block_arrow(prob, xs, xb, lm);
-  iterations += rep0.iterations;
-  out.stats.objective_before = rep0.cost_before;
+  // Growing region: solve on the corners within a radius that grows by 1.3 from the CAI
+  // radius to the farthest corner, each stage starting from the last, so that a strongly
+  // distorted periphery cannot drag the start into a wrong basin; corners the current map
+  // cannot place (kMaxStretch, valid region) wait for a later stage or stay out.
+  {
+    double cost_start;
+    activate(xs, std::numeric_limits<double>::infinity());
+    if (block_arrow_cost(prob, xs, xb, cost_start, nullptr, nullptr)) out.stats.objective_before = cost_start;
+  }
+  for (double radius = cai_radius;; radius *= 1.3) {
+    if (activate(xs, radius) >= 8) {
+      auto rep0 = solve_block_arrow(prob, xs, xb, lm);
+      iterations += rep0.iterations;
+    }
+    if (radius >= far) break;
+  }
 
   // Rounds 1..: free centre, distorted-side weighting M recomputed each round.
   if (options.free_centre) {
@@ -227,6 +275,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     prob.n_shared = sh.size();
   }
   for (int round = 0; round < std::max(1, options.rounds); ++round) {
+    activate(xs, std::numeric_limits<double>::infinity());
     reweight(xs);
     auto rep = solve_block_arrow(prob, xs, xb, lm);
     iterations += rep.iterations;
@@ -249,6 +298,12 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     auto& view = out.corrected.views[v];
     for (int i = 0; i < board.size(); ++i)
       view.points[i] = apply_h(H, {board.points[i].x, board.points[i].y});
+    for (const auto& pr : pts[v])
+      if (!pr.active) {
+        view.weights[pr.index] = 0.0;  // not placed by the map: reported, left out
+        ++out.excluded_points;
+        --total_points;
+      }
   }
   out.stats.kind = "projective";
   out.stats.cai_radius_px = cai_radius;
@@ -256,9 +311,10 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   out.stats.moved_points = total_points;
   out.stats.objective_after = cost;
   out.stats.iterations = iterations;
-  out.rms_px = std::sqrt(cost / std::max(1, nres / 2));
+  out.rms_px = std::sqrt(cost / std::max(1, total_points));  // over the corners used
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out.residual_count = nres;
+  out.residual_count = 2 * total_points;
+  (void)nres;
   return out;
 }
 

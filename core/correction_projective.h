@@ -23,6 +23,10 @@
 // ideal pin-hole points K*[r1 r2 t]*p exactly when the lens is a pixel-domain radial
 // distortion about c that the family represents; otherwise up to the family's misfit.
 //
+// Start: the corners within a radius growing by 1.3 per stage from the central area
+// to the farthest corner (each stage from the last solution). Corners the map cannot
+// place (outside its valid region, or stretched > 50x, i.e. incidence near 90 deg) are
+// left out and counted (excluded_points).
 // Solver: Levenberg-Marquardt with the analytic Jacobian (dense; ~8 V + 4 unknowns), then
 // a final polish of the same objective by NLopt LD_LBFGS with the analytic gradient
 // 2 J^T r (NLopt's roundoff_limited / forced_stop keep x). Initialised from homographies
@@ -78,6 +82,9 @@ struct ProjectiveCorrection {
   double rms_px = 0;                      // sqrt(J / N) at the end (distorted-side px)
   double seconds = 0;
   int residual_count = 0;                 // N (2 per present corner)
+  // Present corners the fitted map cannot place (outside its valid region, or stretched by
+  // more than 50x: incidence near 90 deg): weight 0 in `corrected`, not in J.
+  int excluded_points = 0;
 };
 
 // Throws NumericalError when too few views/points or the solve diverges; InputError on

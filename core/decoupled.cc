@@ -78,6 +78,31 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
     throw InputError("unknown --correction '" + options.correction + "' (expected projective or paper)");
   }
   ex.correction_model = correction_model;
+  // The corners the correction could not place (projective: beyond the map's reach, e.g.
+  // incidence near 90 deg) are left out of every later step.
+  Observations used = obs;
+  int excluded = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int i = 0; i < board.size(); ++i)
+      if (obs.views[v].present(i) && !(ex.corrected.views[v].weights[i] > 0)) {
+        used.views[v].weights[i] = 0.0;
+        ++excluded;
+      }
+  for (size_t v = 0; v < used.views.size(); ++v) {
+    int rows_seen = 0, cols_seen = 0;
+    std::vector<int> per_row(board.height, 0), per_col(board.width, 0);
+    for (int i = 0; i < board.size(); ++i)
+      if (used.views[v].present(i)) { ++per_row[i / board.width]; ++per_col[i % board.width]; }
+    for (int n : per_row) rows_seen += n > 0;
+    for (int n : per_col) cols_seen += n > 0;
+    if (used.views[v].count_present() < 8 || rows_seen < 2 || cols_seen < 2)
+      throw NumericalError("view '" + used.views[v].name + "': only " + std::to_string(used.views[v].count_present()) +
+                           " of its corners can be placed by the distortion map (incidence near 90 deg); "
+                           "remove this view");
+  }
+  if (excluded)
+    ex.warnings.push_back(std::to_string(excluded) +
+                          " corners left out: the distortion map cannot place them (incidence near 90 deg)");
 
   // 2. Distortion model fit q_d -> q_o.
   const std::string model_name = options.model.empty() ? default_decoupled_model() : options.model;
@@ -95,8 +120,8 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   std::vector<cv::Point2d> q_d, q_o;
   for (size_t v = 0; v < obs.views.size(); ++v)
     for (int i = 0; i < board.size(); ++i)
-      if (obs.views[v].present(i)) {
-        q_d.push_back(obs.views[v].points[i]);
+      if (used.views[v].present(i)) {
+        q_d.push_back(used.views[v].points[i]);
         q_o.push_back(ex.corrected.views[v].points[i]);
       }
   DistortionFitOptions fo;
@@ -137,7 +162,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
       jo.refine_centre = true;
       jo.fixed_params = fixed;
     }
-    LmResult jr = refine_lm(board, obs, K, model.get(), poses, jo);
+    LmResult jr = refine_lm(board, used, K, model.get(), poses, jo);
     cal.iterations = jr.iterations;
   }
 
@@ -153,10 +178,10 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   cal.distortion = model;
   cal.poses = poses;
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
-  reprojection_errors(cal, board, obs);
+  reprojection_errors(cal, board, used);
 
   // 6. OpenCV 8-coefficient fit over the observed region (core/opencv_fit.h).
-  const OpenCVFit ocv = fit_opencv8(cal, obs);
+  const OpenCVFit ocv = fit_opencv8(cal, used);
   cal.opencv8 = ocv.coeffs;
   cal.opencv_fit_rms_px = ocv.rms_px;
   cal.opencv_fit_max_px = ocv.max_px;
