@@ -212,12 +212,15 @@ std::optional<double> solve_ma_chen_moore_cubic(double r_d, double k1, double k2
       E1 = C(mod * std::cos(arg), mod * std::sin(arg));
     }
     if (E1 == C(0.0, 0.0)) return std::nullopt;
-    const C E2 = (p * p - 3.0 * q) / (q * E1);
-    const C a = E1 / (6.0 * q), b = 2.0 * E2 / 3.0, shift(-p / (3.0 * q), 0.0);
-    const C j(0.0, 1.0);
+    // E2 = (p^2 - 3q) / (q E1) = conj(E1) (p^2 - 3q) / (q |E1|^2); products with j written
+    // out (std::complex's general * and / guard against inf/nan and are several times slower).
+    const C E2 = std::conj(E1) * ((p * p - 3.0 * q) / (q * std::norm(E1)));
+    const C a = E1 / (6.0 * q), b = E2 * (2.0 / 3.0), shift(-p / (3.0 * q), 0.0);
+    const C d = (a - b) * (std::sqrt(3.0) / 2.0);
+    const C jd(-d.imag(), d.real());  // j * (sqrt(3)/2) (a - b)
     roots[n_roots++] = a + b + shift;
-    roots[n_roots++] = -a / 2.0 - b / 2.0 + shift + (std::sqrt(3.0) / 2.0) * (a - b) * j;
-    roots[n_roots++] = -a / 2.0 - b / 2.0 + shift - (std::sqrt(3.0) / 2.0) * (a - b) * j;
+    roots[n_roots++] = -(a + b) * 0.5 + shift + jd;
+    roots[n_roots++] = -(a + b) * 0.5 + shift - jd;
   }
   // Keep real, non-negative roots inside the valid domain; pick the one closest to r_d (s = 1).
   std::optional<double> best;
