@@ -82,14 +82,14 @@ void RadialPolyModel::update_limits() {
 
 std::optional<cv::Point2d> RadialPolyModel::distort(const cv::Point2d& ideal) const {
   const cv::Point2d u = ideal - centre_;
-  const double r = std::hypot(u.x, u.y);
+  const double r = std::sqrt(u.x * u.x + u.y * u.y);
   if (!(r < max_ideal_radius())) return std::nullopt;
   return centre_ + u * f(r);
 }
 
 std::optional<cv::Point2d> RadialPolyModel::undistort(const cv::Point2d& distorted) const {
   const cv::Point2d ud = distorted - centre_;
-  const double rd = std::hypot(ud.x, ud.y);
+  const double rd = std::sqrt(ud.x * ud.x + ud.y * ud.y);
   if (!std::isfinite(rd)) return std::nullopt;
   if (rd == 0.0) return centre_;
   const auto r = undistort_radius(rd);
@@ -145,7 +145,7 @@ std::optional<cv::Point2d> RadialPolyModel::distort_with_jacobians(const cv::Poi
                                                                    Matrix2Xd* d_out_d_params,
                                                                    Eigen::Matrix2d* d_out_d_centre) const {
   const cv::Point2d u = in - centre_;
-  const double r = std::hypot(u.x, u.y);
+  const double r = std::sqrt(u.x * u.x + u.y * u.y);
   if (!(r < max_ideal_radius())) return std::nullopt;
   const double fr = f(r);
   if (d_out_d_in || d_out_d_centre) {
