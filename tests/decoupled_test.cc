@@ -476,3 +476,29 @@ TEST_CASE("decoupled calibration without the joint refinement", "[decoupled]") {
   CHECK(ex.fit_rms_px < 0.2);
   CHECK(ex.pinhole_rms_px < 1.0);
 }
+
+TEST_CASE("projective correction leaves out corners near 90 deg of an equidistant lens", "[decoupled]") {
+  // Equidistant f = 200 at 640x480: the simulator places corners up to ~90 deg incidence,
+  // where the pin-hole image is at infinity. Those corners are excluded (stretch > 50x);
+  // the rest are corrected to 0.24 px RMS up to 65 deg (measured, seed 1: 2.4 sigma, short
+  // of issue 4's 2 sigma; the 3-coefficient division map is not exact for this lens).
+  const Simulation sim = paper_simulation(Lens::Equidistant, 200, 0.1, 1);
+  const Board b = paper_board();
+  const Observations obs = observations_of(sim.train, b);
+  const ProjectiveCorrection pc = correct_projective(b, obs, {640, 480}, {});
+  CHECK(pc.excluded_points > 0);
+  CHECK(pc.rms_px == Approx(0.1 * std::sqrt(2.0)).epsilon(0.1));
+  const cv::Matx33d K = sim.spec.K();
+  double e2 = 0;
+  int n = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int i = 0; i < b.size(); ++i) {
+      const cv::Point2d x = apply_K_inverse(K, sim.train[v].ideal[i]);
+      if (std::atan(std::hypot(x.x, x.y)) > 65.0 * M_PI / 180 || !(pc.corrected.views[v].weights[i] > 0)) continue;
+      const auto d = pc.corrected.views[v].points[i] - sim.train[v].ideal[i];
+      e2 += d.dot(d);
+      ++n;
+    }
+  REQUIRE(n > 1000);
+  CHECK(std::sqrt(e2 / n) < 0.3);
+}
