@@ -29,7 +29,19 @@
 
 namespace decal {
 
-// The model used when --model is not given (chosen by the accuracy table, README).
+// The model used when --model is not given: "division" with the number of coefficients
+// (1-3) the projective correction's BIC keeps. Chosen by the accuracy table (issue 5):
+// on stereographic f = 750 / 250 and equisolid f = 320 simulations and on the real
+// fisheye sample (samples/fisheye-jy: RMS 0.248 px division, 0.315 rational, 0.70
+// poly-r2-r4, poly-r-r2 not even valid) it is the most accurate family; the rational
+// map only holds one radial coefficient (its radially symmetric members are the
+// 1-coefficient division maps), so it misfits equisolid (test error 0.40 vs 0.02 px).
+//
+// --refine: on by default (CalibrateOptions::refine = true). In the table it lowers
+// |df|, |dc| and the pose error on every stereographic row (f = 250, sigma = 0.1:
+// pose 0.215 -> 0.101 mm; f = 750, sigma = 1: 40 -> 6 mm, where the 8-dof homographies of
+// the correction leave the centre and lambda poorly determined) and the pose error on the
+// equisolid row (0.336 -> 0.170 mm).
 std::string default_decoupled_model();
 
 struct DecoupledExtras {            // what the Calibration does not hold, for reports/tests
