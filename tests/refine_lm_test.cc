@@ -82,6 +82,9 @@ TEST_CASE("LM projection Jacobians match central differences", "[zhang]") {
   models.push_back(make_distortion_model("opencv8", {-0.2, 0.1, 0.001, -0.002, 0.01, 0.05, 0.01, 0.002}));
   models.push_back(make_distortion_model("poly-r-r2", {-2.6e-5, -2.3e-7}, DistortionModel::Domain::Pixel, {310, 250}));
   models.push_back(make_distortion_model("poly-r2-r4", {-3e-7, 4e-13}, DistortionModel::Domain::Pixel, {310, 250}));
+  // The decoupled method's Pixel-domain division model through the same chain (its
+  // Jacobians come from the model, core/distortion/division.h).
+  models.push_back(make_distortion_model("division", {-0.3, 0.02}, DistortionModel::Domain::Pixel, {315, 245}));
   for (auto& m : models) {
     INFO((m ? m->name() + " " + to_string(m->domain()) : std::string("pin-hole")));
     for (size_t v = 0; v < poses.size(); ++v)
@@ -166,4 +169,27 @@ TEST_CASE("LM cost per iteration grows linearly with the number of views", "[zha
   for (int k = 0; k < 3; ++k) t10 = std::min(t10, run(10)), t80 = std::min(t80, run(80));
   INFO("per iteration: 10 views " << t10 << " s, 80 views " << t80 << " s");
   CHECK(t80 / t10 < 24.0);
+}
+
+TEST_CASE("LM refines a Pixel-domain model with its centre (the decoupled joint refinement)", "[zhang]") {
+  Calibration truth;
+  truth.K = cv::Matx33d(700, 0, 322, 0, 702, 238, 0, 0, 1);
+  truth.distortion = make_distortion_model("division", {-0.25, 0.02}, DistortionModel::Domain::Pixel, {316, 246});
+  const auto s = test::make_synthetic(truth, test::synthetic_poses(8, 6), 0.0, 1);
+  cv::Matx33d K(690, 0, 318, 0, 695, 242, 0, 0, 1);
+  auto model = make_distortion_model("division", {-0.22, 0.0}, DistortionModel::Domain::Pixel, {320, 240});
+  auto poses = s.poses;
+  for (auto& p : poses) p.tvec += cv::Vec3d(2, -1, 5);
+  LmOptions o;
+  o.refine_centre = true;
+  o.fix_skew = true;
+  const LmResult r = refine_lm(s.board, s.obs, K, model.get(), poses, o);
+  CHECK(r.final_cost < 1e-12);
+  CHECK(K(0, 0) == Approx(700).margin(1e-5));
+  CHECK(K(1, 2) == Approx(238).margin(1e-5));
+  CHECK(K(0, 1) == 0.0);
+  CHECK(model->centre().x == Approx(316).margin(1e-5));
+  CHECK(model->centre().y == Approx(246).margin(1e-5));
+  CHECK(model->params()[0] == Approx(-0.25).margin(1e-8));
+  CHECK(r.free_intrinsics.size() == 4 + 2 + 2);
 }
