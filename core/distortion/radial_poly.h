@@ -106,8 +106,9 @@ class PolyRR2Model : public RadialPolyModel {
 //   E1 = (36pq + 108yq^2 - 8p^3 + 12 sqrt(3) q sqrt(4q - p^2 + 18pqy + 27y^2q^2 - 4yp^3))^(1/3)
 //   E2 = (p^2 - 3q) / (q E1)
 //   x1 = E1/(6q) + 2E2/3 - p/(3q),  x2,3 = -E1/(12q) - E2/3 - p/(3q) +- (sqrt(3)/2)(E1/(6q) - 2E2/3) j
-// evaluated in complex arithmetic (the square root's sign taken to maximise |E1|, the
-// usual guard against cancellation; it only relabels the three roots). Roots with a
+// evaluated in complex arithmetic (the cube root by std::cbrt when the radicand is >= 0, in
+// polar form otherwise; the square root's sign taken to maximise |E1|, the usual guard
+// against cancellation, which only relabels the three roots). Roots with a
 // non-zero imaginary part, a negative real part or outside the valid domain are discarded
 // and the one closest to r_d is kept.
 // For |q| < 1e-5 the formula cancels catastrophically (terms ~ p/q); there the root is the
