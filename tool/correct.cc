@@ -93,8 +93,20 @@ int run(const std::vector<std::string>& argv) {
     report.seconds = r.seconds;
     report.projective_model = r.model ? r.model->name() : "";
     report.projective_rms_px = r.rms_px;
-    // the paper's terms on the detected and the corrected corners, for comparison
-    const ProjectiveConstraints c(board, obs, size);
+    // the paper's terms on the detected and the corrected corners, for comparison, over the
+    // corners present in both (the correction leaves out those it cannot place)
+    Observations common = obs;
+    int left_out = 0;
+    for (size_t v = 0; v < obs.views.size(); ++v)
+      for (size_t i = 0; i < obs.views[v].weights.size(); ++i)
+        if (obs.views[v].weights[i] > 0 && !(corrected.views[v].weights[i] > 0)) {
+          common.views[v].weights[i] = 0;
+          ++left_out;
+        }
+    if (left_out > 0)
+      report.warnings.push_back(std::to_string(left_out) +
+                                " corners could not be corrected (outside the correction's domain): written as missing");
+    const ProjectiveConstraints c(board, common, size);
     report.before = c.evaluate(c.pack(obs));
     report.after = c.evaluate(c.pack(corrected));
     for (size_t v = 0; v < obs.views.size(); ++v)
