@@ -82,8 +82,10 @@ cv::Point2d apply_h(const cv::Matx33d& H, const cv::Point2d& p) {
   return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
 }
 
+// `warm`: a correction with fewer coefficients to start from (its centre, coefficients
+// padded with zeros, homographies); the growing-region start is then skipped.
 ProjectiveCorrection correct_with_terms(const Board& board, const Observations& obs, cv::Size image_size,
-                                        const ProjectiveOptions& options) {
+                                        const ProjectiveOptions& options, const ProjectiveCorrection* warm = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
   if (int(board.points.size()) != board.size()) throw InputError("board has no points");
 
@@ -99,7 +101,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     nz.sb = std::sqrt(s2 / board.size());
     if (!(nz.sb > 0)) throw InputError("board points are all equal");
   }
-  const cv::Point2d centre0 = options.centre_init.value_or(nz.o);
+  const cv::Point2d centre0 = warm ? warm->model->centre() : options.centre_init.value_or(nz.o);
 
   // Per-view point lists and initial homographies from the central points.
   const double cai_radius = 0.3 * std::min(image_size.width, image_size.height);
@@ -130,6 +132,10 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     const bool use_central = bp_c.size() >= 12;
     if (use_central) cai_points += int(bp_c.size());
     cv::Mat H = use_central ? cv::findHomography(bp_c, qd_c, 0) : cv::findHomography(bp_all, qd_all, 0);
+    if (H.empty() && use_central) {  // central corners degenerate (e.g. nearly one row)
+      cai_points -= int(bp_c.size());
+      H = cv::findHomography(bp_all, qd_all, 0);
+    }
     if (H.empty()) throw NumericalError("view '" + view.name + "': no homography (degenerate corners)");
     xb.push_back(nz.normalised_from_pixel(cv::Matx33d(H)));
   }
@@ -220,7 +226,11 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   // corners); the identity distortion when that start is not valid for every corner.
   Eigen::VectorXd xs = Eigen::VectorXd::Zero(options.terms);
   prob.n_shared = sh.size();
-  {
+  if (warm) {
+    const auto p = warm->model->params();
+    for (size_t k = 0; k < p.size() && int(k) < options.terms; ++k) xs[k] = p[k];
+    for (size_t v = 0; v < xb.size(); ++v) xb[v] = nz.normalised_from_pixel(warm->homographies[v]);
+  } else {
     Eigen::MatrixXd A(2 * total_points, options.terms);
     Eigen::VectorXd rhs(2 * total_points);
     int row = 0;
@@ -258,9 +268,12 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     activate(xs, std::numeric_limits<double>::infinity());
     if (block_arrow_cost(prob, xs, xb, cost_start, nullptr, nullptr)) out.stats.objective_before = cost_start;
   }
-  for (double radius = cai_radius;; radius *= 1.3) {
+  LmSettings stage = lm;  // intermediate stages only need to reach the right basin
+  stage.max_iterations = std::min(lm.max_iterations, 20);
+  stage.relative_tolerance = 1e-6;
+  for (double radius = cai_radius; !warm; radius *= 1.3) {
     if (activate(xs, radius) >= 8) {
-      auto rep0 = solve_block_arrow(prob, xs, xb, lm);
+      auto rep0 = solve_block_arrow(prob, xs, xb, radius >= far ? lm : stage);
       iterations += rep0.iterations;
     }
     if (radius >= far) break;
@@ -485,11 +498,12 @@ ProjectiveCorrection correct_projective(const Board& board, const Observations& 
   if (options.terms > 0) return correct_with_terms(board, obs, image_size, options);
   // Automatic choice (BIC): J_k + k ln(N) s^2, s^2 = J_3 / (N - p_3) the noise variance
   // estimated with the most flexible family.
+  // Each fit starts from the previous one (nested families).
   std::vector<ProjectiveCorrection> fits;
   for (int k = 1; k <= 3; ++k) {
     ProjectiveOptions o = options;
     o.terms = k;
-    fits.push_back(correct_with_terms(board, obs, image_size, o));
+    fits.push_back(correct_with_terms(board, obs, image_size, o, fits.empty() ? nullptr : &fits.back()));
   }
   const double N = fits.back().residual_count;
   const double p3 = 3 + 2 + 8.0 * obs.views.size();
