@@ -56,7 +56,7 @@ std::string format_correct_report_json(const CorrectReport& r) {
     << "  \"image_size\": [" << r.image_size.width << ", " << r.image_size.height << "],\n"
     << "  \"views\": " << r.views << ",\n"
     << "  \"corners_present\": " << r.corners_present << ",\n"
-    << "  \"cai_deg\": " << num(r.cai_deg) << ",\n"
+    << "  \"cai_deg\": " << (r.correction == "paper" ? num(r.cai_deg) : std::string("null")) << ",\n"
     << "  \"cai_radius_px\": " << num(r.stats.cai_radius_px) << ",\n"
     << "  \"cai_points\": " << r.stats.cai_points << ",\n"
     << "  \"moved_points\": " << r.stats.moved_points << ",\n"

@@ -2,7 +2,7 @@
 //
 //   {"command": "correct", "correction": "paper"|"projective", "corners": FILE,
 //    "image_size": [W, H], "views": N, "corners_present": n,
-//    "cai_deg": ..., "cai_radius_px": ..., "cai_points": ..., "moved_points": ...,
+//    "cai_deg": ... (null for projective), "cai_radius_px": ..., "cai_points": ..., "moved_points": ...,
 //    "objective_before": TERMS, "objective_after": TERMS,     // core/constraints.h J per term
 //    "iterations": ..., "seconds": ..., "warnings": [...],
 //    "degenerate_views": [names],                              // excluded from J_FL

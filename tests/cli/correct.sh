@@ -17,6 +17,8 @@ base=(correct --corners "$tmp/sim/corners.vnl" "${board[@]}" --image-size 640x48
 
 "$decal" "${base[@]}" --correction paper -o "$tmp/paper.vnl" --report "$tmp/paper.json" || fail "paper exit $?"
 [ "$(grep -vc '^#' "$tmp/paper.vnl")" = 990 ] || fail "paper.vnl row count"
+"$decal" "${base[@]}" --correction paper -o "$tmp/paper2.vnl" || fail "paper second run exit $?"
+cmp -s "$tmp/paper.vnl" "$tmp/paper2.vnl" || fail "two paper runs on the same input differ"
 grep -q '^# filename x y level$' "$tmp/paper.vnl" || fail "no mrcal legend"
 $py - "$tmp/paper.json" <<'PY' || fail "paper report"
 import json, sys
