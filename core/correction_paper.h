@@ -36,8 +36,9 @@
 //    and the correction inherits it: at f = 750 px (stereographic, 640x480) nearly every corner
 //    is in the CAI and nothing moves (6 px RMS from the pin-hole positions, as detected);
 //  - J is invariant under a homography of one view's points, so a view with no (or < 4) CAI
-//    corners is fixed only through J_FL and its correction floats (f = 250: 80-150 px RMS on
-//    such views vs 6-15 px on views with ~100 CAI corners).
+//    corners is fixed only through J_FL and its correction floats (stereographic f = 250,
+//    seed 1, sigma 0: 64-148 px RMS from the pin-hole positions on the views with <= 6 CAI
+//    corners, 6-15 px on the views with 24-114).
 //
 // Degenerate views (§III-I): views whose vanishing points are all (nearly) at infinity are
 // excluded from J_FL with a warning; when every view is degenerate -> NumericalError. Lens
