@@ -27,16 +27,21 @@
 // to the farthest corner (each stage from the last solution). Corners the map cannot
 // place (outside its valid region, or stretched > 50x, i.e. incidence near 90 deg) are
 // left out and counted (excluded_points).
-// Solver: Levenberg-Marquardt with the analytic Jacobian (dense; ~8 V + 4 unknowns), then
-// a final polish of the same objective by NLopt LD_LBFGS with the analytic gradient
-// 2 J^T r (NLopt's roundoff_limited / forced_stop keep x). Initialised from homographies
-// of the central points (identity distortion, centre at the image centre).
+// Solver: Levenberg-Marquardt with the analytic Jacobian (block-arrow normal equations,
+// Schur complement on the 8-unknown view blocks: core/decoupled_lm.h), then a final polish
+// of the same objective by NLopt LD_LBFGS (<= 50 evaluations) with the analytic gradient
+// 2 J^T r (roundoff_limited / forced_stop / failure keep the best x). LM rather than NLopt
+// alone: on 15 x 165 corners LM converges in ~20 iterations (tens of ms); the polish
+// never changed the result in the 4th digit (measured, stereographic f = 750, 5 seeds).
+// Initialised from homographies of the central points (DLT, cv::findHomography) and
+// Fitzgibbon's linear estimate of the coefficients, centre at the image centre; the
+// BIC's 2- and 3-coefficient fits start from the previous fit.
 //
-// Optional J_FL (paper eq. 17-21) regulariser over views: with the principal point at c
-// and no skew, each H_v = [h1 h2 h3] gives the two Zhang constraints on
-// w = (1/fx^2, 1/fy^2): h1' W h2 = 0 and h1' W h1 - h2' W h2 = 0 (coordinates about c);
-// J_FL is the residual of their least-squares fit for w over all views, weighted by
-// focal_weight.
+// J_FL (paper eq. 17-21) as a regulariser over views is NOT implemented: focal_weight != 0
+// is refused (InputError). With the principal point assumed at c it would also bias the
+// fit whenever the distortion centre and the principal point differ (the issue-5 set-ups
+// put them 23 px apart), and the homographies already satisfy the projective constraints
+// exactly.
 #pragma once
 #include <memory>
 #include <optional>
@@ -67,7 +72,7 @@ struct ProjectiveOptions {
   int terms = 0;
   bool free_centre = true;                // estimate c (else fixed at centre_init)
   std::optional<cv::Point2d> centre_init; // default: image centre ((w-1)/2, (h-1)/2)
-  double focal_weight = 0.0;              // J_FL regulariser weight (0: off)
+  double focal_weight = 0.0;              // J_FL regulariser weight: only 0 (not implemented)
   int max_iterations = 100;               // LM iterations per round
   int rounds = 3;                         // re-weighting rounds (M_vi recomputed)
   bool nlopt_polish = true;               // final LD_LBFGS polish
