@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "core/correction_paper.h"
 #include "core/correction_projective.h"
@@ -186,6 +187,8 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   cal.opencv_fit_rms_px = ocv.rms_px;
   cal.opencv_fit_max_px = ocv.max_px;
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!options.quiet)
+    for (const auto& w : ex.warnings) std::fprintf(stderr, "decal: warning: %s\n", w.c_str());
   return cal;
 }
 
