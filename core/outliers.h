@@ -56,12 +56,35 @@ std::optional<OutlierThreshold> robust_threshold(const Residuals& residuals, con
 std::vector<int> mark_outliers(Observations& obs, const Residuals& residuals, double threshold_px,
                                const OutlierOptions& options = {});
 
+// Model-free screening of gross outliers, for when a first solve cannot even start (a method
+// whose initialisation breaks on gross outliers). Per view, each present corner is predicted
+// by the quadratic  q = a + B (x, y) + C (x^2, xy, y^2)  in board coordinates about it,
+// least-squares fitted to its present neighbours in the 5 x 5 window (>= 9 of them; a lens
+// is locally smooth, and the quadratic follows the curvature of a fisheye's grid lines that a
+// homography misses); e = |q - prediction| / sqrt(1 + [(A^T A)^-1]_00), the prediction
+// error over its noise amplification (large where the window is one-sided, at the board's
+// edges, A the fit's design matrix); the corner with the largest e is
+// flagged and the view re-examined, while
+//     e > max(min_px, k * median(e) / 1.1774)
+// (1.1774 = median of a unit Rayleigh: median(e) / 1.1774 estimates the per-axis scale of
+// the prediction errors). Only a first aid, for the grossest outliers: on a simulated
+// 130-degree fisheye (equisolid, 0.3 px noise) k = 14 flags no clean corner and every
+// outlier moved by more than 15 px; the model-based rounds afterwards find the rest.
+// Returns the corners flagged per view; their weights are set to 0.
+struct GridScreenOptions {
+  double k = 14.0;      // threshold in units of the robust prediction-error scale
+  double min_px = 3.0;  // never flag a prediction error below this
+};
+std::vector<int> screen_grid_outliers(Observations& obs, const Board& board, const GridScreenOptions& options = {});
+
 // solve(obs) -> judge every corner of obs against that solution -> solve(inliers), up to
 // options.max_rounds re-solves, stopping when the inlier set no longer changes (rejections
 // are not sticky: a corner condemned by a spoilt first solution can come back). The result
 // is the last solve, with per_view_outliers = corners rejected per view in the inlier set it
 // was solved on (following obs.views). `solve` must return poses that follow its argument's
-// views (or name them in image_names).
+// views (or name them in image_names). When the first solve throws NumericalError, the
+// corners flagged by screen_grid_outliers are left out of it and it is tried once more (the
+// later rounds judge every corner again, so a screened corner that fits comes back).
 Calibration solve_with_outlier_rejection(const Board& board, const Observations& obs,
                                          const std::function<Calibration(const Observations&)>& solve,
                                          const OutlierOptions& options = {});

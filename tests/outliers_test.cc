@@ -249,3 +249,41 @@ TEST_CASE("simulated 2 percent gross outliers: both methods recover the no-outli
     }
   }
 }
+
+TEST_CASE("grid screening finds gross outliers without a camera model and spares clean fisheye views", "[outliers]") {
+  const Board board = make_uniform_board(11, 8, 20.0, "mm");
+  // strong distortion: equisolid fisheye, 1280x960 at fx 500 (about 130 degrees across)
+  SimulationSpec spec = default_spec(Lens::Equisolid, 500, 1280, 960, board);
+  spec.n_images = 10;
+  spec.n_test_images = 0;
+  spec.noise_px = 0.3;
+  spec.seed = 4;
+  Observations clean = observations_of(simulate(spec).train, board);
+  const auto none = screen_grid_outliers(clean, board);
+  CHECK(std::accumulate(none.begin(), none.end(), 0) == 0);
+  spec.outlier_fraction = 0.03;
+  const Simulation dirty_sim = simulate(spec);
+  Observations dirty = observations_of(dirty_sim.train, board);
+  const auto flagged = screen_grid_outliers(dirty, board);
+  int injected = 0, caught = 0, false_flags = 0, big = 0, big_caught = 0;
+  for (size_t v = 0; v < dirty.views.size(); ++v)
+    for (int i = 0; i < board.size(); ++i) {
+      const bool is_out = dirty_sim.train[v].outlier[i] != 0;
+      const bool cut = dirty.views[v].weights[i] == 0.0;
+      const bool is_big = is_out && cv::norm(dirty_sim.train[v].observed[i] - dirty_sim.train[v].distorted[i]) > 15;
+      big += is_big;
+      big_caught += is_big && cut;
+      injected += is_out;
+      caught += is_out && cut;
+      false_flags += cut && !is_out;
+    }
+  INFO("injected " << injected << " caught " << caught << " false " << false_flags << " big " << big
+                    << " big caught " << big_caught);
+  REQUIRE(injected == static_cast<int>(std::lround(0.03 * 10 * 88)));
+  // A first aid for the grossest outliers only (moved 5..50 px): measured 19 of 26 caught,
+  // every one moved by more than 15 px, and no clean corner.
+  CHECK(big_caught == big);
+  CHECK(caught >= injected / 2);
+  CHECK(false_flags == 0);
+  CHECK(std::accumulate(flagged.begin(), flagged.end(), 0) == caught + false_flags);
+}
