@@ -65,6 +65,10 @@ struct ProjectiveOptions {
   // error |q_d - D(H_v p)|^2 exactly with that family from there. Radial families keep
   // their centre free; "rational" keeps the division centre (its centre is a gauge) and its
   // linear/projective part at the identity (identity to first order at c).
+  // Measured (equisolid f = 320, sigma = 0.1, 5 seeds; corrected vs ideal points): division
+  // 0.14-0.55 px; rational 8-15 px (its quadratic terms trade with the homographies at
+  // second order, so the corrected points drift though the fit is 0.35 px); poly-r2-r4
+  // 36-70 px (its distort direction cannot reach the periphery). Division is the default.
   std::string family = "division";
   // division coefficients 1..3, or 0 = automatic: each of 1, 2, 3 is fitted and the one
   // with the smallest BIC  J_k + k ln(N) s^2  is kept (s^2 = J_3 / (N - p_3), N residuals).
