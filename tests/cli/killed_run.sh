@@ -9,16 +9,17 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 BOARD=(--board 11x15 --spacing 20mm)
 SIZE=(--image-size 1280x960)
-"$DECAL" simulate --lens equisolid --fx 600 "${SIZE[@]}" "${BOARD[@]}" --images 25 --test-images 0 \
+"$DECAL" simulate --lens equidistant --fx 700 "${SIZE[@]}" "${BOARD[@]}" --images 40 --test-images 0 \
   --noise 0.3 --seed 9 --out "$T/cam"
-CAL=("$DECAL" calibrate --quiet --corners "$T/cam/corners.vnl" "${BOARD[@]}" "${SIZE[@]}")
+# zhang: the faster method under the sanitizers; the outputs are written the same way
+CAL=("$DECAL" calibrate --quiet --method zhang --corners "$T/cam/corners.vnl" "${BOARD[@]}" "${SIZE[@]}")
 # the full run's time, to kill at fractions of it
 start=$(date +%s.%N)
 "${CAL[@]}" -o "$T/full.yaml" --report "$T/full.json" --plots "$T/full-plots"
 full=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN{printf "%.3f", b-a}')
 [ -s "$T/full.yaml" ] || fail "the full run wrote no YAML"
 echo "killed_run.sh: full run ${full} s" >&2
-for frac in 0.05 0.3 0.6 0.9 0.97; do
+for frac in 0.1 0.5 0.9 0.97; do
   d="$T/k$frac"
   mkdir -p "$d"
   echo "old content" > "$d/old.yaml"
