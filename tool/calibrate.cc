@@ -22,7 +22,7 @@ const char* kUsage =
     "usage: decal calibrate --corners FILE [--corners FILE ...] --board WxH\n"
     "                       (--spacing LEN | --object-points FILE [--units mm|cm|m|in])\n"
     "                       --image-size WxH -o OUT.yaml\n"
-    "                       [--method decoupled|zhang] [--correction projective|paper] [--refine]\n"
+    "                       [--method decoupled|zhang] [--correction projective|paper] [--refine|--no-refine]\n"
     "                       [--model rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8]\n"
     "                       [--cai-deg 25] [--focal PX] [--test-corners FILE] [--max-rms PX]\n"
     "                       [--cameramodel OUT.cameramodel] [--report OUT.json] [--plots DIR] [--quiet]\n"
@@ -30,7 +30,9 @@ const char* kUsage =
     "Calibrates one camera from chessboard corners (corners.vnl, mrcal's format; several\n"
     "--corners files are concatenated) and writes the OpenCV-compatible YAML.\n"
     "  --method decoupled (default): Ricolfe-Viala 2013, distortion removed before the\n"
-    "      pin-hole fit (--correction, --model rational|division|poly-*, --refine, --cai-deg, --focal).\n"
+    "      pin-hole fit (--correction, --model rational|division|poly-*, --cai-deg, --focal).\n"
+    "      A final joint refinement of everything follows (--refine, the default, chosen by the\n"
+    "      accuracy table in README.md); --no-refine stops at the decoupled estimate.\n"
     "  --method zhang: Zhang 2000 closed form (with skew) + LM on the reprojection error with\n"
     "      --model poly-r2-r4 (default) | poly-r2 | poly-r-r2 (Ma-Chen-Moore, analytic inverse) | opencv8.\n"
     "Corners far beyond the robust noise level (5 sigma) are rejected and the fit repeated.\n"
@@ -68,6 +70,7 @@ int run(const std::vector<std::string>& argv) {
                         "max-rms", "cameramodel", "report", "plots"})
     flags.push_back({f});
   flags.push_back({"refine", 0});
+  flags.push_back({"no-refine", 0});
   flags.push_back({"quiet", 0});
   std::vector<std::string> args;  // "-o" (DESIGN.md) is the flag "o"
   for (const auto& s : argv) args.push_back(s == "-o" ? "--o" : s);
@@ -87,10 +90,11 @@ int run(const std::vector<std::string>& argv) {
   if (opt.correction != "projective" && opt.correction != "paper")
     throw InputError("--correction: '" + opt.correction + "' is not projective or paper");
   opt.model = a.get_or("model", "");
-  opt.refine = a.has("refine");
+  if (a.has("refine") && a.has("no-refine")) throw InputError("give --refine or --no-refine, not both");
+  if (a.has("no-refine")) opt.refine = false;  // otherwise CalibrateOptions' default (on)
   opt.quiet = quiet;
   if (opt.method == "zhang")
-    for (const char* f : {"correction", "refine", "cai-deg", "focal"})
+    for (const char* f : {"correction", "refine", "no-refine", "cai-deg", "focal"})
       if (a.has(f)) throw InputError(std::string("--") + f + " applies to --method decoupled only");
   if (a.has("cai-deg")) {
     opt.cai_deg = a.get_double("cai-deg");
