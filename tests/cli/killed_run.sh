@@ -9,7 +9,7 @@ trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 BOARD=(--board 11x15 --spacing 20mm)
 SIZE=(--image-size 1280x960)
-"$DECAL" simulate --lens equidistant --fx 700 "${SIZE[@]}" "${BOARD[@]}" --images 40 --test-images 0 \
+"$DECAL" simulate --lens equidistant --fx 700 "${SIZE[@]}" "${BOARD[@]}" --images 20 --test-images 0 \
   --noise 0.3 --seed 9 --out "$T/cam"
 # zhang: the faster method under the sanitizers; the outputs are written the same way
 CAL=("$DECAL" calibrate --quiet --method zhang --corners "$T/cam/corners.vnl" "${BOARD[@]}" "${SIZE[@]}")
