@@ -195,7 +195,7 @@ TEST_CASE("orient_grid undoes every re-labelling of the sample detections", "[de
 
 TEST_CASE("detect on rendered boards: accuracy and the orientation rule at any roll", "[detect]") {
   const cv::Size size(640, 480);
-  for (const auto& [W, Hn] : {std::make_pair(9, 6), std::make_pair(7, 7), std::make_pair(6, 6)}) {
+  for (const auto& [W, Hn] : {std::make_pair(9, 6), std::make_pair(8, 6), std::make_pair(7, 7), std::make_pair(6, 6)}) {
     const Board board = make_uniform_board(W, Hn, 10.0, "mm");
     for (double roll : {0.0, 30.0, 80.0, 100.0, 170.0, -135.0}) {
       const cv::Matx33d H = board_homography(W, Hn, roll, size);
@@ -210,8 +210,11 @@ TEST_CASE("detect on rendered boards: accuracy and the orientation rule at any r
       // 0.07..0.13 px, 0.25 px when the edges are nearly aligned with the pixel grid.
       CHECK(err < 0.35);
       const double cos_u = row_direction_cos(*q, W, Hn);
-      if (W != Hn) {
+      if (W != Hn && (W + Hn) % 2 == 1) {
         CHECK(g == 0);  // W+H odd: the black first square fixes the labelling at any roll
+      } else if (W != Hn) {
+        CHECK((g == 0 || g == 1));  // W+H even: 180 degrees by the row direction, no mirror
+        CHECK(cos_u > 0);
       } else if (W % 2 == 1) {
         CHECK((g == 0 || g == 1));  // colour fixes 90-degree turns; 180 by the row direction
         CHECK(cos_u > 0);
