@@ -14,7 +14,8 @@ for s in 1 2; do
 done
 rm "$T/sets/cam2/test-corners.vnl"          # optional: cam2 has none
 mkdir -p "$T/sets/broken"
-{ grep '^#' "$T/sets/cam1/corners.vnl"; grep -v '^#' "$T/sets/cam1/corners.vnl" | head -48; } > "$T/sets/broken/corners.vnl"
+# (awk, not head: head would end grep with SIGPIPE, which pipefail turns into a failure)
+{ grep '^#' "$T/sets/cam1/corners.vnl"; grep -v '^#' "$T/sets/cam1/corners.vnl" | awk 'NR <= 48'; } > "$T/sets/broken/corners.vnl"
 echo "img_x.png 1.0 oops -" >> "$T/sets/broken/corners.vnl"
 bad_line=$(wc -l < "$T/sets/broken/corners.vnl")
 
