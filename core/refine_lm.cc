@@ -49,8 +49,14 @@ std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const Di
                                                   const cv::Point3d& P, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose) {
   const DifferentiableDistortion* diff = differentiable(model);
   const int np = num_model_params(model);
-  cv::Matx33d Rc;
-  cv::Rodrigues(pose.rvec, Rc);
+  // Callers project every corner of a view in turn: keep the last rotation matrix rather
+  // than run cv::Rodrigues per point (it was a quarter of a calibration's time).
+  thread_local cv::Vec3d cached_rvec(std::numeric_limits<double>::quiet_NaN(), 0, 0);
+  thread_local cv::Matx33d Rc;
+  if (!(pose.rvec == cached_rvec)) {
+    cv::Rodrigues(pose.rvec, Rc);
+    cached_rvec = pose.rvec;
+  }
   const Eigen::Vector3d RP(Rc(0, 0) * P.x + Rc(0, 1) * P.y + Rc(0, 2) * P.z,
                            Rc(1, 0) * P.x + Rc(1, 1) * P.y + Rc(1, 2) * P.z,
                            Rc(2, 0) * P.x + Rc(2, 1) * P.y + Rc(2, 2) * P.z);
