@@ -14,6 +14,7 @@
 //                   "objective_after", "iterations"} | null,
 //    "iterations", "seconds"}
 #pragma once
+#include "core/json.h"
 #include <string>
 
 #include "core/calibration.h"
@@ -23,8 +24,8 @@ namespace decal::tool {
 std::string format_calibrate_report_json(const Calibration& cal);
 
 // JSON string literal of `s` (quotes, backslashes and control characters escaped).
-std::string json_string(const std::string& s);
+using decal::json_string;
 // %.17g; non-finite -> null (JSON has no NaN).
-std::string json_number(double v);
+using decal::json_number;
 
 }  // namespace decal::tool

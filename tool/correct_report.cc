@@ -1,35 +1,17 @@
 #include "tool/correct_report.h"
 
 #include <cmath>
+
+#include "core/json.h"
 #include <cstdio>
 #include <sstream>
 
 namespace decal::tool {
 namespace {
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string num(double v) { return json_number(v); }
 
-std::string str(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
+std::string str(const std::string& s) { return json_string(s); }
 
 std::string vec2(const cv::Vec2d& v) { return "[" + num(v[0]) + ", " + num(v[1]) + "]"; }
 

@@ -1,5 +1,7 @@
 // JSON report and one-line summary of decal validate (keys: issue 6).
 #include <cmath>
+
+#include "core/json.h"
 #include <cstdio>
 #include <sstream>
 
@@ -8,35 +10,11 @@
 namespace decal::validate {
 namespace {
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string num(double v) { return json_number(v); }
 std::string num(const std::optional<double>& v) { return v ? num(*v) : "null"; }
 std::string num(const std::optional<int>& v) { return v ? std::to_string(*v) : "null"; }
 
-std::string str(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
+std::string str(const std::string& s) { return json_string(s); }
 
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "n/a";
