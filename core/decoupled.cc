@@ -182,10 +182,12 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   reprojection_errors(cal, board, used);
 
   // 6. OpenCV 8-coefficient fit over the observed region (core/opencv_fit.h).
-  const OpenCVFit ocv = fit_opencv8(cal, used);
-  cal.opencv8 = ocv.coeffs;
-  cal.opencv_fit_rms_px = ocv.rms_px;
-  cal.opencv_fit_max_px = ocv.max_px;
+  if (options.fit_opencv8) {
+    const OpenCVFit ocv = fit_opencv8(cal, used);
+    cal.opencv8 = ocv.coeffs;
+    cal.opencv_fit_rms_px = ocv.rms_px;
+    cal.opencv_fit_max_px = ocv.max_px;
+  }
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!options.quiet)
     for (const auto& w : ex.warnings) std::fprintf(stderr, "decal: warning: %s\n", w.c_str());

@@ -102,7 +102,9 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
     solve = [&, model](const Observations& o) { return calibrate_zhang(board, o, image_size, model); };
   } else if (options.method == "decoupled") {
     // ---- decoupled branch (helper "decoupled", core/decoupled.h) ----
-    solve = [&](const Observations& o) { return calibrate_decoupled(board, o, image_size, options); };
+    CalibrateOptions inner = options;
+    inner.fit_opencv8 = false;  // fitted once below, not in every outlier round
+    solve = [&, inner](const Observations& o) { return calibrate_decoupled(board, o, image_size, inner); };
   } else {
     throw InputError("--method: unknown '" + options.method + "' (expected decoupled or zhang)");
   }

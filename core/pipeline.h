@@ -20,6 +20,7 @@ struct CalibrateOptions {
   std::optional<double> focal_px;        // known focal length, if given
   bool reject_outliers = true;
   bool quiet = false;                    // no progress on stderr
+  bool fit_opencv8 = true;               // fill Calibration::opencv8 (calibrate() does it once, at the end)
 };
 
 // Runs the chosen method. Fills K, distortion, poses, per-view and overall RMS,
