@@ -3,6 +3,7 @@
 // Each data set directory holds corners.vnl (and optionally test-corners.vnl); each is
 // calibrated by its own "decal calibrate" process (fork + exec of /proc/self/exe, so a
 // crash in one camera never stops the others, and the numbers do not depend on --jobs).
+#include <cstdlib>
 #include <unistd.h>
 
 #include <chrono>
@@ -58,6 +59,10 @@ std::string clock_text(double seconds) {
 }
 
 int run(const std::vector<std::string>& argv) {
+  // The cameras run as parallel processes: each one single-threaded. OpenBLAS (loaded with
+  // OpenCV) otherwise starts a thread per core in every child, ~0.1 s CPU each for nothing.
+  ::setenv("OPENBLAS_NUM_THREADS", "1", 0);
+  ::setenv("OMP_NUM_THREADS", "1", 0);
   std::vector<FlagSpec> spec = {{"jobs"}, {"out-dir"}, {"quiet", 0}};
   spec.insert(spec.end(), kForwarded.begin(), kForwarded.end());
   const Args a("batch", argv, spec, /*allow_positionals=*/true);
