@@ -1,6 +1,11 @@
 #include "core/calibration.h"
 
+#include <cmath>
+#include <ctime>
+
 #include <opencv2/calib3d.hpp>
+
+#include "core/error.h"
 
 namespace decal {
 
@@ -43,6 +48,47 @@ std::optional<cv::Point2d> Calibration::project_board(const Pose& pose, const cv
   cv::Rodrigues(pose.rvec, R);
   const cv::Vec3d X = R * cv::Vec3d(P.x, P.y, P.z) + pose.tvec;
   return project(cv::Point3d(X[0], X[1], X[2]));
+}
+
+void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs) {
+  cal.per_view_rms.clear();
+  double total = 0;
+  int n_total = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    double s = 0;
+    int n = 0;
+    for (int j = 0; j < board.size(); ++j) {
+      if (!obs.views[v].present(j)) continue;
+      const auto q = cal.project_board(cal.poses[v], board.points[j]);
+      if (!q) throw NumericalError("view '" + obs.views[v].name + "': a corner does not project through the fitted model");
+      const cv::Point2d e = *q - obs.views[v].points[j];
+      s += e.dot(e);
+      ++n;
+    }
+    cal.per_view_rms.push_back(n ? std::sqrt(s / n) : 0.0);
+    total += s;
+    n_total += n;
+  }
+  cal.rms = n_total ? std::sqrt(total / n_total) : 0.0;
+  cal.used_points = n_total;
+}
+
+void echo_inputs(Calibration& cal, const Board& board, cv::Size image_size) {
+  cal.image_width = image_size.width;
+  cal.image_height = image_size.height;
+  cal.board_width = board.width;
+  cal.board_height = board.height;
+  cal.square_size = board.spacing;
+  cal.length_unit = board.unit;
+}
+
+std::string local_time_text() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%a %b %d %H:%M:%S %Y", &tm);
+  return buf;
 }
 
 }  // namespace decal

@@ -13,7 +13,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/board.h"
 #include "core/distortion/model.h"
+#include "core/observations.h"
 
 namespace decal {
 
@@ -69,6 +71,17 @@ struct Calibration {
   // Project board point through view pose.
   std::optional<cv::Point2d> project_board(const Pose& pose, const cv::Point3d& P) const;
 };
+
+// Per-view and overall RMS of the unweighted 2-D reprojection residuals over the present
+// corners of `obs` (avg_reprojection_error = sqrt(sum |e|^2 / N), DESIGN.md; paper 1 eq. 36).
+// Throws NumericalError naming the view when a corner does not project.
+void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs);
+
+// Copies the inputs the YAML echoes (image size, board size, spacing, unit) into `cal`.
+void echo_inputs(Calibration& cal, const Board& board, cv::Size image_size);
+
+// Local time as OpenCV's calibration sample writes it ("Sun Dec 13 14:30:00 2026").
+std::string local_time_text();
 
 // Pixel <-> normalized with K (skew included).
 cv::Point2d apply_K(const cv::Matx33d& K, const cv::Point2d& x);

@@ -29,15 +29,6 @@ namespace decal {
 
 namespace {
 
-std::string now_text() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S %z", &tm);
-  return buf;
-}
-
 cv::Mat row_matrix(const std::vector<double>& v) {
   return cv::Mat(1, static_cast<int>(v.size()), CV_64F, const_cast<double*>(v.data())).clone();
 }
@@ -181,7 +172,7 @@ std::string format_calibration_yaml(const Calibration& cal) {
 
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   // --- keys of OpenCV's calibration sample
-  fs << "calibration_time" << (cal.calibration_time.empty() ? now_text() : cal.calibration_time);
+  fs << "calibration_time" << (cal.calibration_time.empty() ? local_time_text() : cal.calibration_time);
   fs << "nr_of_frames" << static_cast<int>(n);
   fs << "nframes" << static_cast<int>(n);
   fs << "image_width" << cal.image_width;

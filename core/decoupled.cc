@@ -21,31 +21,6 @@ namespace {
 
 bool is_rational(const DistortionModel& m) { return dynamic_cast<const RationalModel*>(&m) != nullptr; }
 
-// Eq. 36 per view: sqrt(mean |q_d - D(K [R t] p)|^2) over the present corners.
-void reprojection_errors(Calibration& cal, const Board& board, const Observations& obs) {
-  cal.per_view_rms.clear();
-  double total = 0;
-  int n_total = 0;
-  for (size_t v = 0; v < obs.views.size(); ++v) {
-    const View& view = obs.views[v];
-    double s2 = 0;
-    int n = 0;
-    for (int i = 0; i < board.size(); ++i) {
-      if (!view.present(i)) continue;
-      auto q = cal.project_board(cal.poses[v], board.points[i]);
-      if (!q) throw NumericalError("view '" + view.name + "': a corner does not project through the fitted model");
-      const double dx = q->x - view.points[i].x, dy = q->y - view.points[i].y;
-      s2 += dx * dx + dy * dy;
-      ++n;
-    }
-    cal.per_view_rms.push_back(n ? std::sqrt(s2 / n) : 0.0);
-    total += s2;
-    n_total += n;
-  }
-  cal.rms = n_total ? std::sqrt(total / n_total) : 0.0;
-  cal.used_points = n_total;
-}
-
 }  // namespace
 
 Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv::Size image_size,
@@ -168,18 +143,13 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   }
 
   // 5. Fill the calibration; reprojection error eq. 36.
-  cal.image_width = image_size.width;
-  cal.image_height = image_size.height;
-  cal.board_width = board.width;
-  cal.board_height = board.height;
-  cal.square_size = board.spacing;
-  cal.length_unit = board.unit;
+  echo_inputs(cal, board, image_size);
   cal.method = "decoupled";
   cal.K = K;
   cal.distortion = model;
   cal.poses = poses;
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
-  reprojection_errors(cal, board, used);
+  fill_reprojection_stats(cal, board, used);  // eq. 36
 
   // 6. OpenCV 8-coefficient fit over the observed region (core/opencv_fit.h).
   if (options.fit_opencv8) {

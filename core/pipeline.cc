@@ -22,31 +22,6 @@ namespace {
 
 const char* const kZhangModels[] = {"poly-r2-r4", "poly-r2", "poly-r-r2", "opencv8"};
 
-// Per-view and overall RMS of the unweighted 2-D residuals over the used corners
-// (avg_reprojection_error = sqrt(sum |e|^2 / N), DESIGN.md).
-void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs) {
-  cal.per_view_rms.clear();
-  double total = 0;
-  int n_total = 0;
-  for (size_t v = 0; v < obs.views.size(); ++v) {
-    double s = 0;
-    int n = 0;
-    for (int j = 0; j < board.size(); ++j) {
-      if (!obs.views[v].present(j)) continue;
-      const auto q = cal.project_board(cal.poses[v], board.points[j]);
-      if (!q) throw NumericalError("view " + obs.views[v].name + ": a corner does not project with the final model");
-      const cv::Point2d e = *q - obs.views[v].points[j];
-      s += e.dot(e);
-      ++n;
-    }
-    cal.per_view_rms.push_back(n ? std::sqrt(s / n) : 0.0);
-    total += s;
-    n_total += n;
-  }
-  cal.rms = n_total ? std::sqrt(total / n_total) : 0.0;
-  cal.used_points = n_total;
-}
-
 // Zhang 2000 with the chosen radial model (Normalized domain, centre 0):
 // closed form -> linear distortion guess -> LM on eq. 9 (skew included).
 Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
@@ -65,23 +40,9 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
   cal.iterations = r.iterations;
   cal.distortion = std::shared_ptr<DistortionModel>(std::move(model));
   cal.method = "zhang";
-  cal.image_width = image_size.width;
-  cal.image_height = image_size.height;
-  cal.board_width = board.width;
-  cal.board_height = board.height;
-  cal.square_size = board.spacing;
-  cal.length_unit = board.unit;
+  echo_inputs(cal, board, image_size);
   fill_reprojection_stats(cal, board, obs);
   return cal;
-}
-
-std::string local_time_text() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%a %b %d %H:%M:%S %Y", &tm);
-  return buf;
 }
 
 }  // namespace
