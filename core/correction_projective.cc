@@ -143,7 +143,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
 
   DivisionModel model(options.terms);
   model.set_domain(DistortionModel::Domain::Pixel);
-  Shared sh{options.terms, false, centre0};
+  Shared sh{options.terms, false, centre0, {}};
 
   BlockArrowProblem prob;
   prob.block_sizes.assign(obs.views.size(), 8);
