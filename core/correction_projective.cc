@@ -26,6 +26,21 @@ struct Normaliser {
   cv::Point2d pbar;   // board centroid
   double sb = 1;      // board scale
 
+  // Image centre and half the larger side; board centroid and RMS radius (Hartley-style).
+  static Normaliser of(const Board& board, cv::Size image_size) {
+    Normaliser nz;
+    nz.o = {(image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0};
+    nz.si = 0.5 * std::max(image_size.width, image_size.height);
+    double sx = 0, sy = 0;
+    for (const auto& p : board.points) sx += p.x, sy += p.y;
+    nz.pbar = {sx / board.size(), sy / board.size()};
+    double s2 = 0;
+    for (const auto& p : board.points) s2 += (p.x - nz.pbar.x) * (p.x - nz.pbar.x) + (p.y - nz.pbar.y) * (p.y - nz.pbar.y);
+    nz.sb = std::sqrt(s2 / board.size());
+    if (!(nz.sb > 0)) throw InputError("board points are all equal");
+    return nz;
+  }
+
   cv::Matx33d Ti() const { return {1 / si, 0, -o.x / si, 0, 1 / si, -o.y / si, 0, 0, 1}; }
   cv::Matx33d Tb() const { return {1 / sb, 0, -pbar.x / sb, 0, 1 / sb, -pbar.y / sb, 0, 0, 1}; }
   cv::Matx33d pixel_from_normalised(const Eigen::VectorXd& h) const {
@@ -89,18 +104,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   const auto t0 = std::chrono::steady_clock::now();
   if (int(board.points.size()) != board.size()) throw InputError("board has no points");
 
-  Normaliser nz;
-  nz.o = {(image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0};
-  nz.si = 0.5 * std::max(image_size.width, image_size.height);
-  {
-    double sx = 0, sy = 0;
-    for (const auto& p : board.points) { sx += p.x; sy += p.y; }
-    nz.pbar = {sx / board.size(), sy / board.size()};
-    double s2 = 0;
-    for (const auto& p : board.points) s2 += (p.x - nz.pbar.x) * (p.x - nz.pbar.x) + (p.y - nz.pbar.y) * (p.y - nz.pbar.y);
-    nz.sb = std::sqrt(s2 / board.size());
-    if (!(nz.sb > 0)) throw InputError("board points are all equal");
-  }
+  const Normaliser nz = Normaliser::of(board, image_size);
   const cv::Point2d centre0 = warm ? warm->model->centre() : options.centre_init.value_or(nz.o);
 
   // Per-view point lists and initial homographies from the central points.
@@ -382,17 +386,7 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
   const bool free_centre = !rational && options.free_centre;
   const cv::Point2d c0 = model->centre();
 
-  Normaliser nz;
-  nz.o = {(image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0};
-  nz.si = 0.5 * std::max(image_size.width, image_size.height);
-  {
-    double sx = 0, sy = 0;
-    for (const auto& p : board.points) { sx += p.x; sy += p.y; }
-    nz.pbar = {sx / board.size(), sy / board.size()};
-    double s2 = 0;
-    for (const auto& p : board.points) s2 += (p.x - nz.pbar.x) * (p.x - nz.pbar.x) + (p.y - nz.pbar.y) * (p.y - nz.pbar.y);
-    nz.sb = std::sqrt(s2 / board.size());
-  }
+  const Normaliser nz = Normaliser::of(board, image_size);
   std::vector<std::vector<PointRef>> pts(obs.views.size());
   std::vector<Eigen::VectorXd> xb;
   for (size_t v = 0; v < obs.views.size(); ++v) {

@@ -28,4 +28,17 @@ class DifferentiableDistortion {
                                                             Eigen::Matrix2d* d_out_d_centre = nullptr) const = 0;
 };
 
+// For a model whose exact direction is undistort U(q_d; p, c): the Jacobians of
+// distort(in) = q_d with U(q_d, p, c) = in, by the implicit function theorem:
+//   dq_d/din = Ju^-1,  dq_d/dp = -Ju^-1 dU/dp,  dq_d/dc = -Ju^-1 dU/dc,
+// given Ju = dU/dq_d, Jp = dU/dp, Jc = dU/dc at q_d. Null outputs are skipped.
+inline void distort_jacobians_from_undistort(const Eigen::Matrix2d& Ju, const Matrix2Xd& Jp,
+                                             const Eigen::Matrix2d& Jc, Eigen::Matrix2d* d_out_d_in,
+                                             Matrix2Xd* d_out_d_params, Eigen::Matrix2d* d_out_d_centre) {
+  const Eigen::Matrix2d Ji = Ju.inverse();
+  if (d_out_d_in) *d_out_d_in = Ji;
+  if (d_out_d_params) *d_out_d_params = -Ji * Jp;
+  if (d_out_d_centre) *d_out_d_centre = -Ji * Jc;
+}
+
 }  // namespace decal

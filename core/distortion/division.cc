@@ -144,11 +144,7 @@ std::optional<cv::Point2d> DivisionModel::distort_with_jacobians(const cv::Point
   Eigen::Matrix2d Ju, Jc;
   Matrix2Xd Jp;
   if (!undistort_with_jacobians(*qd, &Ju, &Jp, &Jc)) return std::nullopt;
-  // U(q_d(in, p, c), p, c) = in  =>  dq_d/din = Ju^-1, dq_d/dp = -Ju^-1 dU/dp, ...
-  const Eigen::Matrix2d Ji = Ju.inverse();
-  if (d_out_d_in) *d_out_d_in = Ji;
-  if (d_out_d_params) *d_out_d_params = -Ji * Jp;
-  if (d_out_d_centre) *d_out_d_centre = -Ji * Jc;
+  distort_jacobians_from_undistort(Ju, Jp, Jc, d_out_d_in, d_out_d_params, d_out_d_centre);
   return qd;
 }
 
