@@ -15,8 +15,8 @@ Args::Args(const std::string& command, const std::vector<std::string>& argv,
   const std::string hint = " (see 'decal help " + command + "')";
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
-    if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
-      const std::string name = a.substr(2);
+    if (a == "-o" || (a.size() > 2 && a.compare(0, 2, "--") == 0)) {
+      const std::string name = a == "-o" ? "o" : a.substr(2);  // "-o OUT" (DESIGN.md) is the flag "o"
       const FlagSpec* s = nullptr;
       for (const auto& f : spec)
         if (f.name == name) s = &f;

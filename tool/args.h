@@ -1,5 +1,5 @@
 // A small strict flag parser shared by the sub-commands.
-// Flags are "--name" followed by `values` arguments (0 for a switch). A flag given twice
+// Flags are "--name" followed by `values` arguments (0 for a switch); "-o" is the flag "o". A flag given twice
 // is an error unless it is repeatable. Unknown flags and missing values -> InputError
 // with a usage hint (exit 2).
 #pragma once

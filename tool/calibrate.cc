@@ -72,9 +72,7 @@ int run(const std::vector<std::string>& argv) {
   flags.push_back({"refine", 0});
   flags.push_back({"no-refine", 0});
   flags.push_back({"quiet", 0});
-  std::vector<std::string> args;  // "-o" (DESIGN.md) is the flag "o"
-  for (const auto& s : argv) args.push_back(s == "-o" ? "--o" : s);
-  const Args a("calibrate", args, flags);
+  const Args a("calibrate", argv, flags);
   a.require("corners");
   a.require("image-size");
   a.require("o");

@@ -38,9 +38,7 @@ int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   for (const char* f : {"corners", "image-size", "o", "correction", "cai-deg", "focal", "report"}) flags.push_back({f});
   flags.push_back({"quiet", 0});
-  std::vector<std::string> args;  // "-o" (DESIGN.md) is the flag "o"
-  for (const auto& s : argv) args.push_back(s == "-o" ? "--o" : s);
-  const Args a("correct", args, flags);
+  const Args a("correct", argv, flags);
   a.require("corners");
   a.require("image-size");
   a.require("o");

@@ -27,10 +27,7 @@ int run(const std::vector<std::string>& argv) {
   auto spec = board_flag_specs();
   spec.push_back({"o"});
   spec.push_back({"quiet", 0});
-  // "-o" is accepted as well as "--o".
-  std::vector<std::string> args;
-  for (const auto& a : argv) args.push_back(a == "-o" ? "--o" : a);
-  const Args a("detect", args, spec, /*allow_positionals=*/true);
+  const Args a("detect", argv, spec, /*allow_positionals=*/true);
   a.require("o");
   const Board board = board_from_args(a);
   if (a.positionals().empty()) throw InputError("decal detect: no IMAGE given (see 'decal help detect')");
