@@ -56,7 +56,11 @@ endif()
 # tool/: the decal executable, one file per sub-command.
 file(GLOB DECAL_TOOL_SOURCES CONFIGURE_DEPENDS tool/*.cc)
 add_executable(decal ${DECAL_TOOL_SOURCES})
-target_link_libraries(decal PRIVATE decal_core decal_validate)
+# Not linked with decal_validate: `decal validate` dlopen-s it (core/plugin.h), so that mrcal
+# and its ~30 libraries are not loaded by every other command (~12 ms CPU per start).
+target_link_libraries(decal PRIVATE decal_core)
+target_include_directories(decal PRIVATE ${MRCAL_INCLUDE_DIR})
+add_dependencies(decal decal_validate)
 
 # bench/: small C++ helpers used by the benchmark scripts.
 file(GLOB DECAL_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cc)

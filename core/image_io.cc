@@ -1,10 +1,9 @@
 #include "core/image_io.h"
 
-#include <dlfcn.h>
-
 #include <mutex>
 
 #include "core/error.h"
+#include "core/plugin.h"
 
 namespace decal {
 
@@ -19,29 +18,15 @@ struct Module {
   std::string error;
 };
 
-// The module next to this library (the build tree keeps them together), else wherever the
-// dynamic loader finds it.
 const Module& module() {
   static Module m;
   static std::once_flag once;
   std::call_once(once, [] {
-    std::string dir;
-    Dl_info info;
-    if (dladdr(reinterpret_cast<void*>(&read_image_gray), &info) && info.dli_fname) {
-      dir = info.dli_fname;
-      const auto slash = dir.rfind('/');
-      dir = slash == std::string::npos ? std::string() : dir.substr(0, slash + 1);
-    }
-    void* h = dlopen((dir + "libdecal_imageio.so").c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!h) h = dlopen("libdecal_imageio.so", RTLD_NOW | RTLD_LOCAL);
-    if (!h) {
-      const char* e = dlerror();
-      m.error = std::string("cannot load the image module libdecal_imageio.so: ") + (e ? e : "unknown error");
-      return;
-    }
-    m.read_gray = reinterpret_cast<ReadGray>(dlsym(h, "decal_imageio_read_gray"));
-    m.encode_png = reinterpret_cast<EncodePng>(dlsym(h, "decal_imageio_encode_png"));
-    if (!m.read_gray || !m.encode_png) m.error = "libdecal_imageio.so lacks its entry points";
+    const std::string file = "libdecal_imageio.so";
+    void* h = open_decal_module(file, m.error);
+    if (!h) return;
+    m.read_gray = reinterpret_cast<ReadGray>(decal_module_symbol(h, file, "decal_imageio_read_gray", m.error));
+    m.encode_png = reinterpret_cast<EncodePng>(decal_module_symbol(h, file, "decal_imageio_encode_png", m.error));
   });
   return m;
 }

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "core/error.h"
+#include "core/plugin.h"
 #include "tool/args.h"
 #include "tool/command.h"
 #include "validate/validate.h"
@@ -59,10 +60,17 @@ int run(const std::vector<std::string>& argv) {
   if (!(o.tolerance_px > 0)) throw InputError("decal validate: --tolerance-px must be positive");
   if (args.has("report")) o.report_path = args.get("report");
   if (args.has("plots")) o.plots_dir = args.get("plots");
-  o.tools = validate::mrcal_tools_from_env();
-
-  const validate::ValidationResult r = validate::run_validation(o);
-  std::cout << validate::summary_line(r) << std::endl;
+  // libdecal_validate.so (with mrcal) is loaded only here: see core/plugin.h.
+  const std::string file = "libdecal_validate.so";
+  std::string error;
+  void* handle = open_decal_module(file, error);
+  using Entry = void (*)(validate::ValidateOptions*, validate::ValidationResult*, std::string*);
+  const auto entry = reinterpret_cast<Entry>(decal_module_symbol(handle, file, "decal_validate_entry", error));
+  if (!entry) throw InputError("decal validate: " + error);
+  validate::ValidationResult r;
+  std::string summary;
+  entry(&o, &r, &summary);
+  std::cout << summary << std::endl;
   if (!r.pass)
     throw GateFailure("validate: observed-region projection difference " + std::to_string(r.observed.rms) +
                       " px exceeds --tolerance-px " + std::to_string(o.tolerance_px));

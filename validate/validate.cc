@@ -135,3 +135,13 @@ ValidationResult run_validation(const ValidateOptions& opt) {
 }
 
 }  // namespace decal::validate
+
+// Entry point of libdecal_validate.so for the decal executable, which loads this library
+// (and mrcal with it) only when `decal validate` runs (core/plugin.h). Exceptions
+// (InputError, NumericalError) pass through: both sides share libdecal_core and libstdc++.
+extern "C" void decal_validate_entry(decal::validate::ValidateOptions* options,
+                                     decal::validate::ValidationResult* result, std::string* summary) {
+  options->tools = decal::validate::mrcal_tools_from_env();
+  *result = decal::validate::run_validation(*options);
+  *summary = decal::validate::summary_line(*result);
+}
