@@ -19,7 +19,8 @@
 //          focal scale, §III-F of the paper; both corrections fix scale 1 and the centre, so
 //          sim ~ raw when the gauge holds).
 // Speed: CPU time of the process (one thread), stereographic f = 250, sigma = 0.1, seed 1,
-// estimated focal length; evaluations of J and time per evaluation per view show linearity.
+// estimated focal length; evaluations (of one view's J_v each, summed over views and rounds)
+// per view and time per view show linearity.
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -207,16 +208,18 @@ int accuracy(int seeds, int focal_rounds) {
 
 int speed() {
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
-  std::printf("| views | corners | moved | evaluations | CPU s | ms / evaluation | us / evaluation / view |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| views | corners | moved | rounds | evaluations (one view's J each) | evaluations / view | CPU s | "
+              "ms / view | us / evaluation |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (int views : {15, 60, 240}) {
     const Simulation sim = simulated(Lens::Stereographic, 250, 0.1, 1, views);
     const Observations obs = observations_of(sim.train, board);
     const double t0 = cpu_seconds();
     const PaperCorrection r = correct_paper(board, obs, cv::Size(640, 480));
     const double t = cpu_seconds() - t0;
-    std::printf("| %d | %d | %d | %d | %.3f | %.3f | %.2f |\n", views, views * board.size(), r.stats.moved_points,
-                r.stats.iterations, t, 1e3 * t / r.stats.iterations, 1e6 * t / r.stats.iterations / views);
+    std::printf("| %d | %d | %d | %d | %d | %.0f | %.3f | %.2f | %.1f |\n", views, views * board.size(),
+                r.stats.moved_points, r.coupling_rounds, r.stats.iterations,
+                static_cast<double>(r.stats.iterations) / views, t, 1e3 * t / views, 1e6 * t / r.stats.iterations);
     std::fflush(stdout);
   }
   return 0;

@@ -123,10 +123,10 @@ bool well_conditioned_2(const std::vector<FocalRow>& rows) {
 
 }  // namespace
 
-struct ProjectiveConstraints::Work {
-  std::vector<Vector2d> y;       // centred points
-  std::vector<LineFit> line;     // per lines_
-  std::vector<EigenFit> vp;      // per families_
+struct ProjectiveConstraints::Work {  // of views [v0, v1), indices from the range's first
+  std::vector<Vector2d> y;       // centred points (from v0 N)
+  std::vector<LineFit> line;     // per lines_ (from line_begin_[v0])
+  std::vector<EigenFit> vp;      // per families_ (from family_begin_[v0])
 };
 
 ProjectiveConstraints::ProjectiveConstraints(const Board& board, const Observations& initial,
@@ -179,7 +179,14 @@ ProjectiveConstraints::ProjectiveConstraints(const Board& board, const Observati
   // Per view: lines, quadruples, families.
   view_families_.assign(views_, {});
   std::vector<int> family_of_kind(4 * views_, -1);
+  line_begin_.assign(views_ + 1, 0);
+  quad_begin_.assign(views_ + 1, 0);
+  family_begin_.assign(views_ + 1, 0);
+  pair_begin_.assign(views_ + 1, 0);
   for (int v = 0; v < views_; ++v) {
+    line_begin_[v] = static_cast<int>(lines_.size());
+    quad_begin_[v] = static_cast<int>(quads_.size());
+    family_begin_[v] = static_cast<int>(families_.size());
     const View& view = initial.views[v];
     auto ip = [&](int i) { return Vector2d(view.points[i].x, view.points[i].y); };
     for (int k = 0; k < 4; ++k) {
@@ -223,16 +230,22 @@ ProjectiveConstraints::ProjectiveConstraints(const Board& board, const Observati
     }
   }
 
+  line_begin_[views_] = static_cast<int>(lines_.size());
+  quad_begin_[views_] = static_cast<int>(quads_.size());
+  family_begin_[views_] = static_cast<int>(families_.size());
+
   // Degenerate views and the J_FL pairs, from the initial vanishing points.
   Work w;
-  fit(pack(initial), &w);
+  const std::vector<double> x0 = pack(initial);
+  fit(0, views_, x0.data(), &w);
   auto finite = [&](int fam) {
     const Vector3d vp = w.vp[fam].v();
     return s_ * vp.head<2>().norm() <= options.degenerate_vp_distance * half_diagonal_ * std::abs(vp.z());
   };
   degenerate_.assign(views_, true);
   std::vector<FocalRow> rows;
-  for (int v = 0; v < views_; ++v)
+  for (int v = 0; v < views_; ++v) {
+    pair_begin_[v] = static_cast<int>(pairs_.size());
     for (auto ab : orthogonal_kinds) {
       const int fa = family_of_kind[4 * v + ab.first], fb = family_of_kind[4 * v + ab.second];
       if (fa < 0 || fb < 0 || !finite(fa) || !finite(fb)) continue;
@@ -241,6 +254,8 @@ ProjectiveConstraints::ProjectiveConstraints(const Board& board, const Observati
       const Vector3d va = w.vp[fa].v(), vb = w.vp[fb].v();
       rows.push_back({va.x() * vb.x(), va.y() * vb.y(), va.z() * vb.z(), pairs_.back().weight});
     }
+  }
+  pair_begin_[views_] = static_cast<int>(pairs_.size());
   equal_focal_ = options.equal_focal || rows.size() < 2 || !well_conditioned_2(rows);
 }
 
@@ -260,52 +275,78 @@ void ProjectiveConstraints::unpack(const std::vector<double>& x, Observations* o
       if (obs->views[v].present(i)) obs->views[v].points[i] = cv::Point2d(x[2 * (v * n_ + i)], x[2 * (v * n_ + i) + 1]);
 }
 
-void ProjectiveConstraints::fit(const std::vector<double>& x, Work* w) const {
-  if (x.size() != 2 * static_cast<size_t>(n_) * views_)
-    throw InputError("constraints: point vector of size " + std::to_string(x.size()) + ", expected " +
-                     std::to_string(2 * static_cast<size_t>(n_) * views_));
-  w->y.resize(static_cast<size_t>(n_) * views_);
+
+void ProjectiveConstraints::check_size(size_t got, size_t expected) const {
+  if (got != expected)
+    throw InputError("constraints: point vector of size " + std::to_string(got) + ", expected " +
+                     std::to_string(expected));
+}
+
+// Work of views [v0, v1): entries indexed from the range's first point, line and family.
+void ProjectiveConstraints::fit(int v0, int v1, const double* x, Work* w) const {
+  const int pb = v0 * n_, lb = line_begin_[v0], fb = family_begin_[v0];
+  w->y.resize(static_cast<size_t>(n_) * (v1 - v0));
   for (size_t i = 0; i < w->y.size(); ++i) w->y[i] = Vector2d(x[2 * i] - centre_.x, x[2 * i + 1] - centre_.y);
-  w->line.resize(lines_.size());
-  for (size_t l = 0; l < lines_.size(); ++l) {
+  w->line.resize(line_begin_[v1] - lb);
+  for (int l = lb; l < line_begin_[v1]; ++l) {
     const auto& idx = lines_[l].idx;
-    w->line[l] = fit_line(static_cast<int>(idx.size()), [&](int j) { return w->y[idx[j]]; }, s_);
+    w->line[l - lb] = fit_line(static_cast<int>(idx.size()), [&](int j) { return w->y[idx[j] - pb]; }, s_);
   }
-  w->vp.resize(families_.size());
-  for (size_t f = 0; f < families_.size(); ++f) {
+  w->vp.resize(family_begin_[v1] - fb);
+  for (int f = fb; f < family_begin_[v1]; ++f) {
     Matrix3d m = Matrix3d::Zero();
-    for (int l : families_[f].lines) m += lines_[l].weight * w->line[l].lh * w->line[l].lh.transpose();
-    w->vp[f] = smallest_eigen(m);
+    for (int l : families_[f].lines) m += lines_[l].weight * w->line[l - lb].lh * w->line[l - lb].lh.transpose();
+    w->vp[f - fb] = smallest_eigen(m);
   }
 }
 
 TermValues ProjectiveConstraints::evaluate(const std::vector<double>& x, std::vector<double>* grad,
                                            unsigned terms) const {
+  check_size(x.size(), 2 * static_cast<size_t>(n_) * views_);
+  if (grad) grad->assign(x.size(), 0.0);
+  return evaluate_range(0, views_, x.data(), grad ? grad->data() : nullptr, terms, nullptr);
+}
+
+TermValues ProjectiveConstraints::evaluate_view(int v, const std::vector<double>& xv,
+                                                const std::optional<cv::Vec2d>& phi, std::vector<double>* grad,
+                                                unsigned terms) const {
+  if (v < 0 || v >= views_) throw InputError("constraints: no view " + std::to_string(v));
+  check_size(xv.size(), 2 * static_cast<size_t>(n_));
+  if (grad) grad->assign(xv.size(), 0.0);
+  return evaluate_range(v, v + 1, xv.data(), grad ? grad->data() : nullptr, terms, phi ? &*phi : nullptr,
+                        phi.has_value());
+}
+
+TermValues ProjectiveConstraints::evaluate_range(int v0, int v1, const double* x, double* grad, unsigned terms,
+                                                 const cv::Vec2d* fixed_phi, bool with_focal) const {
   Work w;
-  fit(x, &w);
+  fit(v0, v1, x, &w);
+  const int pb = v0 * n_, lb = line_begin_[v0], fb = family_begin_[v0];
   TermValues out;
   std::vector<Vector2d> gy;
-  std::vector<Vector3d> g_line, g_vp;  // dJ/d lh_l, dJ/d v_F
+  std::vector<Vector3d> g_line, g_vp;  // dJ/d lh_l, dJ/d v_F (local indices)
   if (grad) {
     gy.assign(w.y.size(), Vector2d::Zero());
-    g_line.assign(lines_.size(), Vector3d::Zero());
-    g_vp.assign(families_.size(), Vector3d::Zero());
+    g_line.assign(w.line.size(), Vector3d::Zero());
+    g_vp.assign(w.vp.size(), Vector3d::Zero());
   }
 
   // J_ST: squared distances to the TLS line; envelope: dJ/dy_k = 2 (n.r_k) n.
-  for (size_t l = 0; l < lines_.size(); ++l) {
-    const LineFit& f = w.line[l];
+  for (int l = lb; l < line_begin_[v1]; ++l) {
+    const LineFit& f = w.line[l - lb];
     out.straight += f.lambda1;
     if (grad && (terms & kTermStraight))
-      for (int k : lines_[l].idx) gy[k] += 2 * f.n.dot(w.y[k] - f.m) * f.n;
+      for (int k : lines_[l].idx) gy[k - pb] += 2 * f.n.dot(w.y[k - pb] - f.m) * f.n;
   }
 
   // J_CR (squared distances: one sqrt and one division per quadruple)
-  for (const Quad& q : quads_) {
-    const Vector2d& a = w.y[q.idx[0]];
-    const Vector2d& b = w.y[q.idx[1]];
-    const Vector2d& c = w.y[q.idx[2]];
-    const Vector2d& d = w.y[q.idx[3]];
+  for (int qi = quad_begin_[v0]; qi < quad_begin_[v1]; ++qi) {
+    const Quad& q = quads_[qi];
+    const int ia = q.idx[0] - pb, ib = q.idx[1] - pb, ic = q.idx[2] - pb, id = q.idx[3] - pb;
+    const Vector2d& a = w.y[ia];
+    const Vector2d& b = w.y[ib];
+    const Vector2d& c = w.y[ic];
+    const Vector2d& d = w.y[id];
     const Vector2d ca = c - a, db = d - b, cb = c - b, da = d - a;
     const double ac2 = ca.squaredNorm(), bd2 = db.squaredNorm(), bc2 = cb.squaredNorm(), ad2 = da.squaredNorm();
     const double num = ac2 * bd2, den = bc2 * ad2;
@@ -319,56 +360,59 @@ TermValues ProjectiveConstraints::evaluate(const std::vector<double>& x, std::ve
       const double inv_ac2 = bd2 * den * inv, inv_bd2 = ac2 * den * inv;
       const double inv_bc2 = ad2 * num * inv, inv_ad2 = bc2 * num * inv;
       const Vector2d uac = ca * inv_ac2, ubd = db * inv_bd2, ubc = cb * inv_bc2, uad = da * inv_ad2;
-      gy[q.idx[0]] += k * (uad - uac);
-      gy[q.idx[1]] += k * (ubc - ubd);
-      gy[q.idx[2]] += k * (uac - ubc);
-      gy[q.idx[3]] += k * (ubd - uad);
+      gy[ia] += k * (uad - uac);
+      gy[ib] += k * (ubc - ubd);
+      gy[ic] += k * (uac - ubc);
+      gy[id] += k * (ubd - uad);
     }
   }
 
   // J_VP; envelope on v: dJ/d lh_l = 2 w_l (lh_l.v) v.
-  for (size_t fi = 0; fi < families_.size(); ++fi) {
-    const Vector3d v = w.vp[fi].v();
+  for (int fi = fb; fi < family_begin_[v1]; ++fi) {
+    const Vector3d v = w.vp[fi - fb].v();
     for (int l : families_[fi].lines) {
-      const double r = w.line[l].lh.dot(v);
+      const double r = w.line[l - lb].lh.dot(v);
       out.vanishing += lines_[l].weight * r * r;
-      if (grad && (terms & kTermVanishing)) g_line[l] += 2 * lines_[l].weight * r * v;
+      if (grad && (terms & kTermVanishing)) g_line[l - lb] += 2 * lines_[l].weight * r * v;
     }
   }
 
   // J_HL; envelope on h: dJ/dv_F = 2 W_F (h.v_F) h.
-  for (int v = 0; v < views_; ++v) {
+  for (int v = v0; v < v1; ++v) {
     const auto& fams = view_families_[v];
     if (fams.size() < 3) continue;
     Matrix3d m = Matrix3d::Zero();
-    for (int f : fams) m += families_[f].weight * w.vp[f].v() * w.vp[f].v().transpose();
+    for (int f : fams) m += families_[f].weight * w.vp[f - fb].v() * w.vp[f - fb].v().transpose();
     const Vector3d h = smallest_eigen(m).v();
     for (int f : fams) {
-      const double r = h.dot(w.vp[f].v());
+      const double r = h.dot(w.vp[f - fb].v());
       out.horizon += families_[f].weight * r * r;
-      if (grad && (terms & kTermHorizon)) g_vp[f] += 2 * families_[f].weight * r * h;
+      if (grad && (terms & kTermHorizon)) g_vp[f - fb] += 2 * families_[f].weight * r * h;
     }
   }
 
-  // J_FL; envelope on phi.
-  if (!pairs_.empty()) {
+  // J_FL: phi fixed (no dependence on x), or fitted over the range's pairs (envelope on phi).
+  const int p0 = pair_begin_[v0], p1 = pair_begin_[v1];
+  if (with_focal && p1 > p0) {
     std::vector<FocalRow> rows;
-    rows.reserve(pairs_.size());
-    for (const Pair& p : pairs_) {
-      const Vector3d va = w.vp[p.a].v(), vb = w.vp[p.b].v();
+    rows.reserve(p1 - p0);
+    for (int pi = p0; pi < p1; ++pi) {
+      const Pair& p = pairs_[pi];
+      const Vector3d va = w.vp[p.a - fb].v(), vb = w.vp[p.b - fb].v();
       rows.push_back({va.x() * vb.x(), va.y() * vb.y(), va.z() * vb.z(), p.weight});
     }
-    const auto phi = solve_phi(rows, equal_focal_);
+    const auto phi = fixed_phi ? std::optional<Vector2d>(Vector2d((*fixed_phi)[0], (*fixed_phi)[1]))
+                               : solve_phi(rows, equal_focal_);
     if (phi) {
-      for (size_t r = 0; r < pairs_.size(); ++r) {
+      for (int r = 0; r < p1 - p0; ++r) {
         const double g = rows[r].dx * (*phi)(0) + rows[r].dy * (*phi)(1) + rows[r].e;
         out.focal += rows[r].w * g * g;
         if (grad && (terms & kTermFocal)) {
-          const Pair& p = pairs_[r];
-          const Vector3d va = w.vp[p.a].v(), vb = w.vp[p.b].v();
+          const Pair& p = pairs_[p0 + r];
+          const Vector3d va = w.vp[p.a - fb].v(), vb = w.vp[p.b - fb].v();
           const Vector3d omega((*phi)(0), (*phi)(1), 1.0);
-          g_vp[p.a] += 2 * rows[r].w * g * omega.cwiseProduct(vb);
-          g_vp[p.b] += 2 * rows[r].w * g * omega.cwiseProduct(va);
+          g_vp[p.a - fb] += 2 * rows[r].w * g * omega.cwiseProduct(vb);
+          g_vp[p.b - fb] += 2 * rows[r].w * g * omega.cwiseProduct(va);
         }
       }
     }
@@ -378,52 +422,59 @@ TermValues ProjectiveConstraints::evaluate(const std::vector<double>& x, std::ve
 
   // v_F -> lh_l: (dJ/dv).dv = u^T dM v, dM = sum w_l (dlh lh^T + lh dlh^T)
   //   => dJ/dlh_l += w_l ((lh_l.v) u + (u.lh_l) v).
-  for (size_t fi = 0; fi < families_.size(); ++fi) {
-    if (g_vp[fi].isZero(0)) continue;
-    const Vector3d u = eigen_backprop(w.vp[fi], g_vp[fi]);
-    const Vector3d v = w.vp[fi].v();
+  for (int fi = fb; fi < family_begin_[v1]; ++fi) {
+    if (g_vp[fi - fb].isZero(0)) continue;
+    const EigenFit& e = w.vp[fi - fb];
+    const Vector3d u = eigen_backprop(e, g_vp[fi - fb]);
+    const Vector3d v = e.v();
     for (int l : families_[fi].lines)
-      g_line[l] += lines_[l].weight * (w.line[l].lh.dot(v) * u + u.dot(w.line[l].lh) * v);
+      g_line[l - lb] += lines_[l].weight * (w.line[l - lb].lh.dot(v) * u + u.dot(w.line[l - lb].lh) * v);
   }
 
   // lh_l = (n, -n.m/s) -> points. dn = t (a_k . dy_k), a_k = ((n.r_k) t + (t.r_k) n)/(l1 - l2);
   // dm = dy_k / N.
-  for (size_t l = 0; l < lines_.size(); ++l) {
-    const Vector3d& g = g_line[l];
+  for (int l = lb; l < line_begin_[v1]; ++l) {
+    const Vector3d& g = g_line[l - lb];
     if (g.isZero(0)) continue;
-    const LineFit& f = w.line[l];
+    const LineFit& f = w.line[l - lb];
     const auto& idx = lines_[l].idx;
     const double coef_t = g.head<2>().dot(f.t) - g.z() * f.t.dot(f.m) / s_;
     const Vector2d along_n = -g.z() / (s_ * static_cast<double>(idx.size())) * f.n;
     const double gap = f.lambda1 - f.lambda2;
     for (int k : idx) {
-      const Vector2d r = w.y[k] - f.m;
+      const Vector2d r = w.y[k - pb] - f.m;
       const Vector2d a = (f.n.dot(r) * f.t + f.t.dot(r) * f.n) / gap;
-      gy[k] += coef_t * a + along_n;
+      gy[k - pb] += coef_t * a + along_n;
     }
   }
 
-  grad->assign(x.size(), 0.0);
   for (size_t i = 0; i < gy.size(); ++i) {
-    (*grad)[2 * i] = gy[i].x();
-    (*grad)[2 * i + 1] = gy[i].y();
+    grad[2 * i] = gy[i].x();
+    grad[2 * i + 1] = gy[i].y();
   }
   return out;
 }
 
-std::optional<cv::Vec2d> ProjectiveConstraints::focal_from_vanishing_points(const std::vector<double>& x,
-                                                                             bool force_equal) const {
+std::optional<cv::Vec2d> ProjectiveConstraints::fitted_phi(const std::vector<double>& x, bool force_equal) const {
+  check_size(x.size(), 2 * static_cast<size_t>(n_) * views_);
   if (pairs_.empty()) return std::nullopt;
   Work w;
-  fit(x, &w);
+  fit(0, views_, x.data(), &w);
   std::vector<FocalRow> rows;
   for (const Pair& p : pairs_) {
     const Vector3d va = w.vp[p.a].v(), vb = w.vp[p.b].v();
     rows.push_back({va.x() * vb.x(), va.y() * vb.y(), va.z() * vb.z(), p.weight});
   }
   const auto phi = solve_phi(rows, equal_focal_ || force_equal);
-  if (!phi || !((*phi)(0) > 0) || !((*phi)(1) > 0)) return std::nullopt;
-  return cv::Vec2d(s_ / std::sqrt((*phi)(0)), s_ / std::sqrt((*phi)(1)));
+  if (!phi) return std::nullopt;
+  return cv::Vec2d((*phi)(0), (*phi)(1));
+}
+
+std::optional<cv::Vec2d> ProjectiveConstraints::focal_from_vanishing_points(const std::vector<double>& x,
+                                                                             bool force_equal) const {
+  const auto phi = fitted_phi(x, force_equal);
+  if (!phi || !((*phi)[0] > 0) || !((*phi)[1] > 0)) return std::nullopt;
+  return cv::Vec2d(s_ / std::sqrt((*phi)[0]), s_ / std::sqrt((*phi)[1]));
 }
 
 }  // namespace decal

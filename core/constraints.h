@@ -106,6 +106,22 @@ class ProjectiveConstraints {
   TermValues evaluate(const std::vector<double>& x, std::vector<double>* grad = nullptr,
                       unsigned terms = kTermAll) const;
 
+  // The terms of view v alone with phi = (s^2/fx^2, s^2/fy^2) held fixed in J_FL (no fit of
+  // eq. 20): J_v(x_v; phi) = J_CR + J_ST + J_VP + J_HL of view v + sum over v's pairs W g(phi)^2.
+  // The whole J at x equals sum_v J_v(x_v; fitted_phi(x)), and for any phi
+  // J(x) = min_phi' sum_v J_v(x_v; phi') <= sum_v J_v(x_v; phi), so J separates into
+  // independent per-view problems once phi is fixed (core/correction_paper.cc). xv: the view's
+  // 2N coordinates, xv[2i + {0,1}] = x[2(vN + i) + {0,1}]; grad (size 2N) as in evaluate().
+  // Cost O(N), independent of the number of views.
+  // phi nullopt: J_FL left out (what evaluate() does when fitted_phi() is nullopt).
+  TermValues evaluate_view(int v, const std::vector<double>& xv, const std::optional<cv::Vec2d>& phi,
+                           std::vector<double>* grad = nullptr, unsigned terms = kTermAll) const;
+
+  // phi of eq. 20 (the weighted least-squares fit of J_FL over all pairs of all views, one
+  // common value when equal_focal() or force_equal); nullopt when no pair is usable or the fit is singular
+  // (then J_FL = 0 in evaluate()).
+  std::optional<cv::Vec2d> fitted_phi(const std::vector<double>& x, bool force_equal = false) const;
+
   std::vector<double> pack(const Observations& obs) const;        // -> x
   void unpack(const std::vector<double>& x, Observations* obs) const;  // x -> points
 
@@ -143,8 +159,14 @@ class ProjectiveConstraints {
     int a = 0, b = 0;        // families_
     double weight = 0;       // W_pair
   };
-  struct Work;  // per-evaluation fits
-  void fit(const std::vector<double>& x, Work* w) const;
+  struct Work;  // per-evaluation fits of views [v0, v1)
+  // x: the 2N (v1 - v0) coordinates of views v0..v1-1.
+  void fit(int v0, int v1, const double* x, Work* w) const;
+  // The terms of views [v0, v1); J_FL with phi fixed when given, else with phi fitted over
+  // those views' pairs, or left out when !with_focal. grad: 2N (v1 - v0) values, or null.
+  TermValues evaluate_range(int v0, int v1, const double* x, double* grad, unsigned terms,
+                            const cv::Vec2d* phi, bool with_focal = true) const;
+  void check_size(size_t got, size_t expected) const;
 
   int n_ = 0, views_ = 0;
   cv::Point2d centre_;
@@ -155,6 +177,9 @@ class ProjectiveConstraints {
   std::vector<std::vector<int>> view_families_;  // families with a vanishing point, per view
   std::vector<Pair> pairs_;
   std::vector<bool> degenerate_;
+  // lines_, quads_, families_, pairs_ are stored view after view: those of view v are
+  // [x_begin_[v], x_begin_[v + 1]) (views_ + 1 entries each).
+  std::vector<int> line_begin_, quad_begin_, family_begin_, pair_begin_;
   bool equal_focal_ = false;
 };
 

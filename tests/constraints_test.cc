@@ -157,3 +157,76 @@ TEST_CASE("paper constraints flag fronto-parallel views as degenerate", "[paper]
   // the homogeneous vanishing points keep J_VP and J_HL exact for it
   CHECK(c.evaluate(c.pack(views.ideal)).total() < 1e-12);
 }
+
+// J separates into per-view terms once phi is fixed (core/constraints.h evaluate_view): at
+// phi = fitted_phi(x) the per-view values and gradients add up to evaluate()'s (J_FL's
+// gradient through the fit of phi vanishes by the envelope theorem), and evaluate_view's own
+// gradient matches central differences for any fixed phi.
+TEST_CASE("paper constraints split into per-view terms at the fitted phi", "[paper]") {
+  const Board board = board_11x15();
+  const auto views = make_synthetic_views(board, kSize, 250, 4, 3, 0.5);
+  const ProjectiveConstraints c(board, views.distorted, kSize, ConstraintOptions{250, 20, false});
+  const std::vector<double> x = c.pack(views.distorted);
+  std::vector<double> g;
+  const TermValues all = c.evaluate(x, &g);
+  const auto phi = c.fitted_phi(x);
+  REQUIRE(phi);
+  REQUIRE(c.focal_pairs() >= 4);
+  const auto f = c.focal_from_vanishing_points(x);
+  REQUIRE(f);
+  CHECK((*f)[0] == Approx(250 / std::sqrt((*phi)[0])).epsilon(1e-12));
+  CHECK((*f)[1] == Approx(250 / std::sqrt((*phi)[1])).epsilon(1e-12));
+  const size_t n2 = 2 * board.size();
+  TermValues sum;
+  double gmax = 0, gerr = 0;
+  for (size_t v = 0; v < views.distorted.views.size(); ++v) {
+    const std::vector<double> xv(x.begin() + v * n2, x.begin() + (v + 1) * n2);
+    std::vector<double> gv;
+    const TermValues t = c.evaluate_view(static_cast<int>(v), xv, phi, &gv);
+    sum.cross_ratio += t.cross_ratio;
+    sum.straight += t.straight;
+    sum.vanishing += t.vanishing;
+    sum.horizon += t.horizon;
+    sum.focal += t.focal;
+    for (size_t k = 0; k < n2; ++k) {
+      gmax = std::max(gmax, std::abs(g[v * n2 + k]));
+      gerr = std::max(gerr, std::abs(gv[k] - g[v * n2 + k]));
+    }
+    // without phi J_FL is left out, the other terms unchanged
+    const TermValues none = c.evaluate_view(static_cast<int>(v), xv, std::nullopt);
+    CHECK(none.focal == 0.0);
+    CHECK(none.straight == t.straight);
+    CHECK(none.cross_ratio == t.cross_ratio);
+  }
+  CHECK(all.focal > 1);
+  for (const auto& term : kTerms) {
+    INFO(term.name << ": whole " << term.get(all) << ", sum of views " << term.get(sum));
+    CHECK(term.get(sum) == Approx(term.get(all)).epsilon(1e-12));
+  }
+  CHECK(gerr < 1e-9 * gmax);
+
+  // evaluate_view's gradient with phi held fixed away from the fit
+  const cv::Vec2d phi_off((*phi)[0] * 1.1, (*phi)[1] * 0.95);
+  for (int v : {0, 2}) {
+    const std::vector<double> xv(x.begin() + v * n2, x.begin() + (v + 1) * n2);
+    for (const auto& term : kTerms) {
+      std::vector<double> gv;
+      c.evaluate_view(v, xv, phi_off, &gv, term.mask);
+      double vmax = 0, err = 0;
+      for (double d : gv) vmax = std::max(vmax, std::abs(d));
+      std::vector<double> xp = xv;
+      for (size_t i = 0; i < xv.size(); i += 3) {
+        xp[i] = xv[i] + kFdStep;
+        const double fp = term.get(c.evaluate_view(v, xp, phi_off));
+        xp[i] = xv[i] - kFdStep;
+        const double fm = term.get(c.evaluate_view(v, xp, phi_off));
+        xp[i] = xv[i];
+        err = std::max(err, std::abs((fp - fm) / (2 * kFdStep) - gv[i]));
+      }
+      INFO("view " << v << " term " << term.name);
+      CHECK(err < kGradRelTol * vmax);
+    }
+  }
+  CHECK_THROWS(c.evaluate_view(4, std::vector<double>(n2), phi));
+  CHECK_THROWS(c.evaluate_view(0, std::vector<double>(n2 - 2), phi));
+}
