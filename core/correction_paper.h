@@ -42,9 +42,11 @@
 //     a stationary point of the paper's J (envelope theorem on phi): with tight tolerances the
 //     result is the joint minimum (tests/correction_paper_test.cc: 2e-4 px RMS apart).
 //     Measured (bench/correction_bench.cc speed: stereographic f = 250, sigma 0.1, seed 1,
-//     estimated focal, one core): 15 / 60 / 240 views in 0.31 / 0.92 / 3.9 s, 5 rounds,
-//     ~450-530 evaluations per view (one L-BFGS over all views at once: 0.17 / 1.2 / 5.9 s,
-//     351 / 657 / 716 evaluations of the whole J, growing with the views).
+//     estimated focal, one core, 3 runs on a shared machine): 15 / 60 / 240 views in
+//     0.31-0.44 / 0.92-1.26 / 3.3-3.9 s, 5 rounds, 531 / 481 / 451 evaluations per view
+//     (one L-BFGS over all views at once: 0.15-0.17 / 1.1-1.2 / 5.6-5.9 s, 351 / 657 / 716
+//     evaluations of the whole J, growing with the views). coupling_ftol = 1e-2 stops after 2
+//     rounds (15 views 0.17 s) but 2.3 px RMS from the minimum of J instead of 1.0 (test case).
 //
 // Stopping criteria (options), per view solve: relative change of J_v below ftol_rel, or every
 // coordinate changing by less than xtol_px, or max_evaluations evaluations of J_v; over the
