@@ -92,15 +92,24 @@ struct Shared {
   int size() const { return terms + (free_centre ? 2 : 0); }
 };
 
+// sigma_1 of a 2x2 matrix: sigma_1^2 = (F + sqrt(F^2 - 4 det^2)) / 2, F = |J|_F^2.
+double largest_singular_value(const Eigen::Matrix2d& J) {
+  const double F = J.squaredNorm(), det = J.determinant();
+  return std::sqrt(0.5 * (F + std::sqrt(std::max(0.0, F * F - 4.0 * det * det))));
+}
+
 cv::Point2d apply_h(const cv::Matx33d& H, const cv::Point2d& p) {
   const double w = H(2, 0) * p.x + H(2, 1) * p.y + H(2, 2);
   return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
 }
 
-// `warm`: a correction with fewer coefficients to start from (its centre, coefficients
-// padded with zeros, homographies); the growing-region start is then skipped.
+// `warm`: a correction with as many or fewer coefficients to start from (its centre,
+// coefficients padded with zeros, homographies); the growing-region start is then skipped.
+// `candidate`: a fit for the BIC choice only: solved to 1e-6 relative (J to ~1e-3 of the
+// BIC's margin ln(N) s^2), not polished; the chosen one is then finished from there.
 ProjectiveCorrection correct_with_terms(const Board& board, const Observations& obs, cv::Size image_size,
-                                        const ProjectiveOptions& options, const ProjectiveCorrection* warm = nullptr) {
+                                        const ProjectiveOptions& options, const ProjectiveCorrection* warm = nullptr,
+                                        bool candidate = false) {
   const auto t0 = std::chrono::steady_clock::now();
   if (int(board.points.size()) != board.size()) throw InputError("board has no points");
 
@@ -135,6 +144,10 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     total_points += int(pts[v].size());
     const bool use_central = bp_c.size() >= 12;
     if (use_central) cai_points += int(bp_c.size());
+    if (warm) {  // homographies from the warm start
+      xb.push_back(nz.normalised_from_pixel(warm->homographies[v]));
+      continue;
+    }
     cv::Mat H = use_central ? cv::findHomography(bp_c, qd_c, 0) : cv::findHomography(bp_all, qd_all, 0);
     if (H.empty() && use_central) {  // central corners degenerate (e.g. nearly one row)
       cai_points -= int(bp_c.size());
@@ -148,6 +161,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   DivisionModel model(options.terms);
   model.set_domain(DistortionModel::Domain::Pixel);
   Shared sh{options.terms, false, centre0, {}};
+  bool exact = false;  // residual q_d - U^-1(H p) (else the whitened M (U(q_d) - H p))
 
   BlockArrowProblem prob;
   prob.block_sizes.assign(obs.views.size(), 8);
@@ -169,17 +183,32 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
         if (Jb) Jb->middleRows(2 * i, 2).setZero();
         continue;
       }
-      auto u = model.undistort_with_jacobians(pr.qd, nullptr, Js ? &Jp : nullptr, Js ? &Jc : nullptr);
-      if (!u) return false;
       const double x = pr.pn.x, y = pr.pn.y;
       const double nx = h[0] * x + h[1] * y + h[2], ny = h[3] * x + h[4] * y + h[5], w = h[6] * x + h[7] * y + 1.0;
       if (!(std::abs(w) > 1e-12)) return false;
       const Eigen::Vector2d pred(nz.o.x + nz.si * nx / w, nz.o.y + nz.si * ny / w);
-      const Eigen::Matrix2d SM = pr.sqrt_w * pr.M;
-      r.segment<2>(2 * i) = SM * (Eigen::Vector2d(u->x, u->y) - pred);
-      if (Js) {
-        Js->block(2 * i, 0, 2, sh.terms) = SM * Jp;
-        if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = SM * Jc * kCentreScale;
+      Eigen::Matrix2d SM;  // d r / d U(q_d) (whitened) or d r / d q_d-predicted (exact), times -1
+      if (exact) {
+        Eigen::Matrix2d Jin;
+        auto d = model.distort_with_jacobians_near({pred.x(), pred.y()}, pr.qd, Jb ? &Jin : nullptr, Js ? &Jp : nullptr,
+                                    Js && sh.free_centre ? &Jc : nullptr);
+        if (!d) return false;
+        r[2 * i] = pr.sqrt_w * (pr.qd.x - d->x);
+        r[2 * i + 1] = pr.sqrt_w * (pr.qd.y - d->y);
+        if (Js) {
+          Js->block(2 * i, 0, 2, sh.terms) = -pr.sqrt_w * Jp;
+          if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = -pr.sqrt_w * Jc * kCentreScale;
+        }
+        if (Jb) SM = pr.sqrt_w * Jin;
+      } else {
+        auto u = model.undistort_with_jacobians(pr.qd, nullptr, Js ? &Jp : nullptr, Js ? &Jc : nullptr);
+        if (!u) return false;
+        SM = pr.sqrt_w * pr.M;
+        r.segment<2>(2 * i) = SM * (Eigen::Vector2d(u->x, u->y) - pred);
+        if (Js) {
+          Js->block(2 * i, 0, 2, sh.terms) = SM * Jp;
+          if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = SM * Jc * kCentreScale;
+        }
       }
       if (Jb) {
         Eigen::Matrix<double, 2, 8> dp;
@@ -202,7 +231,7 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
         Eigen::Matrix2d J;
         pr.active = std::hypot(pr.qd.x - centre0.x, pr.qd.y - centre0.y) <= radius &&
                     model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr) &&
-                    Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues()[0] < kMaxStretch;
+                    largest_singular_value(J) < kMaxStretch;
         n += pr.active;
       }
     return n;
@@ -233,7 +262,6 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   if (warm) {
     const auto p = warm->model->params();
     for (size_t k = 0; k < p.size() && int(k) < options.terms; ++k) xs[k] = p[k];
-    for (size_t v = 0; v < xb.size(); ++v) xb[v] = nz.normalised_from_pixel(warm->homographies[v]);
   } else {
     Eigen::MatrixXd A(2 * total_points, options.terms);
     Eigen::VectorXd rhs(2 * total_points);
@@ -277,13 +305,13 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   stage.relative_tolerance = 1e-6;
   for (double radius = cai_radius; !warm; radius *= 1.3) {
     if (activate(xs, radius) >= 8) {
-      auto rep0 = solve_block_arrow(prob, xs, xb, radius >= far ? lm : stage);
+      auto rep0 = solve_block_arrow(prob, xs, xb, stage);
       iterations += rep0.iterations;
     }
     if (radius >= far) break;
   }
 
-  // Rounds 1..: free centre, distorted-side weighting M recomputed each round.
+  // Then the centre is freed.
   if (options.free_centre) {
     sh.free_centre = true;
     Eigen::VectorXd xs2 = Eigen::VectorXd::Zero(sh.size());
@@ -291,16 +319,22 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     xs = xs2;
     prob.n_shared = sh.size();
   }
-  for (int round = 0; round < std::max(1, options.rounds); ++round) {
-    activate(xs, std::numeric_limits<double>::infinity());
+  // A whitened round (cheap: no inverse of U) brings a cold start near the optimum; then
+  // the exact distorted-side error, whose minimum is not biased by the curvature of U at
+  // noisy q_d (the whitened form is: at sigma = 0.5 px, stereographic f = 250, it left the
+  // corrected points 2.6 px from the truth; the exact form 0.6 px).
+  activate(xs, std::numeric_limits<double>::infinity());
+  if (!warm) {
     reweight(xs);
-    auto rep = solve_block_arrow(prob, xs, xb, lm);
+    auto rep = solve_block_arrow(prob, xs, xb, stage);
     iterations += rep.iterations;
+    activate(xs, std::numeric_limits<double>::infinity());
   }
-  if (options.nlopt_polish) {
-    reweight(xs);
-    polish_block_arrow_nlopt(prob, xs, xb, 50);
-  }
+  exact = true;
+  iterations += solve_block_arrow(prob, xs, xb, candidate ? stage : lm).iterations;
+  // NLopt's L-BFGS after the converged LM: it has never changed a result beyond the 4th
+  // digit (README); 10 evaluations are kept as the check that LM stopped at a minimum.
+  if (options.nlopt_polish && !candidate) polish_block_arrow_nlopt(prob, xs, xb, 10);
   double cost;
   int nres = 0;
   if (!block_arrow_cost(prob, xs, xb, cost, nullptr, nullptr, &nres))
@@ -497,7 +531,7 @@ ProjectiveCorrection correct_projective(const Board& board, const Observations& 
   for (int k = 1; k <= 3; ++k) {
     ProjectiveOptions o = options;
     o.terms = k;
-    fits.push_back(correct_with_terms(board, obs, image_size, o, fits.empty() ? nullptr : &fits.back()));
+    fits.push_back(correct_with_terms(board, obs, image_size, o, fits.empty() ? nullptr : &fits.back(), true));
   }
   const double N = fits.back().residual_count;
   const double p3 = 3 + 2 + 8.0 * obs.views.size();
@@ -510,7 +544,18 @@ ProjectiveCorrection correct_projective(const Board& board, const Observations& 
     const double bic = fits[k].stats.objective_after + (k + 1) * std::log(N) * s2;
     if (k == 0 || bic < best_bic) { best = k; best_bic = bic; }
   }
+  {  // the chosen fit, finished: tight tolerance and the NLopt check
+    ProjectiveOptions o = options;
+    o.terms = best + 1;
+    ProjectiveCorrection finished = correct_with_terms(board, obs, image_size, o, &fits[best]);
+    seconds += finished.seconds;
+    finished.stats.iterations += fits[best].stats.iterations;
+    fits[best] = std::move(finished);
+  }
   fits[best].seconds = seconds;
+  // before = at the start of the whole correction (the warm fits start from the previous one)
+  fits[best].stats.objective_before = fits.front().stats.objective_before;
+  fits[best].stats.cai_points = fits.front().stats.cai_points;
   return fits[best];
 }
 

@@ -78,7 +78,6 @@ struct ProjectiveOptions {
   std::optional<cv::Point2d> centre_init; // default: image centre ((w-1)/2, (h-1)/2)
   double focal_weight = 0.0;              // J_FL regulariser weight: only 0 (not implemented)
   int max_iterations = 100;               // LM iterations per round
-  int rounds = 3;                         // re-weighting rounds (M_vi recomputed)
   bool nlopt_polish = true;               // final LD_LBFGS polish
   bool quiet = true;
 };

@@ -29,7 +29,7 @@ struct BlockArrowProblem {
 
 struct LmSettings {
   int max_iterations = 100;
-  double relative_tolerance = 1e-12;  // stop when an accepted step lowers F by less
+  double relative_tolerance = 1e-10;  // stop when an accepted step lowers F by less
   double initial_damping = 1e-3;
 };
 

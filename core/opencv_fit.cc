@@ -106,7 +106,7 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
       if (!dd) return false;
       const cv::Point2d q = apply_K(K0, *dd);
       const Eigen::Vector2d r(q.x - smp.pixel.x, q.y - smp.pixel.y);
-      Eigen::MatrixXd J(2, n);
+      Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, 8> J(2, n);
       for (int c = 0; c < n; ++c) J.col(c) = Kl * Jk.col(free[c]);
       JtJ += J.transpose() * J;
       Jtr += J.transpose() * r;

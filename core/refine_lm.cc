@@ -12,7 +12,7 @@
 namespace decal {
 
 namespace {
-using Mat2X = Eigen::Matrix<double, 2, Eigen::Dynamic>;
+using Mat2X = IntrinsicsJacobian;
 using Mat26 = Eigen::Matrix<double, 2, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
@@ -45,10 +45,27 @@ Pose apply_pose_update(const Pose& pose, const Vec6& delta) {
   return out;
 }
 
-std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const DistortionModel* model, const Pose& pose,
-                                                  const cv::Point3d& P, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose) {
-  const DifferentiableDistortion* diff = differentiable(model);
-  const int np = num_model_params(model);
+namespace {
+
+// What project() needs to know of the model, looked up once per pass over the corners
+// rather than per corner (params() copies a vector; the casts are virtual).
+struct ProjectionSetup {
+  const DistortionModel* model = nullptr;
+  const DifferentiableDistortion* diff = nullptr;
+  int np = 0;
+  bool normalized = false;  // Domain::Normalized (else Pixel)
+  bool centre = false;      // has_centre()
+  explicit ProjectionSetup(const DistortionModel* m)
+      : model(m), diff(differentiable(m)), np(num_model_params(m)),
+        normalized(m && m->domain() == DistortionModel::Domain::Normalized), centre(m && m->has_centre()) {}
+};
+
+std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d& K, const Pose& pose,
+                                   const cv::Point3d& P, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
+                                   const cv::Point2d* near) {
+  const DistortionModel* model = ps.model;
+  const DifferentiableDistortion* diff = ps.diff;
+  const int np = ps.np;
   // Callers project every corner of a view in turn: keep the last rotation matrix rather
   // than run cv::Rodrigues per point (it was a quarter of a calibration's time).
   thread_local cv::Vec3d cached_rvec(std::numeric_limits<double>::quiet_NaN(), 0, 0);
@@ -71,7 +88,7 @@ std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const Di
   Kl << fx, s, 0, fy;
   const bool want = d_q_d_intrinsics || d_q_d_pose;
   Eigen::Matrix2d Din = Eigen::Matrix2d::Identity(), Dc = Eigen::Matrix2d::Zero();
-  Mat2X Dk(2, np);
+  Matrix2Xd Dk(2, np);
   cv::Point2d q;
   Eigen::Matrix2d dq_dx;
   Mat2X dq_da = Mat2X::Zero(2, 5 + np + 2);
@@ -81,8 +98,17 @@ std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const Di
     dq_da.col(0) << x.x, 0;
     dq_da.col(1) << 0, x.y;
     dq_da.col(4) << x.y, 0;
-  } else if (model->domain() == DistortionModel::Domain::Normalized) {
-    const auto xd = diff->distort_with_jacobians(x, want ? &Din : nullptr, want ? &Dk : nullptr, want ? &Dc : nullptr);
+  } else if (ps.normalized) {
+    // the detected pixel in normalized coordinates, as the start of an iterative distort
+    cv::Point2d xn;
+    if (near) {
+      const double yn = (near->y - K(1, 2)) / fy;
+      xn = {(near->x - K(0, 2) - s * yn) / fx, yn};
+    }
+    const auto xd = near ? diff->distort_with_jacobians_near(x, xn, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                             want ? &Dc : nullptr)
+                         : diff->distort_with_jacobians(x, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                        want ? &Dc : nullptr);
     if (!xd) return std::nullopt;
     q = apply_K(K, *xd);
     dq_dx = Kl * Din;
@@ -91,11 +117,14 @@ std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const Di
     dq_da.col(4) << xd->y, 0;
     if (want) {
       dq_da.block(0, 5, 2, np) = Kl * Dk;
-      if (model->has_centre()) dq_da.block(0, 5 + np, 2, 2) = Kl * Dc;
+      if (ps.centre) dq_da.block(0, 5 + np, 2, 2) = Kl * Dc;
     }
   } else {
     const cv::Point2d u = apply_K(K, x);
-    const auto qd = diff->distort_with_jacobians(u, want ? &Din : nullptr, want ? &Dk : nullptr, want ? &Dc : nullptr);
+    const auto qd = near ? diff->distort_with_jacobians_near(u, *near, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                             want ? &Dc : nullptr)
+                         : diff->distort_with_jacobians(u, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                        want ? &Dc : nullptr);
     if (!qd) return std::nullopt;
     q = *qd;
     dq_dx = Din * Kl;
@@ -104,10 +133,10 @@ std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const Di
     if (want) {
       dq_da.block(0, 0, 2, 5) = Din * du_dK;
       dq_da.block(0, 5, 2, np) = Dk;
-      if (model->has_centre()) dq_da.block(0, 5 + np, 2, 2) = Dc;
+      if (ps.centre) dq_da.block(0, 5 + np, 2, 2) = Dc;
     }
   }
-  if (!model || model->domain() == DistortionModel::Domain::Normalized) {
+  if (!model || ps.normalized) {
     dq_da.col(2) << 1, 0;
     dq_da.col(3) << 0, 1;
   }
@@ -122,14 +151,23 @@ std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const Di
   return q;
 }
 
+}  // namespace
+
+std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const DistortionModel* model, const Pose& pose,
+                                                  const cv::Point3d& P, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
+                                                  const cv::Point2d* near) {
+  return project(ProjectionSetup(model), K, pose, P, d_q_d_intrinsics, d_q_d_pose, near);
+}
+
 std::optional<double> reprojection_cost(const Board& board, const Observations& obs, const cv::Matx33d& K,
                                         const DistortionModel* model, const std::vector<Pose>& poses) {
   double cost = 0;
+  const ProjectionSetup ps(model);
   for (size_t v = 0; v < obs.views.size(); ++v)
     for (int j = 0; j < board.size(); ++j) {
       const double w = obs.views[v].weights[j];
       if (!(w > 0)) continue;
-      const auto q = project_with_jacobians(K, model, poses[v], board.points[j], nullptr, nullptr);
+      const auto q = project(ps, K, poses[v], board.points[j], nullptr, nullptr, &obs.views[v].points[j]);
       if (!q) return std::nullopt;
       const cv::Point2d e = *q - obs.views[v].points[j];
       cost += w * (e.x * e.x + e.y * e.y);
@@ -216,6 +254,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
   int n_residuals = 0;
   // Normal equations, block by block, at the current parameters.
   auto build = [&]() {
+    const ProjectionSetup ps(model);
     U = Eigen::MatrixXd::Zero(m, m);
     ga = Eigen::VectorXd::Zero(m);
     n_residuals = 0;
@@ -226,10 +265,10 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
       for (int j = 0; j < board.size(); ++j) {
         const double w = obs.views[v].weights[j];
         if (!(w > 0)) continue;
-        const auto q = project_with_jacobians(K, model, poses[v], board.points[j], &Ja, &Jb);
+        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &obs.views[v].points[j]);
         if (!q) throw NumericalError("refinement: a corner left the valid domain of the model");
         const Eigen::Vector2d e(q->x - obs.views[v].points[j].x, q->y - obs.views[v].points[j].y);
-        Eigen::MatrixXd Jaf(2, m);
+        Mat2X Jaf(2, m);
         for (int c = 0; c < m; ++c) Jaf.col(c) = Ja.col(L.free[c]);
         U.noalias() += w * Jaf.transpose() * Jaf;
         ga.noalias() += w * Jaf.transpose() * e;

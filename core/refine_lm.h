@@ -33,6 +33,7 @@
 
 #include "core/board.h"
 #include "core/calibration.h"
+#include "core/distortion/differentiable.h"
 #include "core/distortion/model.h"
 #include "core/observations.h"
 
@@ -65,10 +66,14 @@ struct LmResult {
 //   d_q_d_pose        2 x 6            (omega, delta_t) of the local update above
 // `model` may be null (pin-hole). std::nullopt when the point is behind the camera or
 // outside the model's valid domain. Throws InputError if the model is not differentiable.
+// `near`, when given, is a pixel expected close to the projection (the detected corner):
+// models that invert iteratively start there (same result, fewer iterations).
+using IntrinsicsJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, 5 + kMaxDistortionParams + 2>;
 std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const DistortionModel* model,
                                                   const Pose& pose, const cv::Point3d& P,
-                                                  Eigen::Matrix<double, 2, Eigen::Dynamic>* d_q_d_intrinsics,
-                                                  Eigen::Matrix<double, 2, 6>* d_q_d_pose);
+                                                  IntrinsicsJacobian* d_q_d_intrinsics,
+                                                  Eigen::Matrix<double, 2, 6>* d_q_d_pose,
+                                                  const cv::Point2d* near = nullptr);
 
 // The pose after the local update (omega, delta_t).
 Pose apply_pose_update(const Pose& pose, const Eigen::Matrix<double, 6, 1>& delta);

@@ -13,7 +13,7 @@ using namespace decal;
 
 namespace {
 void check_projection_jacobians(const cv::Matx33d& K, DistortionModel* model, const Pose& pose, const cv::Point3d& P) {
-  Eigen::Matrix<double, 2, Eigen::Dynamic> Ja;
+  IntrinsicsJacobian Ja;
   Eigen::Matrix<double, 2, 6> Jp;
   const auto q = project_with_jacobians(K, model, pose, P, &Ja, &Jp);
   REQUIRE(q);

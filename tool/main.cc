@@ -1,5 +1,8 @@
 // decal: sub-command dispatch, help, version, and the mapping of errors to exit codes.
+#include <dlfcn.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <opencv2/core/utility.hpp>
@@ -23,6 +26,19 @@ void print_overview(std::ostream& out) {
   }
   out << "\n'decal help COMMAND' lists the flags of a command. Exit codes: 0 success, "
          "1 quality gate failed, 2 bad usage or input, 3 numerical failure.\n";
+}
+// OpenBLAS (loaded through OpenCV's liblapack) starts one worker thread per core when it
+// is loaded, and they spin-wait: ~0.1 s of CPU per process (as much as a 15-view
+// calibration) for nothing, since one decal process is one camera and batch runs
+// processes side by side. Unless the user set OPENBLAS_NUM_THREADS, the workers are
+// stopped and BLAS runs in the calling thread. OpenBLAS is not linked directly, so it is
+// looked up at run time; without it nothing is done.
+void single_threaded_blas() {
+  if (std::getenv("OPENBLAS_NUM_THREADS")) return;
+  using SetThreads = void (*)(int);
+  using Shutdown = int (*)();
+  if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+  if (auto* stop = reinterpret_cast<Shutdown>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"))) stop();
 }
 }  // namespace
 
@@ -48,6 +64,7 @@ int main(int argc, char** argv) {
   using namespace decal;
   using namespace decal::tool;
   cv::setNumThreads(1);  // determinism, and batch parallelism is ours to choose
+  single_threaded_blas();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     print_overview(std::cerr);

@@ -17,7 +17,10 @@
 
 namespace decal {
 
-using Matrix2Xd = Eigen::Matrix<double, 2, Eigen::Dynamic>;
+// Most parameters of any model (rational: 18). Jacobians w.r.t. the parameters are 2 x N
+// with N <= this, stored inline: no heap allocation per point in the optimisers' loops.
+constexpr int kMaxDistortionParams = 18;
+using Matrix2Xd = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, kMaxDistortionParams>;
 
 class DifferentiableDistortion {
  public:
@@ -26,6 +29,16 @@ class DifferentiableDistortion {
                                                             Eigen::Matrix2d* d_out_d_in,
                                                             Matrix2Xd* d_out_d_params,
                                                             Eigen::Matrix2d* d_out_d_centre = nullptr) const = 0;
+  // The same, told a point `near` expected close to the result (e.g. the detected corner
+  // whose predicted ideal position is `in`): a model that inverts iteratively starts there.
+  // The default ignores it.
+  virtual std::optional<cv::Point2d> distort_with_jacobians_near(const cv::Point2d& in, const cv::Point2d& near,
+                                                                 Eigen::Matrix2d* d_out_d_in,
+                                                                 Matrix2Xd* d_out_d_params,
+                                                                 Eigen::Matrix2d* d_out_d_centre) const {
+    (void)near;
+    return distort_with_jacobians(in, d_out_d_in, d_out_d_params, d_out_d_centre);
+  }
 };
 
 // For a model whose exact direction is undistort U(q_d; p, c): the Jacobians of

@@ -99,6 +99,27 @@ std::optional<cv::Point2d> DivisionModel::undistort(const cv::Point2d& q_d) cons
   return undistort_with_jacobians(q_d, nullptr, nullptr, nullptr);
 }
 
+bool DivisionModel::newton_radius(double ro, double& r, double lo, double hi, int max_iterations) const {
+  const double L2 = norm_length() * norm_length();
+  for (int it = 0; it < max_iterations; ++it) {
+    const double s = r * r / L2;
+    const double Ds = D(s);
+    const double gv = r / Ds - ro;
+    if (std::abs(gv) <= 4e-16 * std::max(1.0, ro)) return true;  // g at rounding level: r is exact
+    if (gv > 0) hi = r; else lo = r;
+    const double dg = (Ds - 2.0 * s * dD(s)) / (Ds * Ds);
+    double rn = r - gv / dg;
+    if (!(rn > lo && rn < hi)) rn = 0.5 * (lo + hi);
+    // Quadratic convergence: after a step of relative size 1e-7 the new iterate is within
+    // ~1e-14 relative (<< 1e-9 px). A small step alone is no proof: next to a pole of 1/D
+    // (huge g) Newton creeps at first.
+    const bool converged = std::abs(rn - r) <= 1e-7 * std::max(1.0, r) && std::abs(gv) <= 1e-6 * std::max(1.0, ro);
+    r = rn;
+    if (converged) return true;
+  }
+  return false;
+}
+
 std::optional<cv::Point2d> DivisionModel::distort(const cv::Point2d& q_o) const {
   const double L = norm_length();
   const double ro = std::hypot(q_o.x - centre_.x, q_o.y - centre_.y);
@@ -120,19 +141,34 @@ std::optional<cv::Point2d> DivisionModel::distort(const cv::Point2d& q_o) const 
     }
   }
   double r = std::min(std::max(ro, lo), hi);
-  for (int it = 0; it < 200; ++it) {
-    const double s = r * r / (L * L);
-    const double Ds = D(s);
-    const double gv = r / Ds - ro;
-    if (gv > 0) hi = r; else lo = r;
-    const double dg = (Ds - 2.0 * s * dD(s)) / (Ds * Ds);
-    double rn = r - gv / dg;
-    if (!(rn > lo && rn < hi)) rn = 0.5 * (lo + hi);
-    if (std::abs(rn - r) <= 1e-13 * std::max(1.0, r)) { r = rn; break; }
-    r = rn;
-  }
+  newton_radius(ro, r, lo, hi, 200);
   const double k = r / ro;
   return cv::Point2d(centre_.x + k * (q_o.x - centre_.x), centre_.y + k * (q_o.y - centre_.y));
+}
+
+std::optional<cv::Point2d> DivisionModel::distort_with_jacobians_near(const cv::Point2d& q_o, const cv::Point2d& q_near,
+                                                                      Eigen::Matrix2d* d_out_d_in,
+                                                                      Matrix2Xd* d_out_d_params,
+                                                                      Eigen::Matrix2d* d_out_d_centre) const {
+  // (sqrt rather than hypot: the inputs are pixels, far from overflow; hypot was 5 % of a calibration)
+  const double ro = std::sqrt((q_o.x - centre_.x) * (q_o.x - centre_.x) + (q_o.y - centre_.y) * (q_o.y - centre_.y));
+  const double r0 =
+      std::sqrt((q_near.x - centre_.x) * (q_near.x - centre_.x) + (q_near.y - centre_.y) * (q_near.y - centre_.y));
+  const double rmax = valid_radius();
+  // Newton from |q_near - c| without bracketing: when it stays inside (0, rmax) and
+  // converges it found the root (g is increasing there); otherwise the bracketed solve.
+  double r = r0;
+  if (!(ro > 0.0 && std::isfinite(ro) && r0 > 0.0 && r0 < rmax &&
+        newton_radius(ro, r, 0.0, std::isfinite(rmax) ? rmax : std::numeric_limits<double>::max(), 8)))
+    return distort_with_jacobians(q_o, d_out_d_in, d_out_d_params, d_out_d_centre);
+  const double k = r / ro;
+  const cv::Point2d qd(centre_.x + k * (q_o.x - centre_.x), centre_.y + k * (q_o.y - centre_.y));
+  if (!d_out_d_in && !d_out_d_params && !d_out_d_centre) return qd;
+  Eigen::Matrix2d Ju, Jc;
+  Matrix2Xd Jp;
+  if (!undistort_with_jacobians(qd, &Ju, &Jp, &Jc)) return std::nullopt;
+  distort_jacobians_from_undistort(Ju, Jp, Jc, d_out_d_in, d_out_d_params, d_out_d_centre);
+  return qd;
 }
 
 std::optional<cv::Point2d> DivisionModel::distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,

@@ -55,6 +55,12 @@ class DivisionModel : public DistortionModel, public DifferentiableDistortion {
                                                     Matrix2Xd* d_out_d_params,
                                                     Eigen::Matrix2d* d_out_d_centre = nullptr) const override;
 
+  // Newton started from the radius of q_near: two or three iterations instead of a
+  // bracketed solve from |q_o - c|. Same result.
+  std::optional<cv::Point2d> distort_with_jacobians_near(const cv::Point2d& q_o, const cv::Point2d& q_near,
+                                                         Eigen::Matrix2d* d_out_d_in, Matrix2Xd* d_out_d_params,
+                                                         Eigen::Matrix2d* d_out_d_centre) const override;
+
   int terms() const { return static_cast<int>(lambda_.size()); }
   double norm_length() const { return domain() == Domain::Pixel ? 1000.0 : 1.0; }
   // Radius (about c, in the domain's units) of the valid disc; +inf when unbounded.
@@ -64,6 +70,9 @@ class DivisionModel : public DistortionModel, public DifferentiableDistortion {
   double compute_valid_radius(double L) const;
   double D(double s) const;        // 1 + sum l_k s^k
   double dD(double s) const;       // dD/ds
+  // Root of r / D(r^2/L^2) = ro by Newton from r inside [lo, hi] (bisection when a step
+  // leaves the bracket), in place; false when not converged in max_iterations.
+  bool newton_radius(double ro, double& r, double lo, double hi, int max_iterations) const;
   std::vector<double> lambda_;
   double rmax_pixel_ = 0.0, rmax_normalized_ = 0.0;  // valid radius for L = 1000 and L = 1
   void update_valid_radius();
