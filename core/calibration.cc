@@ -50,6 +50,19 @@ std::optional<cv::Point2d> Calibration::project_board(const Pose& pose, const cv
   return project(cv::Point3d(X[0], X[1], X[2]));
 }
 
+std::vector<std::optional<cv::Point2d>> Calibration::project_board_points(const Pose& pose,
+                                                                          const std::vector<cv::Point3d>& P) const {
+  cv::Matx33d R;
+  cv::Rodrigues(pose.rvec, R);
+  std::vector<std::optional<cv::Point2d>> out;
+  out.reserve(P.size());
+  for (const auto& p : P) {
+    const cv::Vec3d X = R * cv::Vec3d(p.x, p.y, p.z) + pose.tvec;
+    out.push_back(project(cv::Point3d(X[0], X[1], X[2])));
+  }
+  return out;
+}
+
 void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs) {
   cal.per_view_rms.clear();
   double total = 0;
@@ -57,9 +70,10 @@ void fill_reprojection_stats(Calibration& cal, const Board& board, const Observa
   for (size_t v = 0; v < obs.views.size(); ++v) {
     double s = 0;
     int n = 0;
+    const auto projected = cal.project_board_points(cal.poses[v], board.points);
     for (int j = 0; j < board.size(); ++j) {
       if (!obs.views[v].present(j)) continue;
-      const auto q = cal.project_board(cal.poses[v], board.points[j]);
+      const auto& q = projected[j];
       if (!q) throw NumericalError("view '" + obs.views[v].name + "': a corner does not project through the fitted model");
       const cv::Point2d e = *q - obs.views[v].points[j];
       s += e.dot(e);

@@ -70,6 +70,9 @@ struct Calibration {
   std::optional<cv::Point2d> unproject(const cv::Point2d& q) const;
   // Project board point through view pose.
   std::optional<cv::Point2d> project_board(const Pose& pose, const cv::Point3d& P) const;
+  // project_board of every point, one rotation matrix for all.
+  std::vector<std::optional<cv::Point2d>> project_board_points(const Pose& pose,
+                                                               const std::vector<cv::Point3d>& P) const;
 };
 
 // Per-view and overall RMS of the unweighted 2-D reprojection residuals over the present

@@ -32,10 +32,19 @@ namespace {
 constexpr int kMaxLevel = 30;          // 0.5^30 ~ 1e-9: beyond that a weight means nothing
 constexpr int kMinPresentPerView = 4;  // a homography needs 4 points
 
+// Tokens separated by spaces or tabs (the only whitespace a line can hold: other control
+// characters are refused before). Not an istringstream: that was 4 % of a calibration.
 std::vector<std::string> split_ws(const std::string& line) {
   std::vector<std::string> tok;
-  std::istringstream ss(line);
-  for (std::string t; ss >> t;) tok.push_back(t);
+  size_t i = 0;
+  while (true) {
+    i = line.find_first_not_of(" \t", i);
+    if (i == std::string::npos) break;
+    const size_t j = line.find_first_of(" \t", i);
+    tok.push_back(line.substr(i, j == std::string::npos ? std::string::npos : j - i));
+    if (j == std::string::npos) break;
+    i = j;
+  }
   return tok;
 }
 

@@ -5,7 +5,7 @@
 // Samples: a 41x41 grid over the bounding box of all detected corners, kept inside their
 // convex hull, plus the hull's vertices (the observed region; nothing is claimed outside
 // it). Each sample pixel q gives its ray x = unproject(q) through the native model
-// (x = (X/Z, Y/Z)); the fit minimises
+// (x = (X/Z, Y/Z)); the fit minimises, over the 21x21 sub-grid and the hull's vertices,
 //     sum |K0 * opencv8(x; c) - q|^2      (pixels)
 // over c by Levenberg-Marquardt from the linear solution for k1 k2 p1 p2 k3, where K0 is K
 // WITHOUT its skew K(0,1): OpenCV's projectPoints / undistortPoints / initUndistortRectifyMap
@@ -36,8 +36,9 @@ struct FitSample {
 };
 
 // The sample pixels of the observed region and their rays (samples whose unprojection
-// fails are left out).
-std::vector<FitSample> opencv_fit_samples(const Calibration& cal, const Observations& obs);
+// fails are left out); `stride` > 1 takes every stride-th grid line (the hull's vertices
+// always).
+std::vector<FitSample> opencv_fit_samples(const Calibration& cal, const Observations& obs, int stride = 1);
 
 // Throws NumericalError when no sample is usable.
 OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs);

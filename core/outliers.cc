@@ -50,9 +50,10 @@ Residuals reprojection_residuals(const Calibration& cal, const Board& board, con
     const View& view = obs.views[v];
     out[v].resize(view.points.size());
     if (!pose_of[v]) continue;
+    const auto projected = cal.project_board_points(*pose_of[v], board.points);
     for (size_t i = 0; i < view.points.size(); ++i) {
       if (!view.present(static_cast<int>(i))) continue;
-      if (auto q = cal.project_board(*pose_of[v], board.points[i])) out[v][i] = view.points[i] - *q;
+      if (const auto& q = projected[i]) out[v][i] = view.points[i] - *q;
     }
   }
   return out;

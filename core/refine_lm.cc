@@ -55,6 +55,10 @@ struct ProjectionSetup {
   int np = 0;
   bool normalized = false;  // Domain::Normalized (else Pixel)
   bool centre = false;      // has_centre()
+  // Callers project every corner of a view in turn: the last rotation matrix is kept
+  // rather than one cv::Rodrigues per point (it was a quarter of a calibration's time).
+  mutable cv::Vec3d cached_rvec{std::numeric_limits<double>::quiet_NaN(), 0, 0};
+  mutable cv::Matx33d R;
   explicit ProjectionSetup(const DistortionModel* m)
       : model(m), diff(differentiable(m)), np(num_model_params(m)),
         normalized(m && m->domain() == DistortionModel::Domain::Normalized), centre(m && m->has_centre()) {}
@@ -66,14 +70,11 @@ std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d&
   const DistortionModel* model = ps.model;
   const DifferentiableDistortion* diff = ps.diff;
   const int np = ps.np;
-  // Callers project every corner of a view in turn: keep the last rotation matrix rather
-  // than run cv::Rodrigues per point (it was a quarter of a calibration's time).
-  thread_local cv::Vec3d cached_rvec(std::numeric_limits<double>::quiet_NaN(), 0, 0);
-  thread_local cv::Matx33d Rc;
-  if (!(pose.rvec == cached_rvec)) {
-    cv::Rodrigues(pose.rvec, Rc);
-    cached_rvec = pose.rvec;
+  if (!(pose.rvec == ps.cached_rvec)) {
+    cv::Rodrigues(pose.rvec, ps.R);
+    ps.cached_rvec = pose.rvec;
   }
+  const cv::Matx33d& Rc = ps.R;
   const Eigen::Vector3d RP(Rc(0, 0) * P.x + Rc(0, 1) * P.y + Rc(0, 2) * P.z,
                            Rc(1, 0) * P.x + Rc(1, 1) * P.y + Rc(1, 2) * P.z,
                            Rc(2, 0) * P.x + Rc(2, 1) * P.y + Rc(2, 2) * P.z);
@@ -252,31 +253,42 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
   Eigen::MatrixXd U;
   Eigen::VectorXd ga;
   int n_residuals = 0;
-  // Normal equations, block by block, at the current parameters.
+  // Normal equations, block by block, at the current parameters: each view's Jacobian
+  // rows are stacked (weighted by sqrt(w)) and multiplied once per view, which is far
+  // cheaper than rank-2 updates of dynamic-size blocks per corner.
+  Eigen::MatrixXd Jav;                               // 2n x m, the view's intrinsic columns
+  Eigen::Matrix<double, Eigen::Dynamic, 6> Jbv;      // 2n x 6, its pose columns
+  Eigen::VectorXd ev;                                // 2n weighted residuals
   auto build = [&]() {
     const ProjectionSetup ps(model);
     U = Eigen::MatrixXd::Zero(m, m);
     ga = Eigen::VectorXd::Zero(m);
     n_residuals = 0;
     for (int v = 0; v < nv; ++v) {
-      V[v].setZero();
-      gb[v].setZero();
-      W[v] = Eigen::MatrixXd::Zero(m, 6);
+      const View& view = obs.views[v];
+      const int n = view.count_present();
+      Jav.resize(2 * n, m);
+      Jbv.resize(2 * n, 6);
+      ev.resize(2 * n);
+      int row = 0;
       for (int j = 0; j < board.size(); ++j) {
-        const double w = obs.views[v].weights[j];
+        const double w = view.weights[j];
         if (!(w > 0)) continue;
-        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &obs.views[v].points[j]);
+        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &view.points[j]);
         if (!q) throw NumericalError("refinement: a corner left the valid domain of the model");
-        const Eigen::Vector2d e(q->x - obs.views[v].points[j].x, q->y - obs.views[v].points[j].y);
-        Mat2X Jaf(2, m);
-        for (int c = 0; c < m; ++c) Jaf.col(c) = Ja.col(L.free[c]);
-        U.noalias() += w * Jaf.transpose() * Jaf;
-        ga.noalias() += w * Jaf.transpose() * e;
-        V[v].noalias() += w * Jb.transpose() * Jb;
-        gb[v].noalias() += w * Jb.transpose() * e;
-        W[v].noalias() += w * Jaf.transpose() * Jb;
-        n_residuals += 2;
+        const double sw = std::sqrt(w);
+        ev[row] = sw * (q->x - view.points[j].x);
+        ev[row + 1] = sw * (q->y - view.points[j].y);
+        for (int c = 0; c < m; ++c) Jav.block<2, 1>(row, c) = sw * Ja.col(L.free[c]);
+        Jbv.middleRows<2>(row) = sw * Jb;
+        row += 2;
       }
+      U.noalias() += Jav.transpose() * Jav;
+      ga.noalias() += Jav.transpose() * ev;
+      V[v].noalias() = Jbv.transpose() * Jbv;
+      gb[v].noalias() = Jbv.transpose() * ev;
+      W[v].noalias() = Jav.transpose() * Jbv;
+      n_residuals += row;
     }
   };
   for (int it = 0; it < options.max_iterations; ++it) {
@@ -324,12 +336,18 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
         const double cur = idx == 0 ? K(0, 0) : idx == 1 ? K(1, 1) : idx == 2 ? K(0, 2) : idx == 3 ? K(1, 2) : 0.0;
         scale2 += cur * cur;
       }
+      // Decrease the linear model predicts: -2 g^T d - d^T J^T J d.
+      double predicted = m > 0 ? -2.0 * ga.dot(da) - da.dot(U * da) : 0.0;
       for (int v = 0; v < nv; ++v) {
         Vec6 db = Vinv[v].solve(-gb[v] - (m > 0 ? Vec6(W[v].transpose() * da) : Vec6::Zero()));
         poses2[v] = apply_pose_update(poses[v], db);
         step2 += db.squaredNorm();
         scale2 += cv::norm(poses[v].tvec) * cv::norm(poses[v].tvec) + 1.0;
+        predicted -= 2.0 * gb[v].dot(db) + db.dot(V[v] * db) + (m > 0 ? 2.0 * da.dot(W[v] * db) : 0.0);
       }
+      // Nothing left to gain (at the minimum to rounding): stop here instead of trying
+      // ever larger damping, up to 40 cost evaluations that cannot succeed.
+      if (predicted <= options.cost_tolerance * cost) break;
       const auto c2 = reprojection_cost(board, obs, K2, model2.get(), poses2);
       if (c2 && *c2 <= cost) {
         const double decrease = cost - *c2;

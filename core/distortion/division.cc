@@ -32,18 +32,6 @@ void DivisionModel::update_valid_radius() {
   rmax_normalized_ = compute_valid_radius(1.0);
 }
 
-double DivisionModel::D(double s) const {
-  double d = 1.0, sk = 1.0;
-  for (double l : lambda_) { sk *= s; d += l * sk; }
-  return d;
-}
-
-double DivisionModel::dD(double s) const {
-  double d = 0.0, sk = 1.0;
-  for (size_t k = 0; k < lambda_.size(); ++k) { d += double(k + 1) * lambda_[k] * sk; sk *= s; }
-  return d;
-}
-
 double DivisionModel::valid_radius() const {
   return domain() == Domain::Pixel ? rmax_pixel_ : rmax_normalized_;
 }

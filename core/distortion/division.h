@@ -68,8 +68,16 @@ class DivisionModel : public DistortionModel, public DifferentiableDistortion {
 
  private:
   double compute_valid_radius(double L) const;
-  double D(double s) const;        // 1 + sum l_k s^k
-  double dD(double s) const;       // dD/ds
+  double D(double s) const {      // 1 + sum l_k s^k
+    double d = 1.0, sk = 1.0;
+    for (double l : lambda_) { sk *= s; d += l * sk; }
+    return d;
+  }
+  double dD(double s) const {     // dD/ds
+    double d = 0.0, sk = 1.0;
+    for (size_t k = 0; k < lambda_.size(); ++k) { d += double(k + 1) * lambda_[k] * sk; sk *= s; }
+    return d;
+  }
   // Root of r / D(r^2/L^2) = ro by Newton from r inside [lo, hi] (bisection when a step
   // leaves the bracket), in place; false when not converged in max_iterations.
   bool newton_radius(double ro, double& r, double lo, double hi, int max_iterations) const;
