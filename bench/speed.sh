@@ -36,15 +36,21 @@ now() { date +%s.%N; }
 # median of the numbers on stdin
 median() { sort -g | awk '{a[NR]=$1} END {if (NR==0) print "nan"; else if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
 # time_runs N LOG CMD...: runs CMD N times (output to LOG); prints "WALL CPU", the medians of
-# the wall time and of the CPU time (user + sys), or "fail fail" when a run fails
+# the wall time and of the CPU time (user + sys), or "fail fail" when a run fails. With
+# INNER=K (default 1) every timed sample is K runs in a row divided by K: /usr/bin/time
+# counts in 10 ms steps, too coarse for a 0.05 s process.
 time_runs() {
   local n=$1 log=$2; shift 2
+  local k=${INNER:-1}
   local walls=() cpus=()
   for ((r = 0; r < n; r++)); do
-    if ! /usr/bin/time -f "%e %U %S" -o "$T/time" "$@" >"$log" 2>&1; then echo "fail fail"; return; fi
+    if ! /usr/bin/time -f "%e %U %S" -o "$T/time" \
+        bash -c 'k=$1; shift; for ((i = 0; i < k; i++)); do "$@" || exit 1; done' _ "$k" "$@" >"$log" 2>&1; then
+      echo "fail fail"; return
+    fi
     read -r w u s < <(tail -1 "$T/time")
-    walls+=("$w")
-    cpus+=("$(awk -v u="$u" -v s="$s" 'BEGIN{printf "%.2f", u+s}')")
+    walls+=("$(awk -v w="$w" -v k="$k" 'BEGIN{printf "%.4f", w / k}')")
+    cpus+=("$(awk -v u="$u" -v s="$s" -v k="$k" 'BEGIN{printf "%.4f", (u + s) / k}')")
   done
   echo "$(printf '%s\n' "${walls[@]}" | median) $(printf '%s\n' "${cpus[@]}" | median)"
 }
@@ -64,7 +70,7 @@ setup() {
   esac
 }
 
-row() { printf '%-7s %-38s %9s %9s %9s  %s\n' "$@"; }
+row() { printf '%-7s %-40s %9s %9s %10s %9s  %s\n' "$@"; }
 declare -A MED
 for ds in $DATASETS; do
   setup "$ds"
@@ -72,9 +78,11 @@ for ds in $DATASETS; do
   if [ "$ds" = d750 ]; then reps=${D750_REPS:-3}; slow=${D750_REPS:-1}; fi
   views=$(grep -v '^#' "$CORNERS" | awk '{print $1}' | uniq | wc -l)
   echo "== $ds: $views views x $((W * H)) corners, ${IW}x${IH}"
-  row dataset tool "wall_s" "cpu_s" "cpu_ratio" "(medians; ratio = tool CPU time / decal decoupled CPU time)"
+  row dataset tool "wall_s" "cpu_s" "wall_ratio" "cpu_ratio" "(medians; ratio = tool time / decal decoupled time)"
   CAL=("$DECAL" calibrate --quiet --corners "$CORNERS" --board "${W}x${H}" --spacing "$SPACING"
        --image-size "${IW}x${IH}")
+  fast=10; [ "$ds" = d750 ] && fast=1  # INNER for the fast tools
+  export INNER=$fast
   MED[decoupled]=$(time_runs "$reps" "$T/log" "${CAL[@]}" -o "$T/o.yaml")
   MED[decoupled-paper]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --correction paper -o "$T/o.yaml")
   MED[zhang]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --method zhang -o "$T/o.yaml")
@@ -83,20 +91,30 @@ for ds in $DATASETS; do
     --spacing "$SPACING" --image-size "${IW}x${IH}")
   MED[opencv-rational-lu]=$(time_runs "$reps" "$T/log" "$OCV" --corners "$CORNERS" --board "${W}x${H}" \
     --spacing "$SPACING" --image-size "${IW}x${IH}" --lu)
+  # OpenCV's LAPACK goes to OpenBLAS, whose idle worker threads spin (CPU time, not wall);
+  # decal stops them at start (tool/main.cc). The same program with them off:
+  MED[opencv-rational-1thread]=$(time_runs "$reps" "$T/log" env OPENBLAS_NUM_THREADS=1 "$OCV" --corners "$CORNERS" \
+    --board "${W}x${H}" --spacing "$SPACING" --image-size "${IW}x${IH}")
+  export INNER=1
   MR=(/usr/bin/mrcal-calibrate-cameras --corners-cache "$CORNERS" --focal "$FOCAL" --object-spacing "$SPACING_M"
       --object-width-n "$W" --object-height-n "$H" --imagersize "$IW" "$IH" --outdir "$T")
   MED[mrcal-opencv8]=$(time_runs "$slow" "$T/log" "${MR[@]}" --lensmodel LENSMODEL_OPENCV8 "$GLOB")
   MED[mrcal-splined]=$(time_runs "$slow" "$T/log" "${MR[@]}" \
     --lensmodel "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=$FOV" "$GLOB")
   base=${MED[decoupled]#* }
-  for tool in decoupled decoupled-paper zhang zhang-opencv8 opencv-rational opencv-rational-lu mrcal-opencv8 mrcal-splined; do
+  base_wall=${MED[decoupled]%% *}
+  for tool in decoupled decoupled-paper zhang zhang-opencv8 opencv-rational opencv-rational-lu opencv-rational-1thread \
+              mrcal-opencv8 mrcal-splined; do
     read -r wall cpu <<<"${MED[$tool]}"
-    n=$reps; case $tool in mrcal-*) n=$slow ;; esac
+    n="$reps x $fast"; case $tool in mrcal-*) n=$slow ;; esac
     case $tool in decoupled|decoupled-paper|zhang|zhang-opencv8) label="decal calibrate $tool" ;;
                   opencv-*) label="OpenCV calibrateCamera ${tool#opencv-}" ;;
                   mrcal-*) label="mrcal-calibrate-cameras ${tool#mrcal-}" ;; esac
-    if [ "$cpu" = fail ] || [ "$base" = fail ]; then ratio=-; else ratio=$(awk -v a="$cpu" -v b="$base" 'BEGIN{printf "%.2fx", a/b}'); fi
-    row "$ds" "$label" "$wall" "$cpu" "$ratio" "($n runs)"
+    if [ "$cpu" = fail ] || [ "$base" = fail ]; then ratio=-; wratio=-; else
+      ratio=$(awk -v a="$cpu" -v b="$base" 'BEGIN{printf "%.2fx", a/b}')
+      wratio=$(awk -v a="$wall" -v b="$base_wall" 'BEGIN{printf "%.2fx", a/b}')
+    fi
+    row "$ds" "$label" "$wall" "$cpu" "$wratio" "$ratio" "($n runs)"
   done
   eval "DECOUPLED_$ds=$base; ZHANG_$ds=${MED[zhang]#* }"
   echo

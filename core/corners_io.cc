@@ -59,10 +59,11 @@ bool is_non_finite_word(std::string s) {
 // A decimal floating-point number (no hex, no nan/inf), whole token.
 double parse_coordinate(const std::string& tok, const std::string& file, long line,
                         const char* what) {
-  if (is_non_finite_word(tok))
-    throw InputError(file, line, std::string(what) + " " + quoted(tok) + " is not finite");
-  if (tok.find_first_not_of("0123456789+-.eE") != std::string::npos)
+  if (tok.find_first_not_of("0123456789+-.eE") != std::string::npos) {
+    if (is_non_finite_word(tok))
+      throw InputError(file, line, std::string(what) + " " + quoted(tok) + " is not finite");
     throw InputError(file, line, std::string(what) + " " + quoted(tok) + " is not a number");
+  }
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(tok.c_str(), &end);
