@@ -1,6 +1,7 @@
 #include "core/correction_projective.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -78,6 +79,7 @@ constexpr double kCentreScale = 100.0;
 struct Shared {
   int terms;
   bool free_centre;
+  bool focal = false;  // J_FL on: phi / f_ref^2 is the last shared unknown
   cv::Point2d centre0;
   mutable Eigen::VectorXd applied;  // skip set_params when xs is unchanged
   void apply(const Eigen::VectorXd& xs, DivisionModel& m) const {
@@ -89,7 +91,8 @@ struct Shared {
     else
       m.set_centre(centre0);
   }
-  int size() const { return terms + (free_centre ? 2 : 0); }
+  int phi_index() const { return terms + (free_centre ? 2 : 0); }
+  int size() const { return phi_index() + (focal ? 1 : 0); }
 };
 
 // sigma_1 of a 2x2 matrix: sigma_1^2 = (F + sqrt(F^2 - 4 det^2)) / 2, F = |J|_F^2.
@@ -160,7 +163,13 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
 
   DivisionModel model(options.terms);
   model.set_domain(DistortionModel::Domain::Pixel);
-  Shared sh{options.terms, false, centre0, {}};
+  Shared sh{options.terms, false, false, centre0, {}};
+  // J_FL state (focal_weight > 0, from the J_FL rounds on): residual scale, pairs used.
+  FocalScale fscale;
+  fscale.image_centre = {nz.o.x, nz.o.y};
+  fscale.image_scale = nz.si;
+  fscale.sqrt_w = std::sqrt(options.focal_weight);
+  std::vector<std::array<bool, 2>> fuse(obs.views.size(), {false, false});
   bool exact = false;  // residual q_d - U^-1(H p) (else the whitened M (U(q_d) - H p))
 
   BlockArrowProblem prob;
@@ -170,11 +179,32 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     sh.apply(xs, model);
     const auto& P = pts[b];
     const int m = int(P.size());
-    r.resize(2 * m);
-    if (Js) Js->resize(2 * m, sh.size());
-    if (Jb) Jb->resize(2 * m, 8);
+    const int nfl = sh.focal ? int(fuse[b][0]) + int(fuse[b][1]) : 0;  // J_FL rows (0 when off)
+    r.resize(2 * m + nfl);
+    if (Js) Js->resize(2 * m + nfl, sh.size());
+    if (Jb) Jb->resize(2 * m + nfl, 8);
+    if (Js && sh.focal) Js->col(sh.phi_index()).setZero();
     Eigen::Matrix2d Jc;
     Matrix2Xd Jp;
+    if (nfl > 0) {
+      double rf[2];
+      Eigen::Matrix<double, 2, 8> Jfh;
+      Eigen::Vector2d Jfp;
+      Eigen::Matrix2d Jfc;
+      const cv::Point2d c = model.centre();
+      const Eigen::Matrix<double, 8, 1> h8 = h;
+      focal_pair_residuals(h8, {c.x, c.y}, xs[sh.phi_index()], fscale, fuse[b].data(), rf, Jb ? &Jfh : nullptr,
+                           Js ? &Jfp : nullptr, Js ? &Jfc : nullptr);
+      for (int k = 0; k < nfl; ++k) {
+        r[2 * m + k] = rf[k];
+        if (Jb) Jb->row(2 * m + k) = Jfh.row(k);
+        if (Js) {
+          Js->row(2 * m + k).setZero();
+          if (sh.free_centre) Js->block<1, 2>(2 * m + k, sh.terms) = Jfc.row(k) * kCentreScale;
+          (*Js)(2 * m + k, sh.phi_index()) = Jfp[k];
+        }
+      }
+    }
     for (int i = 0; i < m; ++i) {
       const PointRef& pr = P[i];
       if (!pr.active) {
@@ -319,6 +349,51 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     xs = xs2;
     prob.n_shared = sh.size();
   }
+  // J_FL (focal_weight > 0): the pairs of vanishing points usable (degenerate views out),
+  // f_ref and the start of phi, judged here once (every corner in) and held fixed; a warm
+  // start keeps its own so that the BIC candidates minimise the same objective.
+  if (options.focal_weight > 0) {
+    sh.apply(xs, model);
+    double phi0 = 1.0;
+    if (warm && warm->focal_px) {
+      fscale.f_ref = warm->focal_reference_px;
+      fuse = warm->focal_pair_used;
+      phi0 = (*warm->focal_px / fscale.f_ref) * (*warm->focal_px / fscale.f_ref);
+    } else {
+      const double half_diagonal = 0.5 * std::hypot(double(image_size.width), double(image_size.height));
+      const Eigen::Vector2d ct((model.centre().x - nz.o.x) / nz.si, (model.centre().y - nz.o.y) / nz.si);
+      auto finite = [&](const Eigen::Vector3d& vp) {
+        return nz.si * vp.head<2>().norm() <= kFocalVpDistance * half_diagonal * std::abs(vp.z());
+      };
+      std::vector<double> f2s;
+      for (size_t v = 0; v < xb.size(); ++v) {
+        const Eigen::VectorXd& hv = xb[v];
+        const Eigen::Vector3d v1(hv[0], hv[3], hv[6]), v2(hv[1], hv[4], hv[7]);
+        for (int k = 0; k < 2; ++k) {
+          const Eigen::Vector3d a = k == 0 ? v1 : Eigen::Vector3d(v1 + v2), bb = k == 0 ? v2 : Eigen::Vector3d(v1 - v2);
+          const double f2 = nz.si * nz.si * focal_squared_from_vanishing_points(a, bb, ct);
+          fuse[v][k] = finite(a) && finite(bb) && std::isfinite(f2) && f2 > 0;
+          if (fuse[v][k]) f2s.push_back(f2);
+        }
+      }
+      if (f2s.empty())
+        throw NumericalError("projective correction: all " + std::to_string(xb.size()) +
+                             " views are degenerate for the focal-length regulariser J_FL (vanishing points at "
+                             "infinity: nearly fronto-parallel boards, Ricolfe-Viala 2013 §III-I); use --focal-weight 0");
+      std::vector<double> sorted = f2s;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      fscale.f_ref = std::sqrt(sorted[sorted.size() / 2]);
+      double mean = 0;
+      for (double f2 : f2s) mean += f2 / double(f2s.size());
+      phi0 = mean / (fscale.f_ref * fscale.f_ref);  // the least-squares phi for these homographies
+    }
+    sh.focal = true;
+    Eigen::VectorXd xs2(sh.size());
+    xs2.head(xs.size()) = xs;
+    xs2[sh.phi_index()] = phi0;
+    xs = xs2;
+    prob.n_shared = sh.size();
+  }
   // A whitened round (cheap: no inverse of U) brings a cold start near the optimum; then
   // the exact distorted-side error, whose minimum is not biased by the curvature of U at
   // noisy q_d (the whitened form is: at sigma = 0.5 px, stereographic f = 250, it left the
@@ -341,6 +416,26 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     throw NumericalError("projective correction diverged (points left the distortion's valid region)");
 
   sh.apply(xs, model);
+  if (sh.focal) {
+    out.focal_reference_px = fscale.f_ref;
+    out.focal_pair_used = fuse;
+    const double phi = xs[sh.phi_index()];
+    if (phi > 0) out.focal_px = fscale.f_ref * std::sqrt(phi);
+    else out.warnings.push_back("J_FL: the fitted common focal length^2 is not positive");
+    const cv::Point2d c = model.centre();
+    for (size_t v = 0; v < xb.size(); ++v) {
+      double rf[2];
+      const Eigen::Matrix<double, 8, 1> h8 = xb[v];
+      const int n = focal_pair_residuals(h8, {c.x, c.y}, phi, fscale, fuse[v].data(), rf, nullptr, nullptr, nullptr);
+      for (int k = 0; k < n; ++k) out.focal_cost += rf[k] * rf[k];
+      out.focal_pairs += n;
+      if (n == 0) {
+        out.focal_degenerate_views.push_back(int(v));
+        out.warnings.push_back("view '" + obs.views[v].name +
+                               "': vanishing points at infinity (nearly fronto-parallel board): excluded from J_FL");
+      }
+    }
+  }
   out.model = std::shared_ptr<DistortionModel>(model.clone());
   out.corrected = obs;
   for (size_t v = 0; v < obs.views.size(); ++v) {
@@ -362,9 +457,9 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   out.stats.moved_points = total_points;
   out.stats.objective_after = cost;
   out.stats.iterations = iterations;
-  out.rms_px = std::sqrt(cost / std::max(1, total_points));  // over the corners used
+  out.rms_px = std::sqrt((cost - out.focal_cost) / std::max(1, total_points));  // over the corners used, J_FL not
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out.residual_count = 2 * total_points;
+  out.residual_count = 2 * total_points + out.focal_pairs;  // 2 per corner used + the J_FL rows
   (void)nres;
   return out;
 }
@@ -512,8 +607,54 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
 
 }  // namespace
 
+double focal_squared_from_vanishing_points(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                           const Eigen::Vector2d& c, Eigen::Vector3d* d_a, Eigen::Vector3d* d_b,
+                                           Eigen::Vector2d* d_c) {
+  // g = -N / D,  N = (ax - cx az)(bx - cx bz) + (ay - cy az)(by - cy bz),  D = az bz
+  const double ux = a.x() - c.x() * a.z(), uy = a.y() - c.y() * a.z();
+  const double vx = b.x() - c.x() * b.z(), vy = b.y() - c.y() * b.z();
+  const double N = ux * vx + uy * vy, D = a.z() * b.z();
+  const double g = -N / D;
+  if (d_a) *d_a = Eigen::Vector3d(-vx / D, -vy / D, (c.x() * vx + c.y() * vy) / D + N * b.z() / (D * D));
+  if (d_b) *d_b = Eigen::Vector3d(-ux / D, -uy / D, (c.x() * ux + c.y() * uy) / D + N * a.z() / (D * D));
+  if (d_c) *d_c = Eigen::Vector2d((a.z() * vx + b.z() * ux) / D, (a.z() * vy + b.z() * uy) / D);
+  return g;
+}
+
+int focal_pair_residuals(const Eigen::Matrix<double, 8, 1>& h, const Eigen::Vector2d& centre, double phi_scaled,
+                         const FocalScale& s, const bool use[2], double r[2], Eigen::Matrix<double, 2, 8>* J_h,
+                         Eigen::Vector2d* J_phi, Eigen::Matrix2d* J_c) {
+  const Eigen::Vector3d v1(h[0], h[3], h[6]), v2(h[1], h[4], h[7]);
+  const Eigen::Vector2d ct = (centre - s.image_centre) / s.image_scale;
+  const double si2 = s.image_scale * s.image_scale;
+  const double dr_dg = s.sqrt_w * si2 / (2 * s.f_ref);
+  int rows = 0;
+  for (int k = 0; k < 2; ++k) {
+    if (!use[k]) continue;
+    const Eigen::Vector3d a = k == 0 ? v1 : Eigen::Vector3d(v1 + v2), b = k == 0 ? v2 : Eigen::Vector3d(v1 - v2);
+    Eigen::Vector3d ga, gb;
+    Eigen::Vector2d gc;
+    const double g = focal_squared_from_vanishing_points(a, b, ct, &ga, &gb, &gc);
+    r[rows] = s.sqrt_w * (si2 * g - s.f_ref * s.f_ref * phi_scaled) / (2 * s.f_ref);
+    if (J_h) {
+      // d/dv1, d/dv2: pair 0 (a, b) = (v1, v2); pair 1 (a, b) = (v1 + v2, v1 - v2)
+      const Eigen::Vector3d g1 = k == 0 ? ga : Eigen::Vector3d(ga + gb), g2 = k == 0 ? gb : Eigen::Vector3d(ga - gb);
+      J_h->row(rows) << g1[0], g2[0], 0, g1[1], g2[1], 0, g1[2], g2[2];
+      J_h->row(rows) *= dr_dg;
+    }
+    if (J_phi) (*J_phi)[rows] = -s.sqrt_w * s.f_ref / 2;
+    if (J_c) J_c->row(rows) = dr_dg / s.image_scale * gc.transpose();
+    ++rows;
+  }
+  return rows;
+}
+
 ProjectiveCorrection correct_projective(const Board& board, const Observations& obs, cv::Size image_size,
                                         const ProjectiveOptions& options) {
+  if (!(std::isfinite(options.focal_weight) && options.focal_weight >= 0))
+    throw InputError("projective correction: the focal weight must be a finite number >= 0");
+  if (options.family != "division" && options.focal_weight > 0)
+    throw InputError("projective correction: the focal-length regulariser J_FL needs the division family");
   if (options.family != "division") {
     ProjectiveOptions o = options;
     o.family = "division";
@@ -521,8 +662,6 @@ ProjectiveCorrection correct_projective(const Board& board, const Observations& 
     return correct_with_family(board, obs, image_size, options, correct_projective(board, obs, image_size, o));
   }
   if (options.terms < 0 || options.terms > 3) throw InputError("projective correction: terms must be 0 (auto) or 1..3");
-  if (options.focal_weight != 0.0)
-    throw InputError("projective correction: the J_FL regulariser is not implemented");
   if (options.terms > 0) return correct_with_terms(board, obs, image_size, options);
   // Automatic choice (BIC): J_k + k ln(N) s^2, s^2 = J_3 / (N - p_3) the noise variance
   // estimated with the most flexible family.
@@ -534,7 +673,7 @@ ProjectiveCorrection correct_projective(const Board& board, const Observations& 
     fits.push_back(correct_with_terms(board, obs, image_size, o, fits.empty() ? nullptr : &fits.back(), true));
   }
   const double N = fits.back().residual_count;
-  const double p3 = 3 + 2 + 8.0 * obs.views.size();
+  const double p3 = 3 + 2 + 8.0 * obs.views.size() + (options.focal_weight > 0 ? 1 : 0);
   const double s2 = fits.back().stats.objective_after / std::max(1.0, N - p3);
   int best = 0;
   double best_bic = 0;

@@ -37,17 +37,42 @@
 // Fitzgibbon's linear estimate of the coefficients, centre at the image centre; the
 // BIC's 2- and 3-coefficient fits start from the previous fit.
 //
-// J_FL (paper eq. 17-21) as a regulariser over views is NOT implemented: focal_weight != 0
-// is refused (InputError). With the principal point assumed at c it would also bias the
-// fit whenever the distortion centre and the principal point differ (the issue-5 set-ups
-// put them 23 px apart), and the homographies already satisfy the projective constraints
-// exactly.
+// J_FL (paper eq. 17-21, §III-G) as a regulariser over views (focal_weight w > 0; off by
+// default, and then the problem is exactly the one without it: no extra unknown, no extra
+// residual). For each view, two orthogonal pairs of board directions: rows/columns
+// (v1 = H e1, v2 = H e2) and the diagonals (v3 = H (e1 + e2), v4 = H (e1 - e2)), homogeneous
+// vanishing points. With the principal point at the map's centre c, square pixels and no
+// skew, K^-1 v_a . K^-1 v_b = 0 gives
+//     f_v^2 = -[(ax - cx az)(bx - cx bz) + (ay - cy az)(by - cy bz)] / (az bz)
+// (the two pairs together are Zhang's two constraints h1' w h2 = 0 and h1' w h1 = h2' w h2
+// for that K: (h1 + h2)' w (h1 - h2) = h1' w h1 - h2' w h2). Each usable pair adds the row
+//     r = sqrt(w) (f_v^2 - phi) / (2 f_ref)
+// to its view's block, with phi = f^2 a new shared unknown (stored as phi / f_ref^2, ~1, for
+// the solvers' scaling) and f_ref the median f_v over the usable pairs at the start
+// (a constant). Form chosen: linear in f^2 (the constraint is linear in 1/f^2 and f^2, not
+// in f, so no square root and no sign issue where f_v^2 <= 0 momentarily), and the 1/(2 f_ref)
+// scale makes it ~ sqrt(w) (f_v - f) in pixels near the solution: w = 1 weighs a 1 px focal
+// disagreement like a 1 px corner residual. Analytic Jacobians w.r.t. the view's 8
+// homography unknowns, phi and the centre (focal_pair_residuals below).
+// Degenerate pairs (§III-I): a pair is used only when both its vanishing points lie within
+// kFocalVpDistance = 20 image half-diagonals of the image centre (the paper correction's
+// core/constraints.h threshold) and its f_v^2 is finite and positive, judged once at the start
+// of the J_FL rounds (after the growing-region start: every corner in, centre still at its
+// start) and held fixed so that the objective stays smooth. A view with no usable pair
+// (nearly fronto-parallel board) is excluded from J_FL and named in `warnings`; all views
+// excluded with w > 0 -> NumericalError.
+// Caution (measured in README / the report of issue 4): the principal point is assumed at
+// c, so the regulariser biases the fit whenever the distortion centre and the principal point
+// differ (the issue-5 set-ups put them 23 px apart); and the homographies already satisfy the
+// projective constraints exactly. Only the division family supports it (others: InputError).
 #pragma once
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include "core/board.h"
@@ -76,7 +101,7 @@ struct ProjectiveOptions {
   int terms = 0;
   bool free_centre = true;                // estimate c (else fixed at centre_init)
   std::optional<cv::Point2d> centre_init; // default: image centre ((w-1)/2, (h-1)/2)
-  double focal_weight = 0.0;              // J_FL regulariser weight: only 0 (not implemented)
+  double focal_weight = 0.0;              // J_FL regulariser weight w >= 0 (0 = off; see above)
   int max_iterations = 100;               // LM iterations per round
   bool nlopt_polish = true;               // final LD_LBFGS polish
   bool quiet = true;
@@ -93,10 +118,50 @@ struct ProjectiveCorrection {
   // Present corners the fitted map cannot place (outside its valid region, or stretched by
   // more than 50x: incidence near 90 deg): weight 0 in `corrected`, not in J.
   int excluded_points = 0;
+  // J_FL (focal_weight > 0 only): the fitted common focal length sqrt(phi) (px), the
+  // reference f_ref of its residual scale, the number of vanishing-point pairs used, the
+  // views excluded as degenerate (indices), and J_FL's part of objective_after (px^2).
+  std::optional<double> focal_px;
+  double focal_reference_px = 0;
+  int focal_pairs = 0;
+  std::vector<std::array<bool, 2>> focal_pair_used;  // per view: rows/columns, diagonals
+  std::vector<int> focal_degenerate_views;
+  double focal_cost = 0;
+  std::vector<std::string> warnings;      // one line each (degenerate views for J_FL)
 };
 
-// Throws NumericalError when too few views/points or the solve diverges; InputError on
-// bad options.
+// A vanishing point pair is usable for J_FL when both points lie within this many image
+// half-diagonals of the image centre (|v_xy - o v_z| <= k * half_diagonal * |v_z|).
+constexpr double kFocalVpDistance = 20.0;
+
+// f^2 implied by two orthogonal homogeneous vanishing points a, b (pixels) with the principal
+// point c, square pixels and no skew (formula above); optional gradients w.r.t. a, b, c.
+// Not finite when a_z b_z = 0.
+double focal_squared_from_vanishing_points(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                           const Eigen::Vector2d& c, Eigen::Vector3d* d_a = nullptr,
+                                           Eigen::Vector3d* d_b = nullptr, Eigen::Vector2d* d_c = nullptr);
+
+// The J_FL rows of one view. h: the 8 unknowns of the normalised homography
+// H~ = [h0 h1 h2; h3 h4 h5; h6 h7 1] (image_from_board in q~ = (q - o) / si; board
+// coordinates scaled isotropically); centre: c in pixels; phi_scaled = phi / f_ref^2.
+// use[k]: pair k (0 rows/columns, 1 diagonals) contributes a row
+//     r_k = sqrt_w (si^2 g_k(h, c~) - f_ref^2 phi_scaled) / (2 f_ref),  c~ = (c - o) / si.
+// Returns the number of rows written to r (and the Jacobian rows: J_h 8, J_phi 1, J_c 2 per
+// row, each optional).
+struct FocalScale {
+  Eigen::Vector2d image_centre;  // o
+  double image_scale = 1;        // si
+  double f_ref = 1;
+  double sqrt_w = 1;
+};
+int focal_pair_residuals(const Eigen::Matrix<double, 8, 1>& h, const Eigen::Vector2d& centre, double phi_scaled,
+                         const FocalScale& s, const bool use[2], double r[2], Eigen::Matrix<double, 2, 8>* J_h,
+                         Eigen::Vector2d* J_phi, Eigen::Matrix2d* J_c);
+
+
+// Throws NumericalError when too few views/points, the solve diverges, or (focal_weight > 0)
+// every view is degenerate for J_FL; InputError on bad options (terms, focal_weight < 0 or not
+// finite, focal_weight > 0 with a family other than division).
 ProjectiveCorrection correct_projective(const Board& board, const Observations& obs,
                                         cv::Size image_size, const ProjectiveOptions& options);
 

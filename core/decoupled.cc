@@ -37,7 +37,9 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   if (options.correction == "projective") {
     ProjectiveOptions po;
     po.quiet = options.quiet;
+    po.focal_weight = options.focal_weight;
     ProjectiveCorrection pc = correct_projective(board, obs, image_size, po);
+    for (const auto& w : pc.warnings) ex.warnings.push_back(w);
     ex.corrected = pc.corrected;
     correction_model = pc.model;
     centre = pc.model->centre();

@@ -18,6 +18,7 @@ struct CalibrateOptions {
   bool refine = true;                    // decoupled: final joint refinement (on: issue 5 table)
   double cai_deg = 25.0;                 // paper correction: central-area incidence
   std::optional<double> focal_px;        // known focal length, if given
+  double focal_weight = 0.0;             // projective correction: J_FL regulariser weight (0 = off)
   bool reject_outliers = true;
   bool quiet = false;                    // no progress on stderr
   bool fit_opencv8 = true;               // fill Calibration::opencv8 (calibrate() does it once, at the end)

@@ -1,6 +1,7 @@
 // decal calibrate: corner files + board -> calibration YAML (DESIGN.md "Command line"),
 // optionally the mrcal .cameramodel, a JSON report and diagnostic plots. Every output is
 // written atomically before the --max-rms gate is judged (exit 1 after writing).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -24,7 +25,7 @@ const char* kUsage =
     "                       --image-size WxH -o OUT.yaml\n"
     "                       [--method decoupled|zhang] [--correction projective|paper] [--refine|--no-refine]\n"
     "                       [--model rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8]\n"
-    "                       [--cai-deg 25] [--focal PX] [--test-corners FILE] [--max-rms PX]\n"
+    "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--test-corners FILE] [--max-rms PX]\n"
     "                       [--cameramodel OUT.cameramodel] [--report OUT.json] [--plots DIR] [--quiet]\n"
     "\n"
     "Calibrates one camera from chessboard corners (corners.vnl, mrcal's format; several\n"
@@ -35,6 +36,8 @@ const char* kUsage =
     "      accuracy table in README.md); --no-refine stops at the decoupled estimate.\n"
     "  --method zhang: Zhang 2000 closed form (with skew) + LM on the reprojection error with\n"
     "      --model poly-r2-r4 (default) | poly-r2 | poly-r-r2 (Ma-Chen-Moore, analytic inverse) | opencv8.\n"
+    "  --focal-weight W (decoupled, --correction projective; default 0 = off): the paper's\n"
+    "      focal-length constraint J_FL as a regulariser of the correction (see decal correct).\n"
     "Corners far beyond the robust noise level (5 sigma) are rejected and the fit repeated.\n"
     "--test-corners FILE: held-out views; each pose by PnP with the intrinsics fixed, the RMS\n"
     "      goes to test_reprojection_error.\n"
@@ -66,7 +69,7 @@ Observations read_all_corners(const std::vector<std::string>& files, const Board
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   flags.push_back({"corners", 1, true});
-  for (const char* f : {"image-size", "o", "method", "correction", "model", "cai-deg", "focal", "test-corners",
+  for (const char* f : {"image-size", "o", "method", "correction", "model", "cai-deg", "focal", "focal-weight", "test-corners",
                         "max-rms", "cameramodel", "report", "plots"})
     flags.push_back({f});
   flags.push_back({"refine", 0});
@@ -92,7 +95,7 @@ int run(const std::vector<std::string>& argv) {
   if (a.has("no-refine")) opt.refine = false;  // otherwise CalibrateOptions' default (on)
   opt.quiet = quiet;
   if (opt.method == "zhang")
-    for (const char* f : {"correction", "refine", "no-refine", "cai-deg", "focal"})
+    for (const char* f : {"correction", "refine", "no-refine", "cai-deg", "focal", "focal-weight"})
       if (a.has(f)) throw InputError(std::string("--") + f + " applies to --method decoupled only");
   if (a.has("cai-deg")) {
     opt.cai_deg = a.get_double("cai-deg");
@@ -101,6 +104,13 @@ int run(const std::vector<std::string>& argv) {
   if (a.has("focal")) {
     opt.focal_px = a.get_double("focal");
     if (!(*opt.focal_px > 0)) throw InputError("--focal: must be positive");
+  }
+  if (a.has("focal-weight")) {
+    opt.focal_weight = a.get_double("focal-weight");
+    if (!(std::isfinite(opt.focal_weight) && opt.focal_weight >= 0))
+      throw InputError("--focal-weight: must be a finite number >= 0");
+    if (opt.focal_weight > 0 && opt.correction != "projective")
+      throw InputError("--focal-weight applies to --correction projective only");
   }
   std::optional<double> max_rms;
   if (a.has("max-rms")) {

@@ -1,6 +1,7 @@
 // decal correct: the decoupled method's point correction alone (DESIGN.md "Command line"):
 // detected corners -> corrected (pin-hole) corners, written as corners.vnl, plus an optional
 // JSON report (tool/correct_report.h).
+#include <cmath>
 #include <iostream>
 
 #include "core/constraints.h"
@@ -19,7 +20,7 @@ namespace {
 const char* kUsage =
     "usage: decal correct --corners FILE --board WxH (--spacing LEN | --object-points FILE [--units U])\n"
     "                     --image-size WxH -o CORRECTED.vnl [--correction projective|paper]\n"
-    "                     [--cai-deg 25] [--focal PX] [--report OUT.json] [--quiet]\n"
+    "                     [--cai-deg 25] [--focal PX] [--focal-weight W] [--report OUT.json] [--quiet]\n"
     "\n"
     "Corrects the detected corners so that every view obeys perspective geometry (Ricolfe-Viala\n"
     "2013 §III) and writes them as corners.vnl (same images, same missing corners).\n"
@@ -29,6 +30,12 @@ const char* kUsage =
     "      focal length --focal, or estimated from vanishing points) are held, the others moved\n"
     "      to minimise J = J_CR + J_ST + J_VP + J_HL + J_FL (NLopt L-BFGS).\n"
     "--cai-deg and --focal apply to --correction paper only.\n"
+    "--focal-weight W (projective only; default 0 = off): adds the paper's focal-length\n"
+    "      constraint J_FL as a regulariser: the focal length implied by each view's orthogonal\n"
+    "      vanishing points (rows/columns, diagonals; principal point at the distortion centre)\n"
+    "      must agree across views; W = 1 weighs 1 px of disagreement like 1 px of corner error.\n"
+    "      Nearly fronto-parallel views are left out of it (warned); all of them -> exit 3.\n"
+    "      Biased when the principal point is not at the distortion centre.\n"
     "--report OUT.json: CAI radius, corners held and moved, J per term before and after (the\n"
     "paper's five terms, px^2, evaluated on the detected and the corrected corners for both\n"
     "corrections), iterations, time, warnings.\n"
@@ -36,7 +43,7 @@ const char* kUsage =
 
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
-  for (const char* f : {"corners", "image-size", "o", "correction", "cai-deg", "focal", "report"}) flags.push_back({f});
+  for (const char* f : {"corners", "image-size", "o", "correction", "cai-deg", "focal", "focal-weight", "report"}) flags.push_back({f});
   flags.push_back({"quiet", 0});
   const Args a("correct", argv, flags);
   a.require("corners");
@@ -63,6 +70,7 @@ int run(const std::vector<std::string>& argv) {
 
   Observations corrected;
   if (correction == "paper") {
+    if (a.has("focal-weight")) throw InputError("--focal-weight applies to --correction projective only");
     PaperCorrectionOptions opt;
     opt.cai_deg = a.get_double_or("cai-deg", 25.0);
     if (a.has("focal")) opt.focal_px = a.get_double("focal");
@@ -85,12 +93,18 @@ int run(const std::vector<std::string>& argv) {
       if (a.has(f)) throw InputError(std::string("--") + f + " applies to --correction paper only");
     ProjectiveOptions opt;
     opt.quiet = quiet;
+    if (a.has("focal-weight")) {
+      opt.focal_weight = a.get_double("focal-weight");
+      if (!(std::isfinite(opt.focal_weight) && opt.focal_weight >= 0))
+        throw InputError("--focal-weight: must be a finite number >= 0");
+    }
     const ProjectiveCorrection r = correct_projective(board, obs, size, opt);
     corrected = r.corrected;
     report.stats = r.stats;
     report.seconds = r.seconds;
     report.projective_model = r.model ? r.model->name() : "";
     report.projective_rms_px = r.rms_px;
+    for (const auto& wmsg : r.warnings) report.warnings.push_back(wmsg);
     // the paper's terms on the detected and the corrected corners, for comparison, over the
     // corners present in both (the correction leaves out those it cannot place)
     Observations common = obs;
