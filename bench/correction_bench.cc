@@ -6,6 +6,12 @@
 //   correction_bench accuracy [SEEDS [FOCAL_ROUNDS]]   markdown table, mean (max) over seeds
 //                                       1..SEEDS (default 5); FOCAL_ROUNDS as in PaperCorrectionOptions
 //   correction_bench speed              CPU time of the paper correction of 15, 60, 240 views
+//   correction_bench focal [SEEDS]      the projective correction's J_FL regulariser
+//                                       (ProjectiveOptions::focal_weight w = 0, 1, 10): sim
+//                                       error (<= 65 deg), fitted f = sqrt(phi), CPU time per
+//                                       correction, mean (max) over seeds 1..SEEDS (default 5);
+//                                       the last case puts the principal point 32 px from the
+//                                       distortion centre (J_FL assumes them equal)
 //
 // Accuracy: corrected corners q_o vs the simulator's ideal pin-hole corners K [R t] p, over
 // the corners of the 15 training views with incidence <= 65 deg (the ideal position of a
@@ -90,9 +96,13 @@ Errors errors(const Observations& corrected, const Simulation& sim, double max_d
   return e;
 }
 
-Simulation simulated(Lens lens, double f, double sigma, unsigned seed, int views) {
+Simulation simulated(Lens lens, double f, double sigma, unsigned seed, int views, bool offset_centre = false) {
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
   SimulationSpec spec = default_spec(lens, f, 640, 480, board);
+  if (offset_centre) {  // the issue-5 set-up: principal point and distortion centre 32 px apart
+    spec.principal_point = {318, 243};
+    spec.distortion_centre = {295, 267};
+  }
   spec.noise_px = sigma;
   spec.seed = seed;
   spec.n_images = views;
@@ -206,6 +216,51 @@ int accuracy(int seeds, int focal_rounds) {
   return 0;
 }
 
+int focal(int seeds) {
+  struct Case {
+    Lens lens;
+    double f, sigma;
+    bool offset;
+  };
+  const std::vector<Case> cases = {{Lens::Stereographic, 250, 0.1, false},
+                                   {Lens::Stereographic, 250, 0.5, false},
+                                   {Lens::Equisolid, 320, 0.1, false},
+                                   {Lens::Stereographic, 250, 0.1, true}};
+  const Board board = make_uniform_board(11, 15, 19.8, "mm");
+  std::printf("| lens | f | sigma | pp = centre | w | sim px | fitted f px | abs f error %% | J_FL views excluded | "
+              "CPU ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Case& c : cases)
+    for (double w : {0.0, 1.0, 10.0}) {
+      Stat sim_e, fit_f, f_err, excl, t;
+      for (int s = 1; s <= seeds; ++s) {
+        const Simulation sim = simulated(c.lens, c.f, c.sigma, static_cast<unsigned>(s), 15, c.offset);
+        const Observations obs = observations_of(sim.train, board);
+        try {
+          ProjectiveOptions po;
+          po.focal_weight = w;
+          const double t0 = cpu_seconds();
+          const ProjectiveCorrection r = correct_projective(board, obs, cv::Size(640, 480), po);
+          t.add(1e3 * (cpu_seconds() - t0));
+          sim_e.add(errors(r.corrected, sim, kMaxDeg).sim);
+          if (r.focal_px) {
+            fit_f.add(*r.focal_px);
+            f_err.add(100 * std::abs(*r.focal_px - c.f) / c.f);
+          }
+          if (w > 0) excl.add(static_cast<double>(r.focal_degenerate_views.size()));
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "projective %s f=%g sigma=%g w=%g seed %d: %s\n", lens_name(c.lens).c_str(), c.f,
+                       c.sigma, w, s, e.what());
+        }
+      }
+      std::printf("| %s | %g | %g | %s | %g | %s | %s | %s | %s | %s |\n", lens_name(c.lens).c_str(), c.f, c.sigma,
+                  c.offset ? "no (32 px)" : "yes", w, sim_e.text().c_str(), fit_f.text().c_str(),
+                  f_err.text().c_str(), excl.text().c_str(), t.text().c_str());
+      std::fflush(stdout);
+    }
+  return 0;
+}
+
 int speed() {
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
   std::printf("| views | corners | moved | rounds | evaluations (one view's J each) | evaluations / view | CPU s | "
@@ -234,10 +289,11 @@ int main(int argc, char** argv) {
     if (mode == "accuracy")
       return accuracy(argc > 2 ? std::atoi(argv[2]) : 5, argc > 3 ? std::atoi(argv[3]) : PaperCorrectionOptions().focal_rounds);
     if (mode == "speed") return speed();
+    if (mode == "focal") return focal(argc > 2 ? std::atoi(argv[2]) : 5);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "correction_bench: %s\n", e.what());
     return 3;
   }
-  std::fprintf(stderr, "usage: correction_bench accuracy [SEEDS [FOCAL_ROUNDS]] | speed\n");
+  std::fprintf(stderr, "usage: correction_bench accuracy [SEEDS [FOCAL_ROUNDS]] | speed | focal [SEEDS]\n");
   return 2;
 }
