@@ -42,6 +42,34 @@ $py -c "import json,sys,math; r=json.load(open(sys.argv[1])); assert r['focal_es
 $py -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['correction']=='projective'; assert r['objective_after']['straight'] < 1e-6" \
   "$tmp/proj.json" || fail "projective report"
 
+# --focal-weight (J_FL regulariser of the projective correction): runs, moves the points a
+# little (not at all with 0), bad values and the paper correction exit 2 with one line.
+"$decal" "${base[@]}" --focal-weight 0 -o "$tmp/projw0.vnl" || fail "--focal-weight 0 exit $?"
+cmp -s "$tmp/proj.vnl" "$tmp/projw0.vnl" || fail "--focal-weight 0 differs from the default"
+"$decal" "${base[@]}" --focal-weight 1 -o "$tmp/projw1.vnl" --report "$tmp/projw1.json" || fail "--focal-weight 1 exit $?"
+[ "$(grep -vc '^#' "$tmp/projw1.vnl")" = 990 ] || fail "projw1.vnl row count"
+cmp -s "$tmp/proj.vnl" "$tmp/projw1.vnl" && fail "--focal-weight 1 changed nothing"
+$py -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['correction']=='projective'; assert r['objective_after']['straight'] < 1e-6" \
+  "$tmp/projw1.json" || fail "--focal-weight 1 report"
+for bad in -1 nan abc; do
+  "$decal" "${base[@]}" --focal-weight "$bad" -o "$tmp/bad.vnl" 2>"$tmp/err"
+  rc=$?
+  [ $rc = 2 ] || fail "--focal-weight $bad: exit $rc, expected 2"
+  [ "$(wc -l <"$tmp/err")" = 1 ] || fail "--focal-weight $bad: not a one-line error: $(cat "$tmp/err")"
+done
+grep -q "focal-weight" "$tmp/err" || fail "error does not name --focal-weight: $(cat "$tmp/err")"
+"$decal" "${base[@]}" --correction paper --focal-weight 1 -o "$tmp/bad.vnl" 2>/dev/null
+[ $? = 2 ] || fail "--focal-weight with --correction paper not exit 2"
+"$decal" calibrate --corners "$tmp/sim/corners.vnl" "${board[@]}" --image-size 640x480 --quiet --focal-weight 1 \
+  -o "$tmp/calw1.yaml" || fail "calibrate --focal-weight 1 exit $?"
+[ -s "$tmp/calw1.yaml" ] || fail "calibrate --focal-weight 1 wrote no YAML"
+"$decal" calibrate --corners "$tmp/sim/corners.vnl" "${board[@]}" --image-size 640x480 --quiet --focal-weight -1 \
+  -o "$tmp/bad.yaml" 2>"$tmp/err"
+rc=$?
+[ $rc = 2 ] || fail "calibrate --focal-weight -1: exit $rc, expected 2"
+[ "$(wc -l <"$tmp/err")" = 1 ] || fail "calibrate --focal-weight -1: not a one-line error: $(cat "$tmp/err")"
+[ -e "$tmp/bad.yaml" ] && fail "calibrate wrote output on bad usage"
+
 "$decal" "${base[@]}" --correction foo -o "$tmp/bad.vnl" 2>/dev/null; [ $? = 2 ] || fail "--correction foo not exit 2"
 "$decal" "${base[@]}" --cai-deg 20 -o "$tmp/bad.vnl" 2>/dev/null; [ $? = 2 ] || fail "--cai-deg with projective not exit 2"
 "$decal" "${base[@]}" --correction paper --cai-deg 95 -o "$tmp/bad.vnl" 2>/dev/null; [ $? = 2 ] || fail "--cai-deg 95 not exit 2"
@@ -59,6 +87,12 @@ grep -q "degenerate" "$tmp/err" || fail "no 'degenerate' in: $(cat "$tmp/err")"
   --focal 750 -o "$tmp/flat.vnl" 2>"$tmp/err"
 rc=$?
 [ $rc = 3 ] || fail "fronto-parallel views with --focal: exit $rc, expected 3"
+grep -q "degenerate" "$tmp/err" || fail "no 'degenerate' in: $(cat "$tmp/err")"
+[ -e "$tmp/flat.vnl" ] && fail "output written on a numerical failure"
+"$decal" correct --corners "$tmp/flat/corners.vnl" "${board[@]}" --image-size 640x480 --focal-weight 1 \
+  -o "$tmp/flat.vnl" 2>"$tmp/err"
+rc=$?
+[ $rc = 3 ] || fail "fronto-parallel views with --focal-weight 1: exit $rc, expected 3"
 grep -q "degenerate" "$tmp/err" || fail "no 'degenerate' in: $(cat "$tmp/err")"
 [ -e "$tmp/flat.vnl" ] && fail "output written on a numerical failure"
 ls "$tmp" | grep -q tmp && fail "temporary file left behind"
