@@ -10,8 +10,9 @@
 //                                       (ProjectiveOptions::focal_weight w = 0, 1, 10): sim
 //                                       error (<= 65 deg), fitted f = sqrt(phi), CPU time per
 //                                       correction, mean (max) over seeds 1..SEEDS (default 5);
-//                                       the last case puts the principal point 32 px from the
-//                                       distortion centre (J_FL assumes them equal)
+//                                       the last cases put the principal point 5 px and 33 px
+//                                       (the issue-5 set-up) from the distortion centre (J_FL
+//                                       assumes them equal)
 //
 // Accuracy: corrected corners q_o vs the simulator's ideal pin-hole corners K [R t] p, over
 // the corners of the 15 training views with incidence <= 65 deg (the ideal position of a
@@ -96,10 +97,13 @@ Errors errors(const Observations& corrected, const Simulation& sim, double max_d
   return e;
 }
 
-Simulation simulated(Lens lens, double f, double sigma, unsigned seed, int views, bool offset_centre = false) {
+// pp_offset: 0 = principal point and distortion centre at the image centre; 1 = the
+// principal point 5 px off (3, 4); 2 = the issue-5 set-up, pp (318, 243), centre (295, 267): 33 px.
+Simulation simulated(Lens lens, double f, double sigma, unsigned seed, int views, int pp_offset = 0) {
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
   SimulationSpec spec = default_spec(lens, f, 640, 480, board);
-  if (offset_centre) {  // the issue-5 set-up: principal point and distortion centre 32 px apart
+  if (pp_offset == 1) spec.principal_point += cv::Point2d(3, 4);
+  if (pp_offset == 2) {
     spec.principal_point = {318, 243};
     spec.distortion_centre = {295, 267};
   }
@@ -220,14 +224,13 @@ int focal(int seeds) {
   struct Case {
     Lens lens;
     double f, sigma;
-    bool offset;
+    int offset;
   };
-  const std::vector<Case> cases = {{Lens::Stereographic, 250, 0.1, false},
-                                   {Lens::Stereographic, 250, 0.5, false},
-                                   {Lens::Equisolid, 320, 0.1, false},
-                                   {Lens::Stereographic, 250, 0.1, true}};
+  const std::vector<Case> cases = {{Lens::Stereographic, 250, 0.1, 0}, {Lens::Stereographic, 250, 0.5, 0},
+                                   {Lens::Equisolid, 320, 0.1, 0},     {Lens::Stereographic, 250, 0.1, 1},
+                                   {Lens::Stereographic, 250, 0.1, 2}};
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
-  std::printf("| lens | f | sigma | pp = centre | w | sim px | fitted f px | abs f error %% | J_FL views excluded | "
+  std::printf("| lens | f | sigma | pp - centre | w | sim px | fitted f px | abs f error %% | J_FL views excluded | "
               "CPU ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases)
@@ -254,7 +257,7 @@ int focal(int seeds) {
         }
       }
       std::printf("| %s | %g | %g | %s | %g | %s | %s | %s | %s | %s |\n", lens_name(c.lens).c_str(), c.f, c.sigma,
-                  c.offset ? "no (32 px)" : "yes", w, sim_e.text().c_str(), fit_f.text().c_str(),
+                  c.offset == 0 ? "0" : c.offset == 1 ? "5 px" : "33 px", w, sim_e.text().c_str(), fit_f.text().c_str(),
                   f_err.text().c_str(), excl.text().c_str(), t.text().c_str());
       std::fflush(stdout);
     }

@@ -61,10 +61,15 @@
 // start) and held fixed so that the objective stays smooth. A view with no usable pair
 // (nearly fronto-parallel board) is excluded from J_FL and named in `warnings`; all views
 // excluded with w > 0 -> NumericalError.
-// Caution (measured in README / the report of issue 4): the principal point is assumed at
-// c, so the regulariser biases the fit whenever the distortion centre and the principal point
-// differ (the issue-5 set-ups put them 23 px apart); and the homographies already satisfy the
-// projective constraints exactly. Only the division family supports it (others: InputError).
+// Measured (bench/correction_bench focal, 15 views, 5 seeds, similarity-removed RMS to the
+// ideal points, mean (max)): with the principal point AT the distortion centre it helps a
+// little: stereographic f = 250 sigma 0.1: 0.086 (0.143) -> 0.067 (0.114) px at w = 1,
+// sigma 0.5: 0.43 -> 0.34 px, equisolid f = 320 sigma 0.1: 0.083 -> 0.064 px, sqrt(phi)
+// within 0.15 % of f; w = 10 is no better than w = 1. It HURTS as soon as they differ, because
+// the principal point is assumed at c and J_FL drags c (the distortion centre) towards it:
+// 5 px apart: 0.086 -> 1.8 px; 33 px apart (the issue-5 set-up): 0.084 -> 10 px. Hence off by
+// default. Cost: +0-12 ms on 25-35 ms (more LM iterations when it fights the data).
+// Only the division family supports it (others: InputError).
 #pragma once
 #include <array>
 #include <memory>

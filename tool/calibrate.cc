@@ -66,6 +66,7 @@ Observations read_all_corners(const std::vector<std::string>& files, const Board
   return all;
 }
 
+// --focal-weight is an addition to DESIGN.md's CLI contract (core/correction_projective.h J_FL).
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   flags.push_back({"corners", 1, true});

@@ -41,6 +41,8 @@ const char* kUsage =
     "corrections), iterations, time, warnings.\n"
     "Exit 2 on bad input, 3 on a numerical failure (e.g. every view nearly fronto-parallel).\n";
 
+// --focal-weight is an addition to DESIGN.md's CLI contract (issue 4 item 2: J_FL as a
+// regulariser of the projective correction).
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   for (const char* f : {"corners", "image-size", "o", "correction", "cai-deg", "focal", "focal-weight", "report"}) flags.push_back({f});
