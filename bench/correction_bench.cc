@@ -40,6 +40,7 @@
 #include "core/correction_paper.h"
 #include "core/correction_projective.h"
 #include "core/error.h"
+#include "core/ideal_errors.h"
 #include "core/simulate.h"
 
 using namespace decal;
@@ -50,51 +51,6 @@ double cpu_seconds() {
   timespec t;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-struct Errors {
-  double raw = 0, sim = 0;
-};
-
-// Over the corners whose incidence angle (from the ideal position, principal point and focal
-// length of the truth) is at most max_deg.
-Errors errors(const Observations& corrected, const Simulation& sim, double max_deg = 90,
-              const std::vector<bool>* use_view = nullptr) {
-  using C = std::complex<double>;
-  const auto& truth = sim.train;
-  const double tan_max = max_deg < 90 ? std::tan(max_deg * CV_PI / 180) : 1e300;
-  std::vector<C> w, z;
-  for (size_t v = 0; v < truth.size(); ++v)
-    for (size_t i = 0; i < truth[v].ideal.size(); ++i) {
-      if (use_view && !(*use_view)[v]) continue;
-      if (!corrected.views[v].present(static_cast<int>(i))) continue;
-      const cv::Point2d m = truth[v].ideal[i] - sim.spec.principal_point;
-      if (std::hypot(m.x / sim.spec.fx, m.y / sim.spec.fy) > tan_max) continue;
-      w.emplace_back(corrected.views[v].points[i].x, corrected.views[v].points[i].y);
-      z.emplace_back(truth[v].ideal[i].x, truth[v].ideal[i].y);
-    }
-  C wm = 0, zm = 0;
-  for (size_t k = 0; k < w.size(); ++k) {
-    wm += w[k];
-    zm += z[k];
-  }
-  wm /= static_cast<double>(w.size());
-  zm /= static_cast<double>(w.size());
-  C num = 0;
-  double den = 0;
-  for (size_t k = 0; k < w.size(); ++k) {
-    num += std::conj(w[k] - wm) * (z[k] - zm);
-    den += std::norm(w[k] - wm);
-  }
-  const C a = num / den, b = zm - a * wm;
-  Errors e;
-  for (size_t k = 0; k < w.size(); ++k) {
-    e.raw += std::norm(w[k] - z[k]);
-    e.sim += std::norm(a * w[k] + b - z[k]);
-  }
-  e.raw = std::sqrt(e.raw / w.size());
-  e.sim = std::sqrt(e.sim / w.size());
-  return e;
 }
 
 // pp_offset: 0 = principal point and distortion centre at the image centre; 1 = the
@@ -154,7 +110,7 @@ int accuracy(int seeds, int focal_rounds) {
     for (int s = 1; s <= seeds; ++s) {
       const Simulation sim = simulated(c.lens, c.f, c.sigma, static_cast<unsigned>(s), 15);
       const Observations obs = observations_of(sim.train, board);
-      d_raw.add(errors(obs, sim, kMaxDeg).raw);
+      d_raw.add(ideal_errors(obs, sim, kMaxDeg).raw);
       {
         int n_beyond = 0;
         const double tan_max = std::tan(kMaxDeg * CV_PI / 180);
@@ -178,10 +134,10 @@ int accuracy(int seeds, int focal_rounds) {
           r = correct_paper(board, obs, cv::Size(640, 480), opt);
         }
         p_t.add(cpu_seconds() - t0);
-        const Errors e = errors(r.corrected, sim, kMaxDeg);
+        const IdealErrors e = ideal_errors(r.corrected, sim, kMaxDeg);
         p_raw.add(e.raw);
         p_sim.add(e.sim);
-        p_all.add(errors(r.corrected, sim).sim);
+        p_all.add(ideal_errors(r.corrected, sim).sim);
         std::vector<bool> anchored(obs.views.size());
         int n_anchored = 0;
         for (size_t v = 0; v < obs.views.size(); ++v) {
@@ -191,7 +147,7 @@ int accuracy(int seeds, int focal_rounds) {
           n_anchored += anchored[v];
         }
         p_anchor_views.add(n_anchored);
-        if (n_anchored) p_anchor.add(errors(r.corrected, sim, kMaxDeg, &anchored).raw);
+        if (n_anchored) p_anchor.add(ideal_errors(r.corrected, sim, kMaxDeg, &anchored).raw);
         p_f.add(std::sqrt(r.focal_px[0] * r.focal_px[1]));
         p_moved.add(r.stats.moved_points);
       } catch (const std::exception& e) {
@@ -201,7 +157,7 @@ int accuracy(int seeds, int focal_rounds) {
       try {
         ProjectiveOptions po;
         const ProjectiveCorrection r = correct_projective(board, obs, cv::Size(640, 480), po);
-        const Errors e = errors(r.corrected, sim, kMaxDeg);
+        const IdealErrors e = ideal_errors(r.corrected, sim, kMaxDeg);
         q_raw.add(e.raw);
         q_sim.add(e.sim);
       } catch (const std::exception& e) {
@@ -245,7 +201,7 @@ int focal(int seeds) {
           const double t0 = cpu_seconds();
           const ProjectiveCorrection r = correct_projective(board, obs, cv::Size(640, 480), po);
           t.add(1e3 * (cpu_seconds() - t0));
-          sim_e.add(errors(r.corrected, sim, kMaxDeg).sim);
+          sim_e.add(ideal_errors(r.corrected, sim, kMaxDeg).sim);
           if (r.focal_px) {
             fit_f.add(*r.focal_px);
             f_err.add(100 * std::abs(*r.focal_px - c.f) / c.f);

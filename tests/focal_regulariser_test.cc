@@ -6,12 +6,12 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <complex>
 
 #include <opencv2/calib3d.hpp>
 
 #include "core/correction_projective.h"
 #include "core/error.h"
+#include "core/ideal_errors.h"
 #include "core/simulate.h"
 
 using namespace decal;
@@ -39,28 +39,8 @@ cv::Matx33d homography_of(const std::vector<cv::Point2d>& image, const Board& b)
 }
 
 // RMS |corrected - ideal| over all corners present, after the least-squares similarity
-// q -> a q + b (a complex) the gauge may leave (bench/correction_bench.cc's "sim").
-double sim_error(const Observations& corrected, const Simulation& sim) {
-  using C = std::complex<double>;
-  std::vector<C> w, z;
-  for (size_t v = 0; v < sim.train.size(); ++v)
-    for (size_t i = 0; i < sim.train[v].ideal.size(); ++i)
-      if (corrected.views[v].present(int(i))) {
-        w.emplace_back(corrected.views[v].points[i].x, corrected.views[v].points[i].y);
-        z.emplace_back(sim.train[v].ideal[i].x, sim.train[v].ideal[i].y);
-      }
-  C wm = 0, zm = 0;
-  for (size_t k = 0; k < w.size(); ++k) wm += w[k], zm += z[k];
-  wm /= double(w.size());
-  zm /= double(w.size());
-  C num = 0;
-  double den = 0;
-  for (size_t k = 0; k < w.size(); ++k) num += std::conj(w[k] - wm) * (z[k] - zm), den += std::norm(w[k] - wm);
-  const C a = num / den, b = zm - a * wm;
-  double e2 = 0;
-  for (size_t k = 0; k < w.size(); ++k) e2 += std::norm(a * w[k] + b - z[k]);
-  return std::sqrt(e2 / double(w.size()));
-}
+// the gauge may leave (core/ideal_errors.h).
+double sim_error(const Observations& corrected, const Simulation& sim) { return ideal_errors(corrected, sim).sim; }
 
 Simulation stereographic_250(double sigma, unsigned seed, int views = 15) {
   SimulationSpec s = default_spec(Lens::Stereographic, 250, 640, 480, jfl_board());  // pp = centre
