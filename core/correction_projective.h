@@ -8,13 +8,14 @@
 //   * a pixel-domain undistortion map U (a distortion family with a free centre c), and
 //   * one homography H_v per view (image_from_board),
 // minimising the distorted-side (maximum-likelihood for pixel noise) reprojection error
-//     J = sum_v sum_i w_vi * || M_vi * ( U(q_d,vi) - H_v * p_i ) ||^2
-// where M_vi = (dU/dq_d at q_d,vi)^-1 is the local inverse Jacobian of U, held fixed within
-// one Gauss-Newton round and recomputed between rounds. To first order
-// M (U(q_d) - H p) = q_d - U^-1(H p), the distorted-side residual: it weighs every
-// corner by its detection noise (the undistorted side alone would over-weight the
-// stretched image border by |dU/dq|^2), yet needs only U, which is exact and closed-form
-// for the division family (no inner Newton iteration, simple analytic derivatives).
+//     J = sum_v sum_i w_vi * || q_d,vi - U^-1(H_v * p_i) ||^2
+// U^-1 (the distort direction) is computed by Newton along the ray from c, started at the
+// detected corner's radius (2-3 iterations: DivisionModel::distort_with_jacobians_near),
+// with its Jacobians from U's by the implicit function theorem. The start uses the cheaper
+// whitened form  || M_vi (U(q_d,vi) - H_v p_i) ||^2,  M_vi = (dU/dq_d at q_d,vi)^-1 held
+// fixed (equal to first order), but not the end: its minimum is biased by the curvature of
+// U at the noisy q_d, by ~sigma^2 (stereographic f = 250, sigma = 0.5 px, 5 seeds: corrected
+// points 2.56 px from the truth with it, 0.65 px with the exact form; f = 750: 0.70 -> 0.26).
 //
 // Gauge: U fixes its centre (U(c) = c) and has unit scale there (dU/dq(c) = I): the
 // middle of the image is not moved (the paper's CAI idea taken to its limit). This fixes
@@ -28,14 +29,16 @@
 // place (outside its valid region, or stretched > 50x, i.e. incidence near 90 deg) are
 // left out and counted (excluded_points).
 // Solver: Levenberg-Marquardt with the analytic Jacobian (block-arrow normal equations,
-// Schur complement on the 8-unknown view blocks: core/decoupled_lm.h), then a final polish
-// of the same objective by NLopt LD_LBFGS (<= 50 evaluations) with the analytic gradient
-// 2 J^T r (roundoff_limited / forced_stop / failure keep the best x). LM rather than NLopt
-// alone: on 15 x 165 corners LM converges in ~20 iterations (tens of ms); the polish
-// never changed the result in the 4th digit (measured, stereographic f = 750, 5 seeds).
+// Schur complement on the 8-unknown view blocks: core/decoupled_lm.h), then a check of the
+// same objective by NLopt LD_LBFGS (<= 10 evaluations) with the analytic gradient 2 J^T r
+// (roundoff_limited / forced_stop / failure keep the best x). LM rather than NLopt alone:
+// LM converges in a few iterations per stage (a few ms each on 15 x 165 corners); the
+// L-BFGS step never changed a result beyond the 4th digit (measured, 5 seeds x 8 cases).
 // Initialised from homographies of the central points (DLT, cv::findHomography) and
-// Fitzgibbon's linear estimate of the coefficients, centre at the image centre; the
-// BIC's 2- and 3-coefficient fits start from the previous fit.
+// Fitzgibbon's linear estimate of the coefficients, centre at the image centre. With
+// terms = 0 the BIC choice fits 1, 2 and 3 coefficients, each from the previous fit, to
+// 1e-6 relative (enough for the BIC's margin), then finishes the chosen one (1e-10, L-BFGS).
+// Cost (bench/projective_correction_speed, 640x480, one core): see the README.
 //
 // J_FL (paper eq. 17-21, §III-G) as a regulariser over views (focal_weight w > 0; off by
 // default, and then the problem is exactly the one without it: no extra unknown, no extra
