@@ -13,7 +13,7 @@ namespace {
 const char* kUsage =
     "usage: decal validate --calib CAL.yaml|MODEL.cameramodel --corners FILE [--corners FILE ...] BOARD\n"
     "                      --image-size WxH [--mrcal-model FIT.cameramodel | --lensmodel MRCAL_LENSMODEL]\n"
-    "                      [--tolerance-px 0.5] [--report OUT.json] [--plots DIR]\n"
+    "                      [--tolerance-px 0.5] [--mrcal-flat-board] [--report OUT.json] [--plots DIR]\n"
     "\n"
     "Compares the model in --calib (decal's YAML: its native model; or any mrcal .cameramodel) with\n"
     "mrcal's fit of the same corners: --mrcal-model FILE, or else mrcal-calibrate-cameras is run\n"
@@ -23,6 +23,9 @@ const char* kUsage =
     "rotation fitted in the central focus circle of radius min(W,H)/6): imager_diff_rms_px/max;\n"
     "and with the rotation fitted over the convex hull of the observed corners: observed_diff_*.\n"
     "Verdict: pass when observed_diff_rms_px <= --tolerance-px (exit 0), else exit 1.\n"
+    "mrcal solves for the board's bow (calobject_warp) by default; decal's models take the board\n"
+    "as flat, so a bowed board shows as a difference (the report and summary give mrcal's bow).\n"
+    "--mrcal-flat-board runs mrcal with --skip-calobject-warp-solve: the lens models alone.\n"
     "\n"
     "BOARD: --board WxH and --spacing LEN (mm|cm|m|in), or --object-points FILE [--units U]\n"
     "       (a board from --object-points needs --mrcal-model: mrcal takes only uniform boards)\n"
@@ -42,7 +45,8 @@ int run(const std::vector<std::string>& argv) {
                                                  {"lensmodel"},
                                                  {"tolerance-px"},
                                                  {"report"},
-                                                 {"plots"}})
+                                                 {"plots"},
+                                                 {"mrcal-flat-board", 0}})
     spec.push_back(f);
   const Args args("validate", argv, spec);
   validate::ValidateOptions o;
@@ -60,6 +64,9 @@ int run(const std::vector<std::string>& argv) {
   if (!(o.tolerance_px > 0)) throw InputError("decal validate: --tolerance-px must be positive");
   if (args.has("report")) o.report_path = args.get("report");
   if (args.has("plots")) o.plots_dir = args.get("plots");
+  o.mrcal_flat_board = args.has("mrcal-flat-board");
+  if (o.mrcal_flat_board && o.mrcal_model_path)
+    throw InputError("decal validate: --mrcal-flat-board applies to the mrcal run, not to --mrcal-model");
   // libdecal_validate.so (with mrcal) is loaded only here: see core/plugin.h.
   const std::string file = "libdecal_validate.so";
   std::string error;

@@ -51,6 +51,18 @@ std::string mrcal_message(const ProcessResult& r) {
   return m.empty() ? "(no message)" : m;
 }
 
+// mrcal-calibrate-cameras writes the solved board deflection as a comment of the model,
+// "# calobject_warp = [x y]" (metres); absent when the warp was not solved for.
+std::optional<cv::Vec2d> parse_calobject_warp(const std::string& model_text) {
+  const std::string key = "# calobject_warp = [";
+  const auto at = model_text.find(key);
+  if (at == std::string::npos) return std::nullopt;
+  std::istringstream in(model_text.substr(at + key.size()));
+  cv::Vec2d w;
+  if (!(in >> w[0] >> w[1]) || !std::isfinite(w[0]) || !std::isfinite(w[1])) return std::nullopt;
+  return w;
+}
+
 }  // namespace
 
 MrcalTools mrcal_tools_from_env() {
@@ -120,6 +132,7 @@ MrcalFit read_mrcal_fit(const std::string& path, const MrcalTools& tools, std::s
   MrcalFit f;
   f.model_text = slurp(path);
   f.projector = make_mrcal_projector(f.model_text, path);
+  f.calobject_warp_m = parse_calobject_warp(f.model_text);
   f.source = path;
   f.residuals = cameramodel_residuals(path, tools, why);
   return f;
@@ -163,9 +176,11 @@ MrcalFit run_mrcal_calibrate(const MrcalRunRequest& req, const MrcalTools& tools
                                          "--object-height-n", std::to_string(req.board.height),
                                          "--imagersize", std::to_string(req.image_size.width),
                                          std::to_string(req.image_size.height),
-                                         "--outdir", dir.path(),
-                                         "frame*.png"};
-  const ProcessResult r = run_process(argv, dir.path());
+                                         "--outdir", dir.path()};
+  std::vector<std::string> args = argv;
+  if (req.flat_board) args.push_back("--skip-calobject-warp-solve");
+  args.push_back("frame*.png");
+  const ProcessResult r = run_process(args, dir.path());
   if (r.exit_code != 0)
     throw InputError("mrcal-calibrate-cameras failed (exit " + std::to_string(r.exit_code) + "): " + mrcal_message(r));
   const std::string model_path = dir.path() + "/camera-0.cameramodel";
@@ -176,8 +191,9 @@ MrcalFit run_mrcal_calibrate(const MrcalRunRequest& req, const MrcalTools& tools
   MrcalFit f;
   f.model_text = slurp(model_path);
   f.projector = make_mrcal_projector(f.model_text, "mrcal-calibrate-cameras' camera-0.cameramodel");
+  f.calobject_warp_m = parse_calobject_warp(f.model_text);
   f.source = "mrcal-calibrate-cameras";
-  f.command = shell_quote(argv);
+  f.command = shell_quote(args);
   // mrcal prints "## RMS error: X" on stderr after every solve; the last is the final one.
   static const std::regex rms_re("## RMS error: ([-+0-9.eE]+)");
   for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), rms_re); it != std::sregex_iterator(); ++it)

@@ -37,6 +37,9 @@ struct MrcalFit {
   std::string command;                     // the command that ran, shell-quoted
   std::optional<ResidualStats> residuals;  // from optimization_inputs, when present
   std::optional<double> reported_rms_px;   // mrcal-calibrate-cameras' own "## RMS error"
+  // mrcal's board deflection (calobject_warp, metres: the parabolic bow along the board's x
+  // and y), when the model says it was solved for; decal's models assume a flat board.
+  std::optional<cv::Vec2d> calobject_warp_m;
 };
 
 // What mrcal-calibrate-cameras needs. The board must be equally spaced (mrcal takes only
@@ -47,6 +50,7 @@ struct MrcalRunRequest {
   cv::Size image_size;
   std::string lensmodel;
   double focal_px = 0;
+  bool flat_board = false;  // --skip-calobject-warp-solve: the board flat, as decal assumes
 };
 
 // Runs mrcal-calibrate-cameras. The corners are written to DIR/corners.vnl with the images

@@ -54,6 +54,12 @@ std::string format_validation_json(const ValidationResult& r) {
   o << "  \"mrcal_reported_rms_px\": " << num(r.mrcal_reported_rms_px) << ",\n";
   o << "  \"mrcal_inliers\": " << num(r.mrcal_inliers) << ",\n";
   o << "  \"mrcal_outliers\": " << num(r.mrcal_outliers) << ",\n";
+  if (r.mrcal_calobject_warp_m)
+    o << "  \"mrcal_calobject_warp_mm\": [" << num(1e3 * (*r.mrcal_calobject_warp_m)[0]) << ", "
+      << num(1e3 * (*r.mrcal_calobject_warp_m)[1]) << "],\n";
+  else
+    o << "  \"mrcal_calobject_warp_mm\": null,\n";
+  o << "  \"mrcal_flat_board\": " << (r.mrcal_flat_board ? "true" : "false") << ",\n";
   o << "  \"rms_definition\": \"sqrt(sum |e|^2 / N) over the N corners each fit used, e the 2-D pixel error\",\n";
   o << "  \"image_width\": " << r.image_size.width << ",\n";
   o << "  \"image_height\": " << r.image_size.height << ",\n";
@@ -93,6 +99,7 @@ std::string summary_line(const ValidationResult& r) {
     << fixed(d[1], 2) << " dcx " << fixed(d[2], 2) << " dcy " << fixed(d[3], 2) << " px; fit RMS decal "
     << (r.decal_rms_px ? fixed(*r.decal_rms_px, 3) : "n/a") << " mrcal "
     << (r.mrcal_rms_px ? fixed(*r.mrcal_rms_px, 3) : "n/a") << " px";
+  if (r.mrcal_calobject_warp_m) o << "; mrcal board bow " << fixed(1e3 * cv::norm(*r.mrcal_calobject_warp_m), 2) << " mm";
   return o.str();
 }
 

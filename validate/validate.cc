@@ -69,6 +69,7 @@ ValidationResult run_validation(const ValidateOptions& opt) {
     req.lensmodel = opt.lensmodel ? *opt.lensmodel : default_mrcal_lensmodel(*m0.projector);
     const cv::Vec4d f = m0.projector->fxycxy();
     req.focal_px = std::isfinite(f[0] + f[1]) ? (f[0] + f[1]) / 2 : 0;
+    req.flat_board = opt.mrcal_flat_board;
     fit = run_mrcal_calibrate(req, opt.tools);
   }
   if (fit.projector->imager_size() != opt.image_size)
@@ -80,6 +81,8 @@ ValidationResult run_validation(const ValidateOptions& opt) {
   r.mrcal_lensmodel = fit.projector->lensmodel();
   r.mrcal_fxycxy = fit.projector->fxycxy();
   r.mrcal_reported_rms_px = fit.reported_rms_px;
+  r.mrcal_calobject_warp_m = fit.calobject_warp_m;
+  r.mrcal_flat_board = opt.mrcal_flat_board;
   if (fit.residuals) {
     r.mrcal_rms_px = fit.residuals->rms_px;
     r.mrcal_inliers = fit.residuals->inliers;
@@ -106,6 +109,16 @@ ValidationResult run_validation(const ValidateOptions& opt) {
     r.notes.push_back(std::to_string(r.observed.missing) + " of " + std::to_string(observed_total) +
                       " observed cells have no difference (a model failed to unproject or project there)");
   r.pass = std::isfinite(r.observed.rms) && r.observed.rms <= opt.tolerance_px && !too_many_missing;
+  // A bowed board is one cause of a difference that no lens model explains: mrcal fits the
+  // bow (by default), decal's models take the board as flat. Measured on samples/fisheye-jy:
+  // mrcal finds 0.46 mm; with the bow 1.55 px observed difference, board flat 0.27 px.
+  if (r.mrcal_calobject_warp_m && cv::norm(*r.mrcal_calobject_warp_m) > 1e-4) {
+    char mm[32];
+    std::snprintf(mm, sizeof mm, "%.2f", 1e3 * cv::norm(*r.mrcal_calobject_warp_m));
+    r.notes.push_back(std::string("mrcal estimates the board bowed by ") + mm +
+                      " mm (calobject_warp); decal takes the board as flat: --mrcal-flat-board compares the lens "
+                      "models alone");
+  }
 
   if (opt.plots_dir) {
     std::error_code ec;

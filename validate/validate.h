@@ -34,6 +34,7 @@ struct ValidateOptions {
   double tolerance_px = 0.5;
   std::optional<std::string> report_path;
   std::optional<std::string> plots_dir;
+  bool mrcal_flat_board = false;  // run mrcal with --skip-calobject-warp-solve
   MrcalTools tools;
 };
 
@@ -50,6 +51,8 @@ struct ValidationResult {
 
   std::optional<double> decal_rms_px, mrcal_rms_px, mrcal_reported_rms_px;
   std::optional<int> mrcal_inliers, mrcal_outliers;
+  std::optional<cv::Vec2d> mrcal_calobject_warp_m;  // mrcal's board bow (x, y), when solved
+  bool mrcal_flat_board = false;
   cv::Vec4d calib_fxycxy, mrcal_fxycxy;  // delta_* = calib - mrcal
 
   double tolerance_px = 0.5;

@@ -119,7 +119,25 @@ print('mrcal run: observed %.4f px, mrcal RMS %.4f px, outliers %s' % (r['observ
 assert r['mrcal_source'] == 'mrcal-calibrate-cameras'
 assert r['observed_diff_rms_px'] < 0.2, 'mrcal should recover the truth in the observed region'
 assert 0.15 < r['mrcal_rms_px'] < 0.4, 'mrcal RMS should match the 0.2 px noise per axis'
+w = r['mrcal_calobject_warp_mm']
+print('mrcal board bow on the flat simulated board: %s mm' % w)
+assert w is not None and max(abs(x) for x in w) < 0.1, 'mrcal solves the bow and finds the simulated board flat'
+assert r['mrcal_flat_board'] is False and '--skip-calobject-warp-solve' not in r['mrcal_command']
 PYEOF
+# the same with mrcal's board taken as flat, as decal's models take it
+"$DECAL" validate --calib "$T/truth.cameramodel" $BOARD --lensmodel LENSMODEL_OPENCV8 --mrcal-flat-board \
+  --report "$T/flat.json" > "$T/out.txt" 2> "$T/err.txt" || fail "mrcal flat-board run: $(cat "$T/err.txt")"
+$PY - "$T" <<'PYEOF' || exit 1
+import sys, json
+r = json.load(open(sys.argv[1] + '/flat.json'))
+assert r['mrcal_flat_board'] is True and '--skip-calobject-warp-solve' in r['mrcal_command']
+assert r['mrcal_calobject_warp_mm'] is None
+assert r['observed_diff_rms_px'] < 0.2, 'mrcal (flat board) should recover the truth'
+PYEOF
+"$DECAL" validate --calib "$T/truth.cameramodel" $BOARD --mrcal-model "$T/truth.cameramodel" --mrcal-flat-board \
+  > /dev/null 2> "$T/err.txt"
+[ $? -eq 2 ] || fail "--mrcal-flat-board with --mrcal-model: expected exit 2"
+[ "$(wc -l < "$T/err.txt")" -eq 1 ] || fail "--mrcal-flat-board with --mrcal-model: one stderr line expected"
 
 # 5. decal calibrate --cameramodel export (when calibrate exists)
 if "$DECAL" help calibrate 2>/dev/null | grep -q -- "--cameramodel"; then
