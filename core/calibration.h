@@ -56,6 +56,7 @@ struct Calibration {
   std::vector<Pose> poses;
   std::vector<double> per_view_rms;
   std::vector<int> per_view_outliers;   // corners rejected as outliers per view (may be empty)
+  std::vector<std::string> warnings;    // of the final solve; calibrate() prints them unless quiet
 
   double rms = 0;                       // sqrt(sum |e|^2 / N) over all used corners
   int used_points = 0;

@@ -161,8 +161,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
     cal.opencv_fit_max_px = ocv.max_px;
   }
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!options.quiet)
-    for (const auto& w : ex.warnings) std::fprintf(stderr, "decal: warning: %s\n", w.c_str());
+  cal.warnings = ex.warnings;  // printed once by calibrate(), not once per outlier round
   return cal;
 }
 

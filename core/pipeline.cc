@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 
 #include <opencv2/calib3d.hpp>
@@ -77,6 +78,8 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   cal.opencv8 = fit.coeffs;
   cal.opencv_fit_rms_px = fit.rms_px;
   cal.opencv_fit_max_px = fit.max_px;
+  if (!options.quiet)
+    for (const auto& w : cal.warnings) std::fprintf(stderr, "decal: warning: %s\n", w.c_str());
   cal.calibration_time = local_time_text();
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cal;
