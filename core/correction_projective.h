@@ -33,7 +33,7 @@
 // same objective by NLopt LD_LBFGS (<= 10 evaluations) with the analytic gradient 2 J^T r
 // (roundoff_limited / forced_stop / failure keep the best x). LM rather than NLopt alone:
 // LM converges in a few iterations per stage (a few ms each on 15 x 165 corners); the
-// L-BFGS step never changed a result beyond the 4th digit (measured, 5 seeds x 8 cases).
+// L-BFGS step moves the corrected points' error to the truth by < 0.003 px (5 seeds x 10 cases).
 // Initialised from homographies of the central points (DLT, cv::findHomography) and
 // Fitzgibbon's linear estimate of the coefficients, centre at the image centre. With
 // terms = 0 the BIC choice fits 1, 2 and 3 coefficients, each from the previous fit, to

@@ -239,9 +239,21 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
   const int m = static_cast<int>(L.free.size());
   LmResult res;
   const auto c0 = reprojection_cost(board, obs, K, model, poses);
-  if (!c0)
-    throw NumericalError("refinement start: a corner is behind the camera or outside the valid domain of model " +
-                         (model ? model->name() : std::string("pin-hole")));
+  if (!c0) {
+    // name the first corner that cannot be projected
+    std::string where = "a corner";
+    const ProjectionSetup ps(model);
+    for (int v = 0; v < nv && where == "a corner"; ++v)
+      for (int j = 0; j < board.size(); ++j)
+        if (obs.views[v].weights[j] > 0 && !project(ps, K, poses[v], board.points[j], nullptr, nullptr, nullptr)) {
+          where = "corner " + std::to_string(j) + " (row " + std::to_string(j / board.width) + ", column " +
+                  std::to_string(j % board.width) + ") of view '" + obs.views[v].name + "'";
+          break;
+        }
+    throw NumericalError("refinement start: " + where + " is behind the camera or outside the valid domain of model " +
+                         (model ? model->name() : std::string("pin-hole")) +
+                         " (rays 90 deg or more off the axis, as a 180 deg fisheye sees, have no pin-hole image)");
+  }
   double cost = *c0;
   res.initial_cost = cost;
   double lambda = 1e-3;

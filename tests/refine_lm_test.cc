@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "core/distortion/radial_poly.h"
+#include "core/error.h"
 #include "core/refine_lm.h"
 #include "core/zhang.h"
 #include "zhang_synthetic.h"
@@ -192,4 +193,21 @@ TEST_CASE("LM refines a Pixel-domain model with its centre (the decoupled joint 
   CHECK(model->centre().y == Approx(246).margin(1e-5));
   CHECK(model->params()[0] == Approx(-0.25).margin(1e-8));
   CHECK(r.free_intrinsics.size() == 4 + 2 + 2);
+}
+
+TEST_CASE("LM refuses a start with a corner behind the camera and names it", "[zhang]") {
+  Calibration truth;
+  truth.K = cv::Matx33d(600, 0.0, 330, 0, 600, 240, 0, 0, 1);
+  const auto s = test::make_synthetic(truth, test::synthetic_poses(4, 3), 0.0, 1);
+  cv::Matx33d K = truth.K;
+  std::vector<Pose> poses = s.poses;
+  poses[2].tvec[2] = -poses[2].tvec[2];  // view 2's board behind the camera
+  try {
+    refine_lm(s.board, s.obs, K, nullptr, poses);
+    FAIL("expected NumericalError");
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("of view '" + s.obs.views[2].name + "'") != std::string::npos);
+    CHECK(what.find("(row 0, column 0)") != std::string::npos);
+  }
 }
