@@ -46,7 +46,8 @@ std::optional<cv::Point2d> Calibration::unproject(const cv::Point2d& q) const {
 std::optional<cv::Point2d> Calibration::project_board(const Pose& pose, const cv::Point3d& P) const {
   cv::Matx33d R;
   cv::Rodrigues(pose.rvec, R);
-  const cv::Vec3d X = R * cv::Vec3d(P.x, P.y, P.z) + pose.tvec;
+  const cv::Point3d Pw = board_warp.apply(P);
+  const cv::Vec3d X = R * cv::Vec3d(Pw.x, Pw.y, Pw.z) + pose.tvec;
   return project(cv::Point3d(X[0], X[1], X[2]));
 }
 
@@ -56,7 +57,8 @@ std::vector<std::optional<cv::Point2d>> Calibration::project_board_points(const 
   cv::Rodrigues(pose.rvec, R);
   std::vector<std::optional<cv::Point2d>> out;
   out.reserve(P.size());
-  for (const auto& p : P) {
+  for (const auto& p0 : P) {
+    const cv::Point3d p = board_warp.apply(p0);
     const cv::Vec3d X = R * cv::Vec3d(p.x, p.y, p.z) + pose.tvec;
     out.push_back(project(cv::Point3d(X[0], X[1], X[2])));
   }

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/board.h"
+#include "core/board_warp.h"
 #include "core/distortion/model.h"
 #include "core/observations.h"
 
@@ -54,6 +55,9 @@ struct Calibration {
   // Per view
   std::vector<std::string> image_names;
   std::vector<Pose> poses;
+  // The board's bow (--board-warp; flat otherwise): project_board applies it.
+  BoardWarp board_warp;
+  bool board_warp_refined = false;
   std::vector<double> per_view_rms;
   std::vector<int> per_view_outliers;   // corners rejected as outliers per view (may be empty)
   std::vector<std::string> warnings;    // of the final solve; calibrate() prints them unless quiet

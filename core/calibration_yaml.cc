@@ -4,7 +4,8 @@
 // both frame-count keys nr_of_frames and nframes), then decal's own keys. Scalars that are
 // lengths or errors are written as double (%.16e, exact round trip); counts as int.
 // Keys written only when they apply: distortion_params/_center/_domain (a model is set;
-// _center when the model has one), test_reprojection_error, per_view_outliers (non-empty),
+// _center when the model has one), test_reprojection_error, board_warp (--board-warp),
+// per_view_outliers (non-empty),
 // correction (the decoupled method). No wall-clock key other than calibration_time, so two
 // writes of the same Calibration differ in that line only.
 //
@@ -215,6 +216,10 @@ std::string format_calibration_yaml(const Calibration& cal) {
   fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px;
   fs << "opencv_fit_max_px" << cal.opencv_fit_max_px;
   if (cal.test_rms) fs << "test_reprojection_error" << *cal.test_rms;
+  if (cal.board_warp_refined) {
+    fs.writeComment("board bow kx ky (length_unit): z = kx (1 - xn^2) + ky (1 - yn^2), xn yn in [-1, 1] over the corners");
+    fs << "board_warp" << row_matrix({cal.board_warp.kx, cal.board_warp.ky});
+  }
   fs << "image_names" << "[";
   for (const auto& name : cal.image_names) fs << name;
   fs << "]";

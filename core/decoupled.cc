@@ -140,8 +140,15 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
       jo.refine_centre = true;
       jo.fixed_params = fixed;
     }
+    BoardWarp warp = BoardWarp::for_board(board);
+    if (options.board_warp) {
+      jo.board_warp = &warp;
+      jo.refine_board_warp = true;
+    }
     LmResult jr = refine_lm(board, used, K, model.get(), poses, jo);
     cal.iterations = jr.iterations;
+    cal.board_warp = warp;
+    cal.board_warp_refined = options.board_warp;
   }
 
   // 5. Fill the calibration; reprojection error eq. 36.

@@ -26,7 +26,7 @@ const char* const kZhangModels[] = {"poly-r2-r4", "poly-r2", "poly-r-r2", "openc
 // Zhang 2000 with the chosen radial model (Normalized domain, centre 0):
 // closed form -> linear distortion guess -> LM on eq. 9 (skew included).
 Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
-                            const std::string& model_name) {
+                            const std::string& model_name, bool board_warp) {
   auto model = make_distortion_model(model_name);
   const ZhangInit init = zhang_closed_form(board, obs);
   std::vector<int> free;
@@ -37,8 +37,16 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
   Calibration cal;
   cal.K = init.K;
   cal.poses = init.poses;
-  const LmResult r = refine_lm(board, obs, cal.K, model.get(), cal.poses);
+  LmOptions lo;
+  BoardWarp warp = BoardWarp::for_board(board);
+  if (board_warp) {
+    lo.board_warp = &warp;
+    lo.refine_board_warp = true;
+  }
+  const LmResult r = refine_lm(board, obs, cal.K, model.get(), cal.poses, lo);
   cal.iterations = r.iterations;
+  cal.board_warp = warp;
+  cal.board_warp_refined = board_warp;
   cal.distortion = std::shared_ptr<DistortionModel>(std::move(model));
   cal.method = "zhang";
   echo_inputs(cal, board, image_size);
@@ -61,8 +69,12 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
       throw InputError("--model " + model + " is not available with --method zhang (poly-r2-r4, poly-r2, poly-r-r2, opencv8)");
     if (options.correction != "projective" && options.correction != "paper")
       throw InputError("--correction: unknown '" + options.correction + "'");
-    solve = [&, model](const Observations& o) { return calibrate_zhang(board, o, image_size, model); };
+    solve = [&, model](const Observations& o) {
+      return calibrate_zhang(board, o, image_size, model, options.board_warp);
+    };
   } else if (options.method == "decoupled") {
+    if (options.board_warp && !options.refine)
+      throw InputError("--board-warp is refined in the joint refinement: it cannot go with --no-refine");
     // ---- decoupled branch (helper "decoupled", core/decoupled.h) ----
     CalibrateOptions inner = options;
     inner.fit_opencv8 = false;  // fitted once below, not in every outlier round
@@ -115,6 +127,8 @@ double test_reprojection_rms(const Calibration& cal, const Board& board, const O
     std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
     LmOptions o;
     o.fix_intrinsics = true;
+    BoardWarp warp = cal.board_warp;  // the same board
+    o.board_warp = &warp;
     refine_lm(board, one, K, model.get(), pose, o);
     Calibration c2 = cal;
     c2.poses = pose;

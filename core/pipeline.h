@@ -22,6 +22,7 @@ struct CalibrateOptions {
   bool reject_outliers = true;
   bool quiet = false;                    // no progress on stderr
   bool fit_opencv8 = true;               // fill Calibration::opencv8 (calibrate() does it once, at the end)
+  bool board_warp = false;               // refine the board's bow (core/board_warp.h) in the final LM
 };
 
 // Runs the chosen method. Fills K, distortion, poses, per-view and overall RMS,

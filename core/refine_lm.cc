@@ -64,9 +64,13 @@ struct ProjectionSetup {
         normalized(m && m->domain() == DistortionModel::Domain::Normalized), centre(m && m->has_centre()) {}
 };
 
+// P_flat is bowed by `warp` (when given) before it is projected; d_q_d_warp (2x2) is then
+// d q / d (kx, ky).
 std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d& K, const Pose& pose,
-                                   const cv::Point3d& P, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
-                                   const cv::Point2d* near) {
+                                   const cv::Point3d& P_flat, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
+                                   const cv::Point2d* near, const BoardWarp* warp = nullptr,
+                                   Eigen::Matrix2d* d_q_d_warp = nullptr) {
+  const cv::Point3d P = warp ? warp->apply(P_flat) : P_flat;
   const DistortionModel* model = ps.model;
   const DifferentiableDistortion* diff = ps.diff;
   const int np = ps.np;
@@ -87,7 +91,7 @@ std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d&
   const double fx = K(0, 0), s = K(0, 1), fy = K(1, 1);
   Eigen::Matrix2d Kl;
   Kl << fx, s, 0, fy;
-  const bool want = d_q_d_intrinsics || d_q_d_pose;
+  const bool want = d_q_d_intrinsics || d_q_d_pose || d_q_d_warp;
   Eigen::Matrix2d Din = Eigen::Matrix2d::Identity(), Dc = Eigen::Matrix2d::Zero();
   Matrix2Xd Dk(2, np);
   cv::Point2d q;
@@ -149,6 +153,13 @@ std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d&
     dX.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
     *d_q_d_pose = dq_dx * dx_dX * dX;
   }
+  if (d_q_d_warp && warp) {
+    // dX/dk = R e_z * basis: the board point moves along the board's z axis
+    const cv::Vec2d b = warp->basis(P_flat);
+    const Eigen::Vector2d dq_dz = dq_dx * dx_dX * Eigen::Vector3d(Rc(0, 2), Rc(1, 2), Rc(2, 2));
+    d_q_d_warp->col(0) = b[0] * dq_dz;
+    d_q_d_warp->col(1) = b[1] * dq_dz;
+  }
   return q;
 }
 
@@ -156,19 +167,21 @@ std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d&
 
 std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const DistortionModel* model, const Pose& pose,
                                                   const cv::Point3d& P, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
-                                                  const cv::Point2d* near) {
-  return project(ProjectionSetup(model), K, pose, P, d_q_d_intrinsics, d_q_d_pose, near);
+                                                  const cv::Point2d* near, const BoardWarp* warp,
+                                                  Eigen::Matrix2d* d_q_d_warp) {
+  return project(ProjectionSetup(model), K, pose, P, d_q_d_intrinsics, d_q_d_pose, near, warp, d_q_d_warp);
 }
 
 std::optional<double> reprojection_cost(const Board& board, const Observations& obs, const cv::Matx33d& K,
-                                        const DistortionModel* model, const std::vector<Pose>& poses) {
+                                        const DistortionModel* model, const std::vector<Pose>& poses,
+                                        const BoardWarp& warp) {
   double cost = 0;
   const ProjectionSetup ps(model);
   for (size_t v = 0; v < obs.views.size(); ++v)
     for (int j = 0; j < board.size(); ++j) {
       const double w = obs.views[v].weights[j];
       if (!(w > 0)) continue;
-      const auto q = project(ps, K, poses[v], board.points[j], nullptr, nullptr, &obs.views[v].points[j]);
+      const auto q = project(ps, K, poses[v], board.points[j], nullptr, nullptr, &obs.views[v].points[j], &warp);
       if (!q) return std::nullopt;
       const cv::Point2d e = *q - obs.views[v].points[j];
       cost += w * (e.x * e.x + e.y * e.y);
@@ -182,6 +195,7 @@ namespace {
 struct IntrinsicLayout {
   int np = 0;
   std::vector<int> free;  // indices into the full vector
+  int warp_index() const { return 5 + np + 2; }  // kx; ky follows
 };
 
 IntrinsicLayout make_layout(const DistortionModel* model, const LmOptions& o) {
@@ -199,12 +213,16 @@ IntrinsicLayout make_layout(const DistortionModel* model, const LmOptions& o) {
     L.free.push_back(5 + L.np);
     L.free.push_back(5 + L.np + 1);
   }
+  if (o.board_warp && o.refine_board_warp) {
+    L.free.push_back(L.warp_index());
+    L.free.push_back(L.warp_index() + 1);
+  }
   return L;
 }
 
 // Applies the update da (over the free entries) to K and a copy of the model.
 bool apply_intrinsic_update(const IntrinsicLayout& L, const Eigen::VectorXd& da, cv::Matx33d& K,
-                            DistortionModel* model) {
+                            DistortionModel* model, BoardWarp& warp) {
   std::vector<double> p = model ? model->params() : std::vector<double>{};
   cv::Point2d c = model ? model->centre() : cv::Point2d();
   for (size_t i = 0; i < L.free.size(); ++i) {
@@ -217,7 +235,9 @@ bool apply_intrinsic_update(const IntrinsicLayout& L, const Eigen::VectorXd& da,
     else if (idx == 4) K(0, 1) += d;
     else if (idx < 5 + L.np) p[idx - 5] += d;
     else if (idx == 5 + L.np) c.x += d;
-    else c.y += d;
+    else if (idx == 5 + L.np + 1) c.y += d;
+    else if (idx == L.warp_index()) warp.kx += d;
+    else warp.ky += d;
   }
   if (model) {
     for (double v : p)
@@ -238,14 +258,15 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
   const IntrinsicLayout L = make_layout(model, options);
   const int m = static_cast<int>(L.free.size());
   LmResult res;
-  const auto c0 = reprojection_cost(board, obs, K, model, poses);
+  BoardWarp warp = options.board_warp ? *options.board_warp : BoardWarp{};
+  const auto c0 = reprojection_cost(board, obs, K, model, poses, warp);
   if (!c0) {
     // name the first corner that cannot be projected
     std::string where = "a corner";
     const ProjectionSetup ps(model);
     for (int v = 0; v < nv && where == "a corner"; ++v)
       for (int j = 0; j < board.size(); ++j)
-        if (obs.views[v].weights[j] > 0 && !project(ps, K, poses[v], board.points[j], nullptr, nullptr, nullptr)) {
+        if (obs.views[v].weights[j] > 0 && !project(ps, K, poses[v], board.points[j], nullptr, nullptr, nullptr, &warp)) {
           where = "corner " + std::to_string(j) + " (row " + std::to_string(j / board.width) + ", column " +
                   std::to_string(j % board.width) + ") of view '" + obs.views[v].name + "'";
           break;
@@ -259,6 +280,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
   double lambda = 1e-3;
   Mat2X Ja;
   Mat26 Jb;
+  Eigen::Matrix2d Jw = Eigen::Matrix2d::Zero();  // d q / d (kx, ky)
   std::vector<Mat6> V(nv);
   std::vector<Vec6> gb(nv);
   std::vector<Eigen::MatrixXd> W(nv);
@@ -286,12 +308,16 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
       for (int j = 0; j < board.size(); ++j) {
         const double w = view.weights[j];
         if (!(w > 0)) continue;
-        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &view.points[j]);
+        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &view.points[j], &warp, &Jw);
         if (!q) throw NumericalError("refinement: a corner left the valid domain of the model");
         const double sw = std::sqrt(w);
         ev[row] = sw * (q->x - view.points[j].x);
         ev[row + 1] = sw * (q->y - view.points[j].y);
-        for (int c = 0; c < m; ++c) Jav.block<2, 1>(row, c) = sw * Ja.col(L.free[c]);
+        for (int c = 0; c < m; ++c) {
+          const int idx = L.free[c];
+          if (idx >= L.warp_index()) Jav.block<2, 1>(row, c) = sw * Jw.col(idx - L.warp_index());
+          else Jav.block<2, 1>(row, c) = sw * Ja.col(idx);
+        }
         Jbv.middleRows<2>(row) = sw * Jb;
         row += 2;
       }
@@ -337,7 +363,8 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
       }
       cv::Matx33d K2 = K;
       std::unique_ptr<DistortionModel> model2 = model ? model->clone() : nullptr;
-      if (!apply_intrinsic_update(L, da, K2, model2.get())) {
+      BoardWarp warp2 = warp;
+      if (!apply_intrinsic_update(L, da, K2, model2.get(), warp2)) {
         lambda *= 10;
         continue;
       }
@@ -360,7 +387,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
       // Nothing left to gain (at the minimum to rounding): stop here instead of trying
       // ever larger damping, up to 40 cost evaluations that cannot succeed.
       if (predicted <= options.cost_tolerance * cost) break;
-      const auto c2 = reprojection_cost(board, obs, K2, model2.get(), poses2);
+      const auto c2 = reprojection_cost(board, obs, K2, model2.get(), poses2, warp2);
       if (c2 && *c2 <= cost) {
         const double decrease = cost - *c2;
         K = K2;
@@ -369,6 +396,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
           model->set_centre(model2->centre());
         }
         poses = poses2;
+        warp = warp2;
         step_rel = std::sqrt(step2 / std::max(scale2, 1e-300));
         accepted = true;
         lambda = std::max(lambda / 3.0, 1e-12);
@@ -387,6 +415,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
     if (res.converged) break;
   }
   res.final_cost = cost;
+  if (options.board_warp) *options.board_warp = warp;
   // Covariance of the free intrinsics: sigma^2 S^-1 with the undamped Schur complement.
   res.free_intrinsics = L.free;
   if (m > 0) {

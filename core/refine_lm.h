@@ -32,6 +32,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/board.h"
+#include "core/board_warp.h"
 #include "core/calibration.h"
 #include "core/distortion/differentiable.h"
 #include "core/distortion/model.h"
@@ -47,6 +48,11 @@ struct LmOptions {
   int max_iterations = 300;
   double cost_tolerance = 1e-14;   // stop when the relative decrease of J is below this
   double step_tolerance = 1e-14;   // ... or the relative step size is
+  // The board's bow (core/board_warp.h): when non-null the board points are bowed by it,
+  // and with refine_board_warp its kx, ky are refined too (in place; the last two entries
+  // of the intrinsic vector).
+  BoardWarp* board_warp = nullptr;
+  bool refine_board_warp = false;
 };
 
 struct LmResult {
@@ -67,20 +73,24 @@ struct LmResult {
 // `model` may be null (pin-hole). std::nullopt when the point is behind the camera or
 // outside the model's valid domain. Throws InputError if the model is not differentiable.
 // `near`, when given, is a pixel expected close to the projection (the detected corner):
-// models that invert iteratively start there (same result, fewer iterations).
-using IntrinsicsJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, 5 + kMaxDistortionParams + 2>;
+// models that invert iteratively start there (same result, fewer iterations). `warp`, when
+// given, bows P first (core/board_warp.h); d_q_d_warp (2x2) is then d q / d (kx, ky).
+using IntrinsicsJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, 5 + kMaxDistortionParams + 4>;
 std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const DistortionModel* model,
                                                   const Pose& pose, const cv::Point3d& P,
                                                   IntrinsicsJacobian* d_q_d_intrinsics,
                                                   Eigen::Matrix<double, 2, 6>* d_q_d_pose,
-                                                  const cv::Point2d* near = nullptr);
+                                                  const cv::Point2d* near = nullptr,
+                                                  const BoardWarp* warp = nullptr,
+                                                  Eigen::Matrix2d* d_q_d_warp = nullptr);
 
 // The pose after the local update (omega, delta_t).
 Pose apply_pose_update(const Pose& pose, const Eigen::Matrix<double, 6, 1>& delta);
 
 // J of eq. 9 for the current parameters (nullopt if some used point is not projectable).
 std::optional<double> reprojection_cost(const Board& board, const Observations& obs, const cv::Matx33d& K,
-                                        const DistortionModel* model, const std::vector<Pose>& poses);
+                                        const DistortionModel* model, const std::vector<Pose>& poses,
+                                        const BoardWarp& warp = {});
 
 // Refines K, *model and poses in place. Throws NumericalError when the start is not
 // projectable (a used corner behind the camera or outside the model's valid domain) or

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/board_warp.h"
 #include "core/error.h"
 #include "core/portable_random.h"
 
@@ -67,7 +68,12 @@ std::optional<Placed> project_board(const LensCamera& cam, const Board& board,
 std::optional<Placed> draw_pose(const SimulationSpec& spec, const LensCamera& cam,
                                 PortableRandom& rng, int ax, int ay) {
   const double W = spec.image_width, H = spec.image_height, m = spec.margin_px;
-  const Board& board = spec.board;
+  // the physical board: the nominal one bowed by spec.board_warp
+  Board board = spec.board;
+  BoardWarp warp = BoardWarp::for_board(spec.board);
+  warp.kx = spec.board_warp[0];
+  warp.ky = spec.board_warp[1];
+  for (auto& P : board.points) P = warp.apply(P);
 
   // Rotation R = Rot(axis (cos psi, sin psi, 0), tau) Rot_z(spin).
   const double tau = rng.uniform(spec.min_tilt_deg, spec.max_tilt_deg) * kDeg;

@@ -51,6 +51,8 @@ struct SimulationSpec {
   std::uint32_t seed = 1;
   double min_tilt_deg = 10, max_tilt_deg = 60;
   double margin_px = 5;               // noise-free corners this far inside the image
+  cv::Vec2d board_warp{0, 0};         // the physical board's bow kx, ky (core/board_warp.h),
+                                      // board units; `board` stays the nominal flat one
 
   cv::Matx33d K() const;
   LensCamera camera() const;

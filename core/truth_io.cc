@@ -115,6 +115,7 @@ std::string format_truth_yaml(const Simulation& sim, const std::string& generato
   fs << "object_points" << op << "noise_px" << s.noise_px << "outlier_fraction"
      << s.outlier_fraction << "min_tilt_deg" << s.min_tilt_deg << "max_tilt_deg" << s.max_tilt_deg
      << "margin_px" << s.margin_px;
+  if (s.board_warp != cv::Vec2d(0, 0)) fs << "board_warp" << std::vector<double>{s.board_warp[0], s.board_warp[1]};
   write_views(fs, "train_views", sim.train);
   write_views(fs, "test_views", sim.test);
   return fs.releaseAndGetString();

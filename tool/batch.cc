@@ -33,7 +33,7 @@ const char* kUsage =
     "directory's name) and DIR/summary.csv + DIR/summary.json (name, status, exit code, rms,\n"
     "test rms, fx fy cx cy, seconds, error). One camera's failure never stops the others.\n"
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
-    "--method --correction --refine --no-refine --model --cai-deg --focal --max-rms.\n"
+    "--method --correction --refine --no-refine --model --cai-deg --focal --max-rms --board-warp.\n"
     "Progress (done/total, failures, ETA) on stderr when it is a terminal and --quiet is not\n"
     "given; otherwise only the failed cameras are reported.\n"
     "Exit: 0 all cameras calibrated, 1 one or more failed, 2 bad usage.\n";
@@ -41,7 +41,8 @@ const char* kUsage =
 // calibrate flags that batch forwards unchanged, with their number of values.
 const std::vector<FlagSpec> kForwarded = {
     {"board"},  {"spacing"}, {"object-points"}, {"units"},   {"image-size"}, {"method"},
-    {"correction"}, {"refine", 0}, {"no-refine", 0}, {"model"}, {"cai-deg"}, {"focal"}, {"max-rms"}};
+    {"correction"}, {"refine", 0}, {"no-refine", 0}, {"model"}, {"cai-deg"}, {"focal"}, {"max-rms"},
+    {"board-warp", 0}};
 
 std::string name_of(const std::string& dir) {
   fs::path p(dir);

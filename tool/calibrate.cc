@@ -25,7 +25,8 @@ const char* kUsage =
     "                       --image-size WxH -o OUT.yaml\n"
     "                       [--method decoupled|zhang] [--correction projective|paper] [--refine|--no-refine]\n"
     "                       [--model rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8]\n"
-    "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--test-corners FILE] [--max-rms PX]\n"
+    "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp]\n"
+    "                       [--test-corners FILE] [--max-rms PX]\n"
     "                       [--cameramodel OUT.cameramodel] [--report OUT.json] [--plots DIR] [--quiet]\n"
     "\n"
     "Calibrates one camera from chessboard corners (corners.vnl, mrcal's format; several\n"
@@ -38,6 +39,9 @@ const char* kUsage =
     "      --model poly-r2-r4 (default) | poly-r2 | poly-r-r2 (Ma-Chen-Moore, analytic inverse) | opencv8.\n"
     "  --focal-weight W (decoupled, --correction projective; default 0 = off): the paper's\n"
     "      focal-length constraint J_FL as a regulariser of the correction (see decal correct).\n"
+    "  --board-warp: also estimates the board's bow in the final least squares (mrcal's\n"
+    "      calobject_warp: z = kx (1 - xn^2) + ky (1 - yn^2) across the corners), written as\n"
+    "      board_warp; for large or foam boards, which are never quite flat.\n"
     "Corners far beyond the robust noise level (5 sigma) are rejected and the fit repeated.\n"
     "--test-corners FILE: held-out views; each pose by PnP with the intrinsics fixed, the RMS\n"
     "      goes to test_reprojection_error.\n"
@@ -75,6 +79,7 @@ int run(const std::vector<std::string>& argv) {
     flags.push_back({f});
   flags.push_back({"refine", 0});
   flags.push_back({"no-refine", 0});
+  flags.push_back({"board-warp", 0});
   flags.push_back({"quiet", 0});
   const Args a("calibrate", argv, flags);
   a.require("corners");
@@ -94,6 +99,7 @@ int run(const std::vector<std::string>& argv) {
   opt.model = a.get_or("model", "");
   if (a.has("refine") && a.has("no-refine")) throw InputError("give --refine or --no-refine, not both");
   if (a.has("no-refine")) opt.refine = false;  // otherwise CalibrateOptions' default (on)
+  opt.board_warp = a.has("board-warp");
   opt.quiet = quiet;
   if (opt.method == "zhang")
     for (const char* f : {"correction", "refine", "no-refine", "cai-deg", "focal", "focal-weight"})

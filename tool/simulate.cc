@@ -17,14 +17,15 @@ const char* kUsage =
     "                      [--units U]) --out DIR\n"
     "                      [--fy PX] [--principal-point U,V] [--skew PX] [--distortion-center U,V]\n"
     "                      [--images N] [--test-images N] [--noise PX] [--outliers FRACTION]\n"
-    "                      [--seed N] [--tilt-range MIN,MAX]\n"
+    "                      [--seed N] [--tilt-range MIN,MAX] [--board-warp KX,KY]\n"
     "\n"
     "Simulates chessboard corners seen by a pin-hole camera K = [fx skew cx; 0 fy cy; 0 0 1]\n"
     "followed by a lens mapping (Ricolfe-Viala 2013 eq. 22-26: rectilinear f tan(t),\n"
     "stereographic 2f tan(t/2), equidistant f t, equisolid 2f sin(t/2), orthographic f sin(t))\n"
     "applied radially about the distortion centre, t the incidence angle. Board poses are\n"
     "random but seeded: tilt in --tilt-range (default 10,60 degrees) in varied directions,\n"
-    "boards over the whole image including its corners, every corner inside the image.\n"
+    "boards over the whole image including its corners, every corner inside the image;\n"
+    "--board-warp KX,KY bows the physical board (board units, mrcal's calobject_warp form).\n"
     "Writes DIR/corners.vnl (--images training views, default 15; Gaussian noise of --noise px\n"
     "per coordinate, default 0; a fraction --outliers of the corners moved by 5-50 px),\n"
     "DIR/test-corners.vnl (--test-images views, default 5, noise only; not written for 0) and\n"
@@ -44,7 +45,7 @@ int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   for (const char* f : {"lens", "fx", "fy", "image-size", "principal-point", "skew",
                         "distortion-center", "images", "test-images", "noise", "outliers", "seed",
-                        "tilt-range", "out"})
+                        "tilt-range", "board-warp", "out"})
     flags.push_back({f});
   const Args a("simulate", argv, flags);
   a.require("lens");
@@ -70,6 +71,10 @@ int run(const std::vector<std::string>& argv) {
   if (seed < 0 || seed > 4294967295L)
     throw InputError("--seed: '" + a.get("seed") + "' must be an integer in 0..4294967295");
   s.seed = static_cast<std::uint32_t>(seed);
+  if (a.has("board-warp")) {  // the board's bow, core/board_warp.h, in board units
+    const auto w = parse_list(a.get("board-warp"), 2, "--board-warp");
+    s.board_warp = cv::Vec2d(w[0], w[1]);
+  }
   if (a.has("tilt-range")) {
     const auto t = parse_list(a.get("tilt-range"), 2, "--tilt-range");
     s.min_tilt_deg = t[0];
