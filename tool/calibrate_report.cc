@@ -60,6 +60,7 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   o.num("opencv_fit_rms_px", cal.opencv_fit_rms_px).num("opencv_fit_max_px", cal.opencv_fit_max_px);
   o.num("avg_reprojection_error", cal.rms).num("used_points", cal.used_points);
   o.add("test_reprojection_error", cal.test_rms ? json_number(*cal.test_rms) : "null");
+  o.add("board_warp", cal.board_warp_refined ? json_array(std::vector<double>{cal.board_warp.kx, cal.board_warp.ky}) : "null");
   std::string views = "[";
   for (size_t v = 0; v < cal.poses.size(); ++v) {
     views += v ? ",\n    " : "\n    ";

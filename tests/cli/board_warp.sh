@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# --board-warp end to end: decal simulate bows the board (truth.yaml says by how much),
+# decal calibrate --board-warp recovers it into the YAML (loadable by cv::FileStorage) and
+# the report; it refuses --no-refine with one line and exit 2; without the flag there is
+# no board_warp key.
+set -euo pipefail
+DECAL=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+B=(--board 11x15 --spacing 19.8mm --image-size 640x480)
+"$DECAL" simulate --lens stereographic --fx 300 "${B[@]}" --images 15 --test-images 0 --noise 0.1 --seed 2 \
+  --board-warp 0.3,-0.5 --out "$T/sim" > /dev/null
+grep -q "^board_warp: \[ 2.9999999999999999e-01, -5.0000000000000000e-01 \]" "$T/sim/truth.yaml" ||
+  fail "truth.yaml lacks the bow: $(grep board_warp "$T/sim/truth.yaml")"
+"$DECAL" calibrate --quiet --corners "$T/sim/corners.vnl" "${B[@]}" --board-warp -o "$T/w.yaml" \
+  --report "$T/w.json" || fail "calibrate --board-warp failed"
+/usr/bin/python3 - "$T" <<'PYEOF' || exit 1
+import sys, json, cv2
+t = sys.argv[1]
+fs = cv2.FileStorage(t + '/w.yaml', cv2.FILE_STORAGE_READ)
+w = fs.getNode('board_warp').mat().ravel()
+assert abs(w[0] - 0.3) < 0.03 and abs(w[1] + 0.5) < 0.03, w
+assert fs.getNode('camera_matrix').mat().shape == (3, 3)
+r = json.load(open(t + '/w.json'))
+assert abs(r['board_warp'][0] - w[0]) < 1e-12 and abs(r['board_warp'][1] - w[1]) < 1e-12
+print('board bow recovered: %.4f %.4f mm (truth 0.3 -0.5)' % (w[0], w[1]))
+PYEOF
+"$DECAL" calibrate --quiet --corners "$T/sim/corners.vnl" "${B[@]}" -o "$T/flat.yaml"
+! grep -q "^board_warp" "$T/flat.yaml" || fail "board_warp written without --board-warp"
+set +e
+"$DECAL" calibrate --quiet --corners "$T/sim/corners.vnl" "${B[@]}" --board-warp --no-refine -o "$T/x.yaml" 2> "$T/err.txt"
+rc=$?
+set -e
+[ $rc -eq 2 ] || fail "--board-warp --no-refine: expected exit 2, got $rc"
+[ "$(wc -l < "$T/err.txt")" -eq 1 ] || fail "expected one stderr line: $(cat "$T/err.txt")"
+[ ! -e "$T/x.yaml" ] || fail "an output was written on bad input"
+echo OK
