@@ -110,14 +110,15 @@ ValidationResult run_validation(const ValidateOptions& opt) {
                       " observed cells have no difference (a model failed to unproject or project there)");
   r.pass = std::isfinite(r.observed.rms) && r.observed.rms <= opt.tolerance_px && !too_many_missing;
   // A bowed board is one cause of a difference that no lens model explains: mrcal fits the
-  // bow (by default), decal's models take the board as flat. Measured on samples/fisheye-jy:
-  // mrcal finds 0.46 mm; with the bow 1.55 px observed difference, board flat 0.27 px.
+  // bow (by default), decal only with --board-warp. Measured on samples/fisheye-jy: mrcal
+  // finds 0.47 mm; decal flat vs mrcal 1.57 px, both flat 0.27 px, both bowed 0.62 px.
   if (r.mrcal_calobject_warp_m && cv::norm(*r.mrcal_calobject_warp_m) > 1e-4) {
     char mm[32];
     std::snprintf(mm, sizeof mm, "%.2f", 1e3 * cv::norm(*r.mrcal_calobject_warp_m));
     r.notes.push_back(std::string("mrcal estimates the board bowed by ") + mm +
-                      " mm (calobject_warp); decal takes the board as flat: --mrcal-flat-board compares the lens "
-                      "models alone");
+                      " mm (calobject_warp): a calibration that takes the board as flat differs from it by that; "
+                      "decal calibrate --board-warp estimates the bow, --mrcal-flat-board compares the lens models "
+                      "alone");
   }
 
   if (opt.plots_dir) {
