@@ -308,7 +308,8 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
       for (int j = 0; j < board.size(); ++j) {
         const double w = view.weights[j];
         if (!(w > 0)) continue;
-        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &view.points[j], &warp, &Jw);
+        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &view.points[j], &warp,
+                               options.refine_board_warp ? &Jw : nullptr);
         if (!q) throw NumericalError("refinement: a corner left the valid domain of the model");
         const double sw = std::sqrt(w);
         ev[row] = sw * (q->x - view.points[j].x);
