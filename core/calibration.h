@@ -58,6 +58,8 @@ struct Calibration {
   // The board's bow (--board-warp; flat otherwise): project_board applies it.
   BoardWarp board_warp;
   bool board_warp_refined = false;
+  // 1-sigma uncertainty of fx, fy, cx, cy from the final least squares (px), when it ran.
+  std::optional<cv::Vec4d> sigma_fxfycxcy;
   std::vector<double> per_view_rms;
   std::vector<int> per_view_outliers;   // corners rejected as outliers per view (may be empty)
   std::vector<std::string> warnings;    // of the final solve; calibrate() prints them unless quiet

@@ -147,6 +147,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
     }
     LmResult jr = refine_lm(board, used, K, model.get(), poses, jo);
     cal.iterations = jr.iterations;
+    cal.sigma_fxfycxcy = intrinsic_sigmas(jr);
     cal.board_warp = warp;
     cal.board_warp_refined = options.board_warp;
   }

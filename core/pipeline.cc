@@ -45,6 +45,7 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
   }
   const LmResult r = refine_lm(board, obs, cal.K, model.get(), cal.poses, lo);
   cal.iterations = r.iterations;
+  cal.sigma_fxfycxcy = intrinsic_sigmas(r);
   cal.board_warp = warp;
   cal.board_warp_refined = board_warp;
   cal.distortion = std::shared_ptr<DistortionModel>(std::move(model));
@@ -83,6 +84,21 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
     throw InputError("--method: unknown '" + options.method + "' (expected decoupled or zhang)");
   }
   Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
+  // Garbage with a small RMS is still garbage: views that do not determine the camera (too
+  // few distinct board orientations: e.g. two of three boards parallel, at 1 px noise, gave
+  // fy = 6600 +- thousands, cx = -2344 at RMS 1.4 px) are refused on the uncertainty.
+  if (cal.sigma_fxfycxcy) {
+    const cv::Vec4d& s = *cal.sigma_fxfycxcy;
+    const bool bad = s[0] > 0.1 * cal.K(0, 0) || s[1] > 0.1 * cal.K(1, 1) || s[2] > 0.1 * image_size.width ||
+                     s[3] > 0.1 * image_size.height || !(cal.K(0, 0) > 0 && cal.K(1, 1) > 0);
+    if (bad) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "fx %.1f +- %.1f, fy %.1f +- %.1f, cx %.1f +- %.1f, cy %.1f +- %.1f px", cal.K(0, 0),
+                    s[0], cal.K(1, 1), s[1], cal.K(0, 2), s[2], cal.K(1, 2), s[3]);
+      throw NumericalError(std::string("the views do not determine the camera (") + buf +
+                           "): too few distinct board orientations, or boards too small in the image");
+    }
+  }
   cal.image_names.clear();
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   // The OpenCV 8-vector (exact copy or fitted over the observed region).

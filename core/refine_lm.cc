@@ -433,4 +433,14 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
   return res;
 }
 
+cv::Vec4d intrinsic_sigmas(const LmResult& res) {
+  cv::Vec4d s(NAN, NAN, NAN, NAN);
+  for (size_t i = 0; i < res.free_intrinsics.size(); ++i) {
+    const int idx = res.free_intrinsics[i];
+    if (idx < 4 && Eigen::Index(i) < res.intrinsics_covariance.rows())
+      s[idx] = std::sqrt(std::max(0.0, res.intrinsics_covariance(Eigen::Index(i), Eigen::Index(i))));
+  }
+  return s;
+}
+
 }  // namespace decal

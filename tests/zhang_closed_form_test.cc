@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/error.h"
+#include "core/pipeline.h"
 #include "core/zhang.h"
 #include "zhang_synthetic.h"
 
@@ -63,4 +64,21 @@ TEST_CASE("Zhang closed form rejects degenerate view sets and names the views", 
     for (size_t i = 3; i < s.obs.views[2].weights.size(); ++i) s.obs.views[2].weights[i] = 0;
     CHECK_THROWS_WITH(zhang_closed_form(s.board, s.obs), Catch::Contains("img2.png has 3 corners"));
   }
+}
+
+TEST_CASE("calibrate refuses views that do not determine the camera, on its uncertainty", "[zhang]") {
+  // Two of three boards parallel: at 0.1 px noise the closed form names them; at 1 px the
+  // noise hides the parallelism from it, and the refinement ended at fy = 6600, cx = -2344
+  // with RMS 1.4 px. The covariance of the final least squares catches it.
+  const auto s = pinhole_views({pose(0.3, 0.1, 0, 600), pose(0.3, 0.1, 0, 750), pose(-0.2, 0.35, 0.1, 600)}, 1.0);
+  CalibrateOptions o;
+  o.method = "zhang";
+  o.quiet = true;
+  CHECK_THROWS_WITH(calibrate(s.board, s.obs, {640, 480}, o), Catch::Contains("the views do not determine the camera"));
+  // five well-spread views at the same noise: accepted, with sigmas of a few pixels
+  const auto good = pinhole_views(test::synthetic_poses(5, 1), 1.0);
+  const Calibration c = calibrate(good.board, good.obs, {640, 480}, o);
+  REQUIRE(c.sigma_fxfycxcy);
+  CHECK((*c.sigma_fxfycxcy)[0] < 10);
+  CHECK(std::abs(c.K(0, 0) - 800) < 5 * (*c.sigma_fxfycxcy)[0] + 1);
 }

@@ -61,6 +61,9 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   o.num("avg_reprojection_error", cal.rms).num("used_points", cal.used_points);
   o.add("test_reprojection_error", cal.test_rms ? json_number(*cal.test_rms) : "null");
   o.add("board_warp", cal.board_warp_refined ? json_array(std::vector<double>{cal.board_warp.kx, cal.board_warp.ky}) : "null");
+  o.add("sigma_fx_fy_cx_cy", cal.sigma_fxfycxcy ? json_array(std::vector<double>(cal.sigma_fxfycxcy->val,
+                                                                                  cal.sigma_fxfycxcy->val + 4))
+                                                : "null");
   std::string views = "[";
   for (size_t v = 0; v < cal.poses.size(); ++v) {
     views += v ? ",\n    " : "\n    ";
