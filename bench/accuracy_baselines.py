@@ -18,6 +18,7 @@ Tools (each writes MODEL + POSES into SIMDIR/fits/, then one table row):
   decal-zhang     decal calibrate --method zhang
   decal-refine    decal calibrate --refine (the default since refinement is on by default)
   decal-norefine  decal calibrate --no-refine (the correction, fit and Zhang's pin-hole only)
+  decal-warp      decal calibrate --board-warp (the board's bow refined too)
 mrcal runs with its default outlier rejection, --skip-calobject-warp-solve (the simulated
 board is flat) and --focal = the truth's fx (only its initial guess). Frames of mrcal's
 solution are the training images in corners.vnl order (train-000, train-001, ...).
@@ -160,12 +161,13 @@ def main():
                 lm = "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=%d" % fov
                 model, poses, _ = fit_mrcal(truth, a.dir, train, out, lm, tool)
                 notes.append("mrcal-splined: " + lm)
-            elif tool in ("decal", "decal-zhang", "decal-refine", "decal-norefine"):
+            elif tool in ("decal", "decal-zhang", "decal-refine", "decal-norefine", "decal-warp"):
                 if not decal_works(a.decal):
                     print("| %s | not available: `decal calibrate` does not exist yet | | | | | | | | |" % tool)
                     continue
                 extra = {"decal": [], "decal-zhang": ["--method", "zhang"],
-                         "decal-refine": ["--refine"], "decal-norefine": ["--no-refine"]}[tool]
+                         "decal-refine": ["--refine"], "decal-norefine": ["--no-refine"],
+                         "decal-warp": ["--board-warp"]}[tool]
                 model, poses = fit_decal(a.decal, truth, a.dir, out, tool, extra)
             else:
                 raise RuntimeError("unknown tool " + tool)
