@@ -55,6 +55,23 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
   return cal;
 }
 
+// Garbage with a small RMS is still garbage: views that do not determine the camera (too
+// few distinct board orientations: e.g. two of three boards parallel, at 1 px noise, gave
+// fy = 6600 +- thousands, cx = -2344 at RMS 1.4 px) are refused on the final uncertainty:
+// a 1-sigma of fx or fy above 10 % of it, of cx or cy above 10 % of the image.
+void refuse_undetermined(const Calibration& cal, cv::Size image_size) {
+  if (!cal.sigma_fxfycxcy) return;
+  const cv::Vec4d& s = *cal.sigma_fxfycxcy;
+  const bool bad = s[0] > 0.1 * cal.K(0, 0) || s[1] > 0.1 * cal.K(1, 1) || s[2] > 0.1 * image_size.width ||
+                   s[3] > 0.1 * image_size.height || !(cal.K(0, 0) > 0 && cal.K(1, 1) > 0);
+  if (!bad) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "fx %.1f +- %.1f, fy %.1f +- %.1f, cx %.1f +- %.1f, cy %.1f +- %.1f px", cal.K(0, 0), s[0],
+                cal.K(1, 1), s[1], cal.K(0, 2), s[2], cal.K(1, 2), s[3]);
+  throw NumericalError(std::string("the views do not determine the camera (") + buf +
+                       "): too few distinct board orientations, or boards too small in the image");
+}
+
 }  // namespace
 
 Calibration calibrate(const Board& board, const Observations& obs, cv::Size image_size,
@@ -84,21 +101,7 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
     throw InputError("--method: unknown '" + options.method + "' (expected decoupled or zhang)");
   }
   Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
-  // Garbage with a small RMS is still garbage: views that do not determine the camera (too
-  // few distinct board orientations: e.g. two of three boards parallel, at 1 px noise, gave
-  // fy = 6600 +- thousands, cx = -2344 at RMS 1.4 px) are refused on the uncertainty.
-  if (cal.sigma_fxfycxcy) {
-    const cv::Vec4d& s = *cal.sigma_fxfycxcy;
-    const bool bad = s[0] > 0.1 * cal.K(0, 0) || s[1] > 0.1 * cal.K(1, 1) || s[2] > 0.1 * image_size.width ||
-                     s[3] > 0.1 * image_size.height || !(cal.K(0, 0) > 0 && cal.K(1, 1) > 0);
-    if (bad) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf, "fx %.1f +- %.1f, fy %.1f +- %.1f, cx %.1f +- %.1f, cy %.1f +- %.1f px", cal.K(0, 0),
-                    s[0], cal.K(1, 1), s[1], cal.K(0, 2), s[2], cal.K(1, 2), s[3]);
-      throw NumericalError(std::string("the views do not determine the camera (") + buf +
-                           "): too few distinct board orientations, or boards too small in the image");
-    }
-  }
+  refuse_undetermined(cal, image_size);
   cal.image_names.clear();
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   // The OpenCV 8-vector (exact copy or fitted over the observed region).

@@ -10,6 +10,7 @@
 #include "core/distortion/rational.h"
 #include "core/distortion_fit.h"
 #include "core/error.h"
+#include "core/ideal_errors.h"
 #include "core/simulate.h"
 
 using namespace decal;
@@ -261,15 +262,7 @@ TEST_CASE("projective correction recovers the ideal points of a noise-free stere
   ProjectiveOptions po;
   po.terms = 1;
   const ProjectiveCorrection pc = correct_projective(b, obs, {640, 480}, po);
-  double e2 = 0;
-  int n = 0;
-  for (size_t v = 0; v < obs.views.size(); ++v)
-    for (int i = 0; i < b.size(); ++i) {
-      const auto d = pc.corrected.views[v].points[i] - sim.train[v].ideal[i];
-      e2 += d.dot(d);
-      ++n;
-    }
-  CHECK(std::sqrt(e2 / n) < 0.05);
+  CHECK(ideal_errors(pc.corrected, sim).raw < 0.05);
   CHECK(pc.model->centre().x == Approx(295).margin(0.01));
   CHECK(pc.model->centre().y == Approx(267).margin(0.01));
   CHECK(pc.model->params()[0] == Approx(-1e6 / (4 * 750.0 * 750.0)).epsilon(1e-5));
@@ -282,15 +275,7 @@ TEST_CASE("projective correction at sigma 0.1 stays within 1.5 sigma of the idea
   const Board b = paper_board();
   const Observations obs = observations_of(sim.train, b);
   const ProjectiveCorrection pc = correct_projective(b, obs, {640, 480}, {});
-  double e2 = 0;
-  int n = 0;
-  for (size_t v = 0; v < obs.views.size(); ++v)
-    for (int i = 0; i < b.size(); ++i) {
-      const auto d = pc.corrected.views[v].points[i] - sim.train[v].ideal[i];
-      e2 += d.dot(d);
-      ++n;
-    }
-  CHECK(std::sqrt(e2 / n) < 0.15);
+  CHECK(ideal_errors(pc.corrected, sim).raw < 0.15);
   CHECK(pc.rms_px == Approx(0.1 * std::sqrt(2.0)).epsilon(0.1));  // 2-D noise RMS
 }
 
@@ -433,17 +418,9 @@ TEST_CASE("projective correction with the rational and poly families", "[decoupl
   const Board b = paper_board();
   Observations obs = observations_of(sim.train, b);
   obs.views.resize(6);  // the rational path iterates distort(): keep the test short
-  auto rms_vs_ideal = [&](const ProjectiveCorrection& pc) {
-    double e2 = 0;
-    int n = 0;
-    for (size_t v = 0; v < obs.views.size(); ++v)
-      for (int i = 0; i < b.size(); ++i) {
-        const auto d = pc.corrected.views[v].points[i] - sim.train[v].ideal[i];
-        e2 += d.dot(d);
-        ++n;
-      }
-    return std::sqrt(e2 / n);
-  };
+  Simulation kept = sim;  // the 6 views corrected
+  kept.train.resize(obs.views.size());
+  auto rms_vs_ideal = [&](const ProjectiveCorrection& pc) { return ideal_errors(pc.corrected, kept).raw; };
   ProjectiveOptions o;
   o.family = "rational";
   const ProjectiveCorrection rat = correct_projective(b, obs, {640, 480}, o);

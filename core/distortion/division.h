@@ -81,6 +81,10 @@ class DivisionModel : public DistortionModel, public DifferentiableDistortion {
   // Root of r / D(r^2/L^2) = ro by Newton from r inside [lo, hi] (bisection when a step
   // leaves the bracket), in place; false when not converged in max_iterations.
   bool newton_radius(double ro, double& r, double lo, double hi, int max_iterations) const;
+  // qd (a distorted point already found) with the distort Jacobians requested, by the
+  // implicit function theorem from undistort's at qd.
+  std::optional<cv::Point2d> with_distort_jacobians(const cv::Point2d& qd, Eigen::Matrix2d* d_out_d_in,
+                                                    Matrix2Xd* d_out_d_params, Eigen::Matrix2d* d_out_d_centre) const;
   std::vector<double> lambda_;
   double rmax_pixel_ = 0.0, rmax_normalized_ = 0.0;  // valid radius for L = 1000 and L = 1
   void update_valid_radius();
