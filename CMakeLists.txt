@@ -32,7 +32,7 @@ file(GLOB_RECURSE DECAL_CORE_SOURCES CONFIGURE_DEPENDS core/*.cc)
 add_library(decal_core SHARED ${DECAL_CORE_SOURCES})
 target_include_directories(decal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 # Not opencv_imgcodecs: Debian's pulls in GDAL and ~140 libraries (~0.08 s CPU at every
-# process start). Image files go through the module below, dlopen-ed by core/image_io.cc.
+# process start). Image files go through the module below, dlopen-ed by core/imaging/image_io.cc.
 target_link_libraries(decal_core PUBLIC opencv_core opencv_imgproc opencv_calib3d Eigen3::Eigen NLopt::nlopt
                       ${CMAKE_DL_LIBS})
 add_library(decal_imageio MODULE imageio/decal_imageio.cc)
@@ -73,7 +73,7 @@ endforeach()
 # tests/
 enable_testing()
 include(Catch)
-file(GLOB DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
+file(GLOB_RECURSE DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
 add_executable(decal_tests ${DECAL_TEST_SOURCES})
 target_include_directories(decal_tests PRIVATE tests)
 target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs Catch2::Catch2WithMain)

@@ -1,5 +1,5 @@
 // accuracy_eval: one row of the accuracy table (issue 5) for one calibrated model against the
-// simulator's truth (core/truth_io.h). Used by bench/accuracy.sh for every tool, so that every
+// simulator's truth (core/sim/truth_io.h). Used by bench/accuracy.sh for every tool, so that every
 // tool is scored by the same code.
 //
 //   accuracy_eval --truth truth.yaml --model MODEL --test-corners test-corners.vnl --label NAME
@@ -30,10 +30,10 @@
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
-#include "core/calibration_yaml.h"
-#include "core/corners_io.h"
+#include "core/io/calibration_yaml.h"
+#include "core/io/corners_io.h"
 #include "core/error.h"
-#include "core/truth_io.h"
+#include "core/sim/truth_io.h"
 #include "validate/projector.h"
 
 using namespace decal;

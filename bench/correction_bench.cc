@@ -1,6 +1,6 @@
-// correction_bench: accuracy and speed of the paper correction (core/correction_paper.h), with
-// the projective correction (core/correction_projective.h, default options) side by side, on
-// `decal simulate` data (core/simulate.h: 640x480, 11x15 board of 19.8 mm, principal point and
+// correction_bench: accuracy and speed of the paper correction (core/correction/paper.h), with
+// the projective correction (core/correction/projective.h, default options) side by side, on
+// `decal simulate` data (core/sim/simulate.h: 640x480, 11x15 board of 19.8 mm, principal point and
 // distortion centre at the image centre).
 //
 //   correction_bench accuracy [SEEDS [FOCAL_ROUNDS]]   markdown table, mean (max) over seeds
@@ -37,11 +37,11 @@
 
 #include <opencv2/core/utility.hpp>
 
-#include "core/correction_paper.h"
-#include "core/correction_projective.h"
+#include "core/correction/paper.h"
+#include "core/correction/projective.h"
 #include "core/error.h"
-#include "core/ideal_errors.h"
-#include "core/simulate.h"
+#include "core/sim/ideal_errors.h"
+#include "core/sim/simulate.h"
 
 using namespace decal;
 

@@ -11,7 +11,7 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include "core/line_locate.h"
+#include "core/pinhole/line_locate.h"
 
 using namespace decal;
 

@@ -17,7 +17,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "core/board.h"
-#include "core/corners_io.h"
+#include "core/io/corners_io.h"
 #include "core/error.h"
 
 namespace {

@@ -1,5 +1,5 @@
 // projective_correction_speed: CPU time of the projective correction
-// (core/correction_projective.h) on `decal simulate` data (stereographic f = 750, 640x480,
+// (core/correction/projective.h) on `decal simulate` data (stereographic f = 750, 640x480,
 // 11x15 board, sigma = 0.1 px, distortion centre 23 px from the principal point, seed 1)
 // with 15, 60 and 240 views: the default (BIC over 1-3 division coefficients, i.e. three
 // corrections) and one fixed coefficient count, to show the time is linear in the views.
@@ -10,8 +10,8 @@
 #include <ctime>
 #include <vector>
 
-#include "core/correction_projective.h"
-#include "core/simulate.h"
+#include "core/correction/projective.h"
+#include "core/sim/simulate.h"
 
 using namespace decal;
 

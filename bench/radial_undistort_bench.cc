@@ -14,8 +14,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 
-#include "core/calibration.h"
-#include "core/distortion/radial_poly.h"
+#include "core/camera/calibration.h"
+#include "core/camera/radial_poly.h"
 
 using namespace decal;
 

@@ -3,7 +3,7 @@
 // deepest at its centre,
 //     z(x, y) = kx (1 - xn^2) + ky (1 - yn^2),   xn, yn in [-1, 1] across the corners' extent,
 // a displacement along the board frame's z axis, in board units. Refined by `--board-warp`
-// (core/refine_lm.h); kx = ky = 0 is the flat board every other step assumes.
+// (core/solve/refine_lm.h); kx = ky = 0 is the flat board every other step assumes.
 #pragma once
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-// libFuzzer target: parse_corners_vnl (core/corners_io.h) on arbitrary bytes.
+// libFuzzer target: parse_corners_vnl (core/io/corners_io.h) on arbitrary bytes.
 // The parser may only answer with Observations or InputError; anything else (another
 // exception, a sanitizer report, a crash) is a finding.
 #include <cstddef>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "core/corners_io.h"
+#include "core/io/corners_io.h"
 #include "core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -15,11 +15,11 @@ mkdir -p "$OUT"
 # fuzzer main), then linked with each target.
 FLAGS=(-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
        -fno-sanitize-recover=undefined -I. $(pkg-config --cflags opencv4))
-CORE=(core/corners_io.cc core/board.cc core/atomic_file.cc)
+CORE=(core/io/corners_io.cc core/board.cc core/io/atomic_file.cc)
 objs=()
 for src in "${CORE[@]}"; do
   obj="$OUT/$(basename "${src%.cc}").o"
-  if [ ! -f "$obj" ] || [ "$src" -nt "$obj" ] || [ core/"$(basename "${src%.cc}").h" -nt "$obj" ]; then
+  if [ ! -f "$obj" ] || [ "$src" -nt "$obj" ] || [ "${src%.cc}.h" -nt "$obj" ]; then
     "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer-no-link -c "$src" -o "$obj"
   fi
   objs+=("$obj")

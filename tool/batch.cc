@@ -12,7 +12,7 @@
 #include <iostream>
 #include <set>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/batch_summary.h"

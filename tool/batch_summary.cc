@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/json.h"
+#include "core/io/json.h"
 
 namespace decal::tool {
 

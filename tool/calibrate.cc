@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <iostream>
 
-#include "core/atomic_file.h"
-#include "core/calibration_yaml.h"
-#include "core/cameramodel_io.h"
-#include "core/corners_io.h"
+#include "core/io/atomic_file.h"
+#include "core/io/calibration_yaml.h"
+#include "core/io/cameramodel_io.h"
+#include "core/io/corners_io.h"
 #include "core/error.h"
-#include "core/pipeline.h"
-#include "core/plots.h"
+#include "core/calibrate/calibrate.h"
+#include "core/imaging/plots.h"
 #include "tool/args.h"
 #include "tool/calibrate_report.h"
 #include "tool/command.h"
@@ -70,7 +70,7 @@ Observations read_all_corners(const std::vector<std::string>& files, const Board
   return all;
 }
 
-// --focal-weight is an addition to DESIGN.md's CLI contract (core/correction_projective.h J_FL).
+// --focal-weight is an addition to DESIGN.md's CLI contract (core/correction/projective.h J_FL).
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   flags.push_back({"corners", 1, true});

@@ -14,10 +14,10 @@
 //                   "objective_after", "iterations"} | null,
 //    "iterations", "seconds"}
 #pragma once
-#include "core/json.h"
+#include "core/io/json.h"
 #include <string>
 
-#include "core/calibration.h"
+#include "core/camera/calibration.h"
 
 namespace decal::tool {
 

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <iostream>
 
-#include "core/constraints.h"
-#include "core/correction_paper.h"
-#include "core/correction_projective.h"
-#include "core/corners_io.h"
-#include "core/atomic_file.h"
+#include "core/correction/constraints.h"
+#include "core/correction/paper.h"
+#include "core/correction/projective.h"
+#include "core/io/corners_io.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/command.h"
@@ -25,7 +25,7 @@ const char* kUsage =
     "Corrects the detected corners so that every view obeys perspective geometry (Ricolfe-Viala\n"
     "2013 §III) and writes them as corners.vnl (same images, same missing corners).\n"
     "  projective (default): a distortion map with a centre plus one homography per view; the\n"
-    "      corrected corners are H_v * p exactly (core/correction_projective.h).\n"
+    "      corrected corners are H_v * p exactly (core/correction/projective.h).\n"
     "  paper: the paper's method: corners of the central area (incidence < --cai-deg from the\n"
     "      focal length --focal, or estimated from vanishing points) are held, the others moved\n"
     "      to minimise J = J_CR + J_ST + J_VP + J_HL + J_FL (NLopt L-BFGS).\n"

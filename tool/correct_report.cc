@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "core/json.h"
+#include "core/io/json.h"
 #include <cstdio>
 #include <sstream>
 

@@ -3,13 +3,13 @@
 //   {"command": "correct", "correction": "paper"|"projective", "corners": FILE,
 //    "image_size": [W, H], "views": N, "corners_present": n,
 //    "cai_deg": ... (null for projective), "cai_radius_px": ..., "cai_points": ..., "moved_points": ...,
-//    "objective_before": TERMS, "objective_after": TERMS,     // core/constraints.h J per term
+//    "objective_before": TERMS, "objective_after": TERMS,     // core/correction/constraints.h J per term
 //    "iterations": ..., "seconds": ..., "warnings": [...],
 //    "degenerate_views": [names],                              // excluded from J_FL
 //    paper only:      "focal_px": [fx, fy], "focal_estimated": bool, "focal_history": [[fx, fy]...],
 //                     "focal_after": [fx, fy] | null, "stop_reason": "..."
 //    projective only: "projective": {"model": NAME, "objective_before": ..., "objective_after": ...,
-//                     "rms_px": ...}  (its own objective, core/correction_projective.h)
+//                     "rms_px": ...}  (its own objective, core/correction/projective.h)
 //   }
 //   TERMS = {"cross_ratio", "straight", "vanishing", "horizon", "focal", "total"} in px^2.
 #pragma once
@@ -19,8 +19,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/calibration.h"
-#include "core/constraints.h"
+#include "core/camera/calibration.h"
+#include "core/correction/constraints.h"
 
 namespace decal::tool {
 

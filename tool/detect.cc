@@ -1,8 +1,8 @@
 // decal detect BOARD IMAGE... -o corners.vnl
 #include <iostream>
 
-#include "core/corners_io.h"
-#include "core/detect.h"
+#include "core/io/corners_io.h"
+#include "core/imaging/detect.h"
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/command.h"

@@ -1,11 +1,11 @@
 // decal locate-line: one observed ground segment with known endpoints -> the robot's yaw and
-// X, Y correction (paper 2 section IV; core/line_locate.h). JSON on stdout.
+// X, Y correction (paper 2 section IV; core/pinhole/line_locate.h). JSON on stdout.
 #include <cmath>
 #include <cstdio>
 
-#include "core/calibration_yaml.h"
+#include "core/io/calibration_yaml.h"
 #include "core/error.h"
-#include "core/line_locate.h"
+#include "core/pinhole/line_locate.h"
 #include "tool/args.h"
 #include "tool/calibrate_report.h"
 #include "tool/command.h"

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "core/calibration_yaml.h"
+#include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/command.h"

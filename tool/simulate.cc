@@ -1,10 +1,10 @@
-// decal simulate: ground-truth synthetic corners (core/simulate.h) -> corners.vnl,
+// decal simulate: ground-truth synthetic corners (core/sim/simulate.h) -> corners.vnl,
 // test-corners.vnl, truth.yaml.
 #include <iostream>
 
 #include "core/error.h"
-#include "core/simulate.h"
-#include "core/simulate_output.h"
+#include "core/sim/simulate.h"
+#include "core/sim/simulate_output.h"
 #include "tool/args.h"
 #include "tool/command.h"
 

@@ -6,8 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/image_io.h"
-#include "core/atomic_file.h"
+#include "core/imaging/image_io.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
 
 namespace decal::validate {
@@ -110,7 +110,7 @@ void write_diff_heatmap(const std::string& path, const DiffGrid& d, const Observ
                 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
 
-  const std::vector<unsigned char> png = encode_png(canvas, path);  // core/image_io.h
+  const std::vector<unsigned char> png = encode_png(canvas, path);  // core/imaging/image_io.h
   write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 

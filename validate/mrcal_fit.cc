@@ -7,8 +7,8 @@
 #include <regex>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/corners_io.h"
+#include "core/io/atomic_file.h"
+#include "core/io/corners_io.h"
 #include "core/error.h"
 #include "validate/subprocess.h"
 

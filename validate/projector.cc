@@ -9,7 +9,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include "core/calibration_yaml.h"
+#include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "validate/mrcal_api.h"
 

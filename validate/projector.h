@@ -12,7 +12,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/calibration.h"
+#include "core/camera/calibration.h"
 
 namespace decal::validate {
 

@@ -1,7 +1,7 @@
 // JSON report and one-line summary of decal validate (keys: issue 6).
 #include <cmath>
 
-#include "core/json.h"
+#include "core/io/json.h"
 #include <cstdio>
 #include <sstream>
 

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "core/atomic_file.h"
-#include "core/corners_io.h"
+#include "core/io/atomic_file.h"
+#include "core/io/corners_io.h"
 #include "core/error.h"
 #include "validate/diff_plot.h"
 #include "validate/lensmodel_choice.h"

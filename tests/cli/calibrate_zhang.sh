@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # End-to-end: `decal calibrate --method zhang` on Zhang's MSR data (samples/zhang) for the
-# three radial models reproduces paper 2 Table II (same tolerances as tests/zhang_table2_test.cc:
+# three radial models reproduces paper 2 Table II (same tolerances as tests/pinhole/zhang_table2_test.cc:
 # J within 0.5 %, alpha beta u0 v0 within 0.2 px, gamma within 0.02, k within 2 %), writes the
 # report JSON, the gate --max-rms exits 1 after writing its outputs, and `decal map` round-trips.
 # Usage: bash calibrate_zhang.sh DECAL_BINARY SOURCE_DIR

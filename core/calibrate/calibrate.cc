@@ -1,0 +1,167 @@
+// calibrate(): method dispatch, outlier rejection around either method, and the fields of
+// Calibration every method shares (timing, names, OpenCV fit). The zhang branch is here;
+// the decoupled branch lives in core/calibrate/decoupled.cc (helper "decoupled").
+#include "core/calibrate/calibrate.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/calibrate/decoupled.h"
+#include "core/error.h"
+#include "core/calibrate/opencv_fit.h"
+#include "core/calibrate/outliers.h"
+#include "core/solve/refine_lm.h"
+#include "core/pinhole/zhang.h"
+
+namespace decal {
+
+namespace {
+
+const char* const kZhangModels[] = {"poly-r2-r4", "poly-r2", "poly-r-r2", "opencv8"};
+
+// Zhang 2000 with the chosen radial model (Normalized domain, centre 0):
+// closed form -> linear distortion guess -> LM on eq. 9 (skew included).
+Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
+                            const std::string& model_name, bool board_warp) {
+  auto model = make_distortion_model(model_name);
+  const ZhangInit init = zhang_closed_form(board, obs);
+  std::vector<int> free;
+  // opencv8: k4 k5 k6 would duplicate k1 k2 k3 at zero distortion; they start at 0.
+  const int n_linear = model_name == "opencv8" ? 5 : static_cast<int>(model->params().size());
+  for (int i = 0; i < n_linear; ++i) free.push_back(i);
+  model->set_params(linear_distortion_guess(board, obs, init, *model, free));
+  Calibration cal;
+  cal.K = init.K;
+  cal.poses = init.poses;
+  LmOptions lo;
+  BoardWarp warp = BoardWarp::for_board(board);
+  if (board_warp) {
+    lo.board_warp = &warp;
+    lo.refine_board_warp = true;
+  }
+  const LmResult r = refine_lm(board, obs, cal.K, model.get(), cal.poses, lo);
+  cal.iterations = r.iterations;
+  cal.sigma_fxfycxcy = intrinsic_sigmas(r);
+  cal.board_warp = warp;
+  cal.board_warp_refined = board_warp;
+  cal.distortion = std::shared_ptr<DistortionModel>(std::move(model));
+  cal.method = "zhang";
+  echo_inputs(cal, board, image_size);
+  fill_reprojection_stats(cal, board, obs);
+  return cal;
+}
+
+// Garbage with a small RMS is still garbage: views that do not determine the camera (too
+// few distinct board orientations: e.g. two of three boards parallel, at 1 px noise, gave
+// fy = 6600 +- thousands, cx = -2344 at RMS 1.4 px) are refused on the final uncertainty:
+// a 1-sigma of fx or fy above 10 % of it, of cx or cy above 10 % of the image.
+void refuse_undetermined(const Calibration& cal, cv::Size image_size) {
+  if (!cal.sigma_fxfycxcy) return;
+  const cv::Vec4d& s = *cal.sigma_fxfycxcy;
+  const bool bad = s[0] > 0.1 * cal.K(0, 0) || s[1] > 0.1 * cal.K(1, 1) || s[2] > 0.1 * image_size.width ||
+                   s[3] > 0.1 * image_size.height || !(cal.K(0, 0) > 0 && cal.K(1, 1) > 0);
+  if (!bad) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "fx %.1f +- %.1f, fy %.1f +- %.1f, cx %.1f +- %.1f, cy %.1f +- %.1f px", cal.K(0, 0), s[0],
+                cal.K(1, 1), s[1], cal.K(0, 2), s[2], cal.K(1, 2), s[3]);
+  throw NumericalError(std::string("the views do not determine the camera (") + buf +
+                       "): too few distinct board orientations, or boards too small in the image");
+}
+
+}  // namespace
+
+Calibration calibrate(const Board& board, const Observations& obs, cv::Size image_size,
+                      const CalibrateOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (image_size.width <= 0 || image_size.height <= 0) throw InputError("--image-size: must be positive");
+  std::function<Calibration(const Observations&)> solve;
+  if (options.method == "zhang") {
+    const std::string model = options.model.empty() ? "poly-r2-r4" : options.model;
+    bool ok = false;
+    for (const char* m : kZhangModels) ok |= model == m;
+    if (!ok)
+      throw InputError("--model " + model + " is not available with --method zhang (poly-r2-r4, poly-r2, poly-r-r2, opencv8)");
+    if (options.correction != "projective" && options.correction != "paper")
+      throw InputError("--correction: unknown '" + options.correction + "'");
+    solve = [&, model](const Observations& o) {
+      return calibrate_zhang(board, o, image_size, model, options.board_warp);
+    };
+  } else if (options.method == "decoupled") {
+    if (options.board_warp && !options.refine)
+      throw InputError("--board-warp is refined in the joint refinement: it cannot go with --no-refine");
+    // ---- decoupled branch (helper "decoupled", core/calibrate/decoupled.h) ----
+    CalibrateOptions inner = options;
+    inner.fit_opencv8 = false;  // fitted once below, not in every outlier round
+    solve = [&, inner](const Observations& o) { return calibrate_decoupled(board, o, image_size, inner); };
+  } else {
+    throw InputError("--method: unknown '" + options.method + "' (expected decoupled or zhang)");
+  }
+  Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
+  refuse_undetermined(cal, image_size);
+  cal.image_names.clear();
+  for (const auto& v : obs.views) cal.image_names.push_back(v.name);
+  // The OpenCV 8-vector (exact copy or fitted over the observed region).
+  const OpenCVFit fit = fit_opencv8(cal, obs);
+  cal.opencv8 = fit.coeffs;
+  cal.opencv_fit_rms_px = fit.rms_px;
+  cal.opencv_fit_max_px = fit.max_px;
+  if (!options.quiet)
+    for (const auto& w : cal.warnings) std::fprintf(stderr, "decal: warning: %s\n", w.c_str());
+  cal.calibration_time = local_time_text();
+  cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return cal;
+}
+
+double test_reprojection_rms(const Calibration& cal, const Board& board, const Observations& test) {
+  double total = 0;
+  long n_total = 0;
+  for (const auto& view : test.views) {
+    // Pose by PnP on the undistorted normalized points (identity K), then LM on the pixel
+    // reprojection error with K and the distortion fixed.
+    std::vector<cv::Point3d> P;
+    std::vector<cv::Point2d> x;
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const auto u = cal.unproject(view.points[j]);
+      if (!u) continue;
+      P.push_back(board.points[j]);
+      x.push_back(*u);
+    }
+    if (P.size() < 4)
+      throw NumericalError("test view " + view.name + ": fewer than 4 corners can be undistorted");
+    cv::Vec3d rvec, tvec;
+    if (!cv::solvePnP(P, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE) &&
+        !cv::solvePnP(P, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
+      throw NumericalError("test view " + view.name + ": PnP failed");
+    std::vector<Pose> pose{Pose{rvec, tvec}};
+    Observations one;
+    one.width = test.width;
+    one.height = test.height;
+    one.views = {view};
+    cv::Matx33d K = cal.K;
+    std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
+    LmOptions o;
+    o.fix_intrinsics = true;
+    BoardWarp warp = cal.board_warp;  // the same board
+    o.board_warp = &warp;
+    refine_lm(board, one, K, model.get(), pose, o);
+    Calibration c2 = cal;
+    c2.poses = pose;
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const auto q = c2.project_board(pose[0], board.points[j]);
+      if (!q) throw NumericalError("test view " + view.name + ": a corner does not project");
+      const cv::Point2d e = *q - view.points[j];
+      total += e.dot(e);
+      ++n_total;
+    }
+  }
+  if (n_total == 0) throw InputError("test corners: no corner to evaluate");
+  return std::sqrt(total / n_total);
+}
+
+}  // namespace decal

@@ -1,0 +1,176 @@
+#include "core/calibrate/decoupled.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/correction/paper.h"
+#include "core/correction/projective.h"
+#include "core/camera/rational.h"
+#include "core/solve/distortion_fit.h"
+#include "core/error.h"
+#include "core/calibrate/opencv_fit.h"
+#include "core/solve/refine_lm.h"
+#include "core/pinhole/zhang.h"
+
+namespace decal {
+
+std::string default_decoupled_model() { return "division"; }
+
+namespace {
+
+bool is_rational(const DistortionModel& m) { return dynamic_cast<const RationalModel*>(&m) != nullptr; }
+
+}  // namespace
+
+Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv::Size image_size,
+                                const CalibrateOptions& options, DecoupledExtras* extras) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DecoupledExtras local;
+  DecoupledExtras& ex = extras ? *extras : local;
+  if (obs.views.size() < 3) throw NumericalError("decoupled calibration needs at least 3 views");
+
+  // 1. Correction.
+  Calibration cal;
+  cv::Point2d centre((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  std::shared_ptr<DistortionModel> correction_model;
+  if (options.correction == "projective") {
+    ProjectiveOptions po;
+    po.quiet = options.quiet;
+    po.focal_weight = options.focal_weight;
+    ProjectiveCorrection pc = correct_projective(board, obs, image_size, po);
+    for (const auto& w : pc.warnings) ex.warnings.push_back(w);
+    ex.corrected = pc.corrected;
+    correction_model = pc.model;
+    centre = pc.model->centre();
+    cal.correction = pc.stats;
+  } else if (options.correction == "paper") {
+    PaperCorrectionOptions po;
+    po.cai_deg = options.cai_deg;
+    po.focal_px = options.focal_px;
+    PaperCorrection pc = correct_paper(board, obs, image_size, po);
+    ex.corrected = pc.corrected;
+    for (const auto& w : pc.warnings) ex.warnings.push_back(w);
+    cal.correction = pc.stats;
+  } else {
+    throw InputError("unknown --correction '" + options.correction + "' (expected projective or paper)");
+  }
+  ex.correction_model = correction_model;
+  // The corners the correction could not place (projective: beyond the map's reach, e.g.
+  // incidence near 90 deg) are left out of every later step.
+  Observations used = obs;
+  int excluded = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int i = 0; i < board.size(); ++i)
+      if (obs.views[v].present(i) && !(ex.corrected.views[v].weights[i] > 0)) {
+        used.views[v].weights[i] = 0.0;
+        ++excluded;
+      }
+  for (size_t v = 0; v < used.views.size(); ++v) {
+    int rows_seen = 0, cols_seen = 0;
+    std::vector<int> per_row(board.height, 0), per_col(board.width, 0);
+    for (int i = 0; i < board.size(); ++i)
+      if (used.views[v].present(i)) { ++per_row[i / board.width]; ++per_col[i % board.width]; }
+    for (int n : per_row) rows_seen += n > 0;
+    for (int n : per_col) cols_seen += n > 0;
+    if (used.views[v].count_present() < 8 || rows_seen < 2 || cols_seen < 2)
+      throw NumericalError("view '" + used.views[v].name + "': only " + std::to_string(used.views[v].count_present()) +
+                           " of its corners can be placed by the distortion map (incidence near 90 deg); "
+                           "remove this view");
+  }
+  if (excluded)
+    ex.warnings.push_back(std::to_string(excluded) +
+                          " corners left out: the distortion map cannot place them (incidence near 90 deg)");
+
+  // 2. Distortion model fit q_d -> q_o.
+  const std::string model_name = options.model.empty() ? default_decoupled_model() : options.model;
+  if (model_name == "opencv8")
+    throw InputError("--model opencv8 is a Normalized-domain model: use --method zhang (the decoupled method "
+                     "always writes an opencv8 fit in distortion_coefficients)");
+  std::unique_ptr<DistortionModel> start =
+      make_distortion_model(model_name, {}, DistortionModel::Domain::Pixel, centre);
+  // A division fit starts from the correction's own map, with as many coefficients as the
+  // correction's BIC choice kept (division.h: 1 to 3).
+  std::vector<int> fixed;
+  if (correction_model && correction_model->name() == start->name() &&
+      start->accepts_param_count(correction_model->params().size()))
+    start->set_params(correction_model->params());
+  std::vector<cv::Point2d> q_d, q_o;
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int i = 0; i < board.size(); ++i)
+      if (used.views[v].present(i)) {
+        q_d.push_back(used.views[v].points[i]);
+        q_o.push_back(ex.corrected.views[v].points[i]);
+      }
+  DistortionFitOptions fo;
+  fo.fit_centre = !is_rational(*start);
+  fo.fixed_params = fixed;
+  DistortionFitResult fit = fit_distortion(*start, q_d, q_o, image_size, fo);
+  if (!fit.warning.empty()) ex.warnings.push_back(fit.warning);
+  ex.fit_rms_px = fit.rms_px;
+  ex.fit_max_px = fit.max_px;
+
+  // 3. Zhang's pin-hole on the corrected points, zero skew, then LM on q_o alone.
+  ZhangInit zi = zhang_closed_form(board, ex.corrected);
+  cv::Matx33d K = zi.K;
+  K(0, 1) = 0.0;
+  std::vector<Pose> poses = zi.poses;
+  for (size_t v = 0; v < poses.size(); ++v) poses[v] = pose_from_homography(K, zi.homographies[v]);
+  LmOptions pin;
+  pin.fix_skew = true;
+  LmResult pr = refine_lm(board, ex.corrected, K, nullptr, poses, pin);
+  ex.pinhole_rms_px = std::sqrt(pr.final_cost / std::max(1, int(q_d.size())));
+  cal.iterations = pr.iterations;
+
+  // 4. Optional joint refinement on the detected points.
+  std::shared_ptr<DistortionModel> model = fit.model;
+  if (options.refine) {
+    LmOptions jo;
+    jo.fix_skew = true;
+    if (is_rational(*model)) {
+      // A joint refinement of A is ill-posed: besides the centre (a gauge of A) and A's
+      // linear/projective part (absorbed by K and a common rotation of the poses), A's
+      // quadratic terms alias with the second-order terms of that rotation homography, so
+      // the principal point drifts (measured: |dc| 0.4 -> 4 px at f = 750, sigma = 0.1).
+      // The rational map therefore stays as fitted; K and the poses are refined through it.
+      jo.refine_centre = false;
+      jo.fixed_params.resize(18);
+      for (int k = 0; k < 18; ++k) jo.fixed_params[k] = k;
+    } else {
+      jo.refine_centre = true;
+      jo.fixed_params = fixed;
+    }
+    BoardWarp warp = BoardWarp::for_board(board);
+    if (options.board_warp) {
+      jo.board_warp = &warp;
+      jo.refine_board_warp = true;
+    }
+    LmResult jr = refine_lm(board, used, K, model.get(), poses, jo);
+    cal.iterations = jr.iterations;
+    cal.sigma_fxfycxcy = intrinsic_sigmas(jr);
+    cal.board_warp = warp;
+    cal.board_warp_refined = options.board_warp;
+  }
+
+  // 5. Fill the calibration; reprojection error eq. 36.
+  echo_inputs(cal, board, image_size);
+  cal.method = "decoupled";
+  cal.K = K;
+  cal.distortion = model;
+  cal.poses = poses;
+  for (const auto& v : obs.views) cal.image_names.push_back(v.name);
+  fill_reprojection_stats(cal, board, used);  // eq. 36
+
+  // 6. OpenCV 8-coefficient fit over the observed region (core/calibrate/opencv_fit.h).
+  if (options.fit_opencv8) {
+    const OpenCVFit ocv = fit_opencv8(cal, used);
+    cal.opencv8 = ocv.coeffs;
+    cal.opencv_fit_rms_px = ocv.rms_px;
+    cal.opencv_fit_max_px = ocv.max_px;
+  }
+  cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  cal.warnings = ex.warnings;  // printed once by calibrate(), not once per outlier round
+  return cal;
+}
+
+}  // namespace decal

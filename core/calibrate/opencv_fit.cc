@@ -1,0 +1,175 @@
+#include "core/calibrate/opencv_fit.h"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+#include "core/camera/opencv8.h"
+#include "core/error.h"
+
+namespace decal {
+
+namespace {
+constexpr int kGrid = 41;
+
+// Residuals K * opencv8(x) - q in pixels for every sample; nullopt if one is invalid.
+std::optional<Eigen::VectorXd> residuals(const cv::Matx33d& K, const OpenCV8Model& m,
+                                         const std::vector<FitSample>& s) {
+  Eigen::VectorXd r(2 * s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    const auto d = m.distort(s[i].ray);
+    if (!d) return std::nullopt;
+    const cv::Point2d q = apply_K(K, *d);
+    r[2 * i] = q.x - s[i].pixel.x;
+    r[2 * i + 1] = q.y - s[i].pixel.y;
+  }
+  return r;
+}
+
+void fill_figures(const cv::Matx33d& K, const OpenCV8Model& m, const std::vector<FitSample>& s, OpenCVFit& fit) {
+  const auto r = residuals(K, m, s);
+  if (!r) throw NumericalError("opencv8 fit: the fitted coefficients are not valid over the observed region");
+  double sum = 0, mx = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double e2 = (*r)[2 * i] * (*r)[2 * i] + (*r)[2 * i + 1] * (*r)[2 * i + 1];
+    sum += e2;
+    mx = std::max(mx, std::sqrt(e2));
+  }
+  fit.rms_px = std::sqrt(sum / s.size());
+  fit.max_px = mx;
+  fit.samples = static_cast<int>(s.size());
+}
+}  // namespace
+
+std::vector<FitSample> opencv_fit_samples(const Calibration& cal, const Observations& obs, int stride) {
+  std::vector<cv::Point2f> pts;
+  for (const auto& v : obs.views)
+    for (size_t i = 0; i < v.points.size(); ++i)
+      if (v.present(static_cast<int>(i))) pts.emplace_back(static_cast<float>(v.points[i].x), static_cast<float>(v.points[i].y));
+  std::vector<FitSample> out;
+  if (pts.size() < 3) return out;
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(pts, hull);
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& p : hull) x0 = std::min(x0, double(p.x)), y0 = std::min(y0, double(p.y)), x1 = std::max(x1, double(p.x)), y1 = std::max(y1, double(p.y));
+  std::vector<cv::Point2d> cand;
+  for (int j = 0; j < kGrid; j += stride)
+    for (int i = 0; i < kGrid; i += stride) {
+      const cv::Point2d q(x0 + (x1 - x0) * i / (kGrid - 1), y0 + (y1 - y0) * j / (kGrid - 1));
+      if (cv::pointPolygonTest(hull, cv::Point2f(float(q.x), float(q.y)), false) >= 0) cand.push_back(q);
+    }
+  for (const auto& p : hull) cand.emplace_back(p.x, p.y);
+  for (const auto& q : cand) {
+    const auto x = cal.unproject(q);
+    if (x && std::isfinite(x->x) && std::isfinite(x->y)) out.push_back({q, *x});
+  }
+  return out;
+}
+
+OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
+  OpenCVFit fit;
+  cv::Matx33d K0 = cal.K;  // what OpenCV uses of camera_matrix: no skew
+  K0(0, 1) = 0.0;
+  const auto every = opencv_fit_samples(cal, obs);
+  if (every.empty()) throw NumericalError("opencv8 fit: no usable sample in the observed region");
+  // The fit runs on the 21 x 21 sub-grid and the hull (~400 samples for 8 smooth
+  // coefficients, a quarter of the time; measured on a 110 deg fisheye: RMS over all
+  // samples 0.0297 instead of 0.0287 px, max 0.16 instead of 0.23 px), the figures on all.
+  const auto s = opencv_fit_samples(cal, obs, 2);
+  OpenCV8Model m;
+  const DistortionModel* d = cal.distortion.get();
+  const bool normalized_at_0 = d && d->domain() == DistortionModel::Domain::Normalized && d->centre() == cv::Point2d(0, 0);
+  if (!d) {
+    fit.exact = true;
+  } else if (d->name() == "opencv8") {
+    m.set_params(d->params());
+    fit.exact = true;
+  } else if (normalized_at_0 && (d->name() == "poly-r2" || d->name() == "poly-r2-r4")) {
+    std::vector<double> c(8, 0.0);
+    c[0] = d->params()[0];
+    if (d->params().size() > 1) c[1] = d->params()[1];
+    m.set_params(c);
+    fit.exact = true;
+  }
+  if (fit.exact) {
+    fit.coeffs = m.params();
+    fill_figures(K0, m, every, fit);
+    return fit;
+  }
+  Eigen::Matrix2d Kl;
+  Kl << K0(0, 0), 0, 0, K0(1, 1);
+  // Normal equations of the pixel residuals over the free coefficients.
+  auto build = [&](const OpenCV8Model& cur, const std::vector<int>& free, Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtr) {
+    const int n = static_cast<int>(free.size());
+    JtJ = Eigen::MatrixXd::Zero(n, n);
+    Jtr = Eigen::VectorXd::Zero(n);
+    for (const auto& smp : s) {
+      Matrix2Xd Jk;
+      const auto dd = cur.distort_with_jacobians(smp.ray, nullptr, &Jk, nullptr);
+      if (!dd) return false;
+      const cv::Point2d q = apply_K(K0, *dd);
+      const Eigen::Vector2d r(q.x - smp.pixel.x, q.y - smp.pixel.y);
+      Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, 8> J(2, n);
+      for (int c = 0; c < n; ++c) J.col(c) = Kl * Jk.col(free[c]);
+      JtJ += J.transpose() * J;
+      Jtr += J.transpose() * r;
+    }
+    return true;
+  };
+  // Linear start: k1 k2 p1 p2 k3 with k4 = k5 = k6 = 0 (distort is linear in them there).
+  {
+    Eigen::MatrixXd A;
+    Eigen::VectorXd b;
+    const std::vector<int> lin = {0, 1, 2, 3, 4};
+    build(m, lin, A, b);
+    const Eigen::VectorXd dk = A.ldlt().solve(-b);
+    std::vector<double> c(8, 0.0);
+    for (int i = 0; i < 5; ++i) c[lin[i]] = std::isfinite(dk[i]) ? dk[i] : 0.0;
+    m.set_params(c);
+  }
+  // LM on all 8.
+  const std::vector<int> all = {0, 1, 2, 3, 4, 5, 6, 7};
+  auto cost_of = [&](const OpenCV8Model& cur) {
+    const auto r = residuals(K0, cur, s);
+    return r ? r->squaredNorm() : std::numeric_limits<double>::infinity();
+  };
+  double cost = cost_of(m);
+  double lambda = 1e-3;
+  for (int it = 0; it < 200; ++it) {
+    Eigen::MatrixXd A;
+    Eigen::VectorXd b;
+    if (!build(m, all, A, b)) break;
+    bool accepted = false;
+    for (int t = 0; t < 30 && !accepted; ++t) {
+      Eigen::MatrixXd Ad = A;
+      for (int i = 0; i < 8; ++i) Ad(i, i) += lambda * std::max(A(i, i), 1e-12);
+      const Eigen::VectorXd dk = Ad.ldlt().solve(-b);
+      if (!dk.allFinite()) {
+        lambda *= 10;
+        continue;
+      }
+      std::vector<double> c = m.params();
+      for (int i = 0; i < 8; ++i) c[i] += dk[i];
+      OpenCV8Model trial;
+      trial.set_params(c);
+      const double tc = cost_of(trial);
+      if (tc <= cost) {
+        const double dec = cost - tc;
+        m = trial;
+        cost = tc;
+        lambda = std::max(lambda / 3, 1e-12);
+        accepted = true;
+        if (dec <= 1e-14 * cost || dk.norm() <= 1e-14) it = 1 << 20;
+      } else {
+        lambda *= 4;
+      }
+    }
+    if (!accepted) break;
+  }
+  fit.coeffs = m.params();
+  fill_figures(K0, m, every, fit);
+  return fit;
+}
+
+}  // namespace decal

@@ -1,0 +1,100 @@
+// The result of a calibration, as written to YAML (DESIGN.md "Output YAML").
+//
+// Projection of a camera-frame point X (board -> camera by the view's pose):
+//   x = (X/Z, Y/Z)
+//   Normalized-domain distortion: q = K * distort(x)
+//   Pixel-domain distortion:      q = distort(K * x)
+// with K = [fx skew cx; 0 fy cy; 0 0 1]. Pixel (0,0) is the centre of the top-left pixel.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/board.h"
+#include "core/board_warp.h"
+#include "core/camera/model.h"
+#include "core/observations.h"
+
+namespace decal {
+
+struct Pose {          // cam_from_board, OpenCV convention
+  cv::Vec3d rvec{0, 0, 0};
+  cv::Vec3d tvec{0, 0, 0};
+};
+
+struct CorrectionStats {  // the decoupled method's point correction
+  std::string kind;       // "projective" | "paper"
+  double cai_radius_px = 0;
+  int cai_points = 0;
+  int moved_points = 0;
+  double objective_before = 0;
+  double objective_after = 0;
+  int iterations = 0;
+};
+
+struct Calibration {
+  // Inputs echoed into the file
+  int image_width = 0, image_height = 0;
+  int board_width = 0, board_height = 0;
+  double square_size = 0;          // board spacing in length_unit (0 if from a points file)
+  std::string length_unit = "mm";
+  std::string method;              // "decoupled" | "zhang"
+  std::string calibration_time;    // local time text; the only non-deterministic key
+
+  // Camera
+  cv::Matx33d K = cv::Matx33d::eye();             // K(0,1) is the skew
+  std::shared_ptr<DistortionModel> distortion;     // native model (may be null = none)
+
+  // OpenCV's 8-coefficient model (k1 k2 p1 p2 k3 k4 k5 k6) fitted to the native one
+  std::vector<double> opencv8 = std::vector<double>(8, 0.0);
+  double opencv_fit_rms_px = 0, opencv_fit_max_px = 0;
+
+  // Per view
+  std::vector<std::string> image_names;
+  std::vector<Pose> poses;
+  // The board's bow (--board-warp; flat otherwise): project_board applies it.
+  BoardWarp board_warp;
+  bool board_warp_refined = false;
+  // 1-sigma uncertainty of fx, fy, cx, cy from the final least squares (px), when it ran.
+  std::optional<cv::Vec4d> sigma_fxfycxcy;
+  std::vector<double> per_view_rms;
+  std::vector<int> per_view_outliers;   // corners rejected as outliers per view (may be empty)
+  std::vector<std::string> warnings;    // of the final solve; calibrate() prints them unless quiet
+
+  double rms = 0;                       // sqrt(sum |e|^2 / N) over all used corners
+  int used_points = 0;
+  std::optional<double> test_rms;       // when test corners were given
+  std::optional<CorrectionStats> correction;
+  int iterations = 0;                   // of the final optimiser
+  double seconds = 0;                   // wall time of the calibration
+
+  // Projection with the native model. nullopt where the model is not valid.
+  std::optional<cv::Point2d> project(const cv::Point3d& X_cam) const;
+  // Pixel -> normalized ideal coordinates (X/Z, Y/Z). nullopt outside the valid domain.
+  std::optional<cv::Point2d> unproject(const cv::Point2d& q) const;
+  // Project board point through view pose.
+  std::optional<cv::Point2d> project_board(const Pose& pose, const cv::Point3d& P) const;
+  // project_board of every point, one rotation matrix for all.
+  std::vector<std::optional<cv::Point2d>> project_board_points(const Pose& pose,
+                                                               const std::vector<cv::Point3d>& P) const;
+};
+
+// Per-view and overall RMS of the unweighted 2-D reprojection residuals over the present
+// corners of `obs` (avg_reprojection_error = sqrt(sum |e|^2 / N), DESIGN.md; paper 1 eq. 36).
+// Throws NumericalError naming the view when a corner does not project.
+void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs);
+
+// Copies the inputs the YAML echoes (image size, board size, spacing, unit) into `cal`.
+void echo_inputs(Calibration& cal, const Board& board, cv::Size image_size);
+
+// Local time as OpenCV's calibration sample writes it ("Sun Dec 13 14:30:00 2026").
+std::string local_time_text();
+
+// Pixel <-> normalized with K (skew included).
+cv::Point2d apply_K(const cv::Matx33d& K, const cv::Point2d& x);
+cv::Point2d apply_K_inverse(const cv::Matx33d& K, const cv::Point2d& q);
+
+}  // namespace decal

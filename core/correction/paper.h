@@ -1,0 +1,133 @@
+// The paper's point correction (`--correction paper`; Ricolfe-Viala et al. 2013, seed 1,
+// §III-E..G), taken literally:
+//
+//  1. focal length: the one given, or the vanishing-point estimate of eq. 19-20
+//     (principal point at the image centre, no skew; two focal lengths, or one, fx = fy, when
+//     the two-parameter fit gives a non-positive 1/f^2) on the detected corners inside a
+//     central disc (0.3 x the image half-diagonal, widened to 0.45, 0.6, 1 until >= 3
+//     orthogonal pairs are usable): the least distorted corners, the CAI idea before f is known
+//     (measured on 640x480 stereographic f = 250 px: all corners give 390/530 px, the central
+//     ones 245-260 px; 5 seeds: 251-253 px; equidistant f = 200: 200; equisolid f = 320: 314;
+//     stereographic f = 750: 734-749). Optionally (focal_rounds > 1) steps 2-3 are run in
+//     rounds (the paper recomputes fx, fy inside J_FL, §III-G): a loose correction (ftol
+//     focal_round_ftol) with the current estimate, then the estimate from all the corrected
+//     points, until it changes by less than focal_rtol or focal_rounds - 1 rounds were run;
+//     then the final correction with the last estimate (the CAI re-selected each round, its
+//     corners the detected ones, the others starting from the previous round's result). Off by
+//     default: where the CAI covers nearly everything (f = 750) nothing moves and the
+//     re-estimate brings back the all-corners bias (780 px);
+//  2. central area of the image (CAI, §III-F): a present corner q with incidence angle
+//       theta = atan( sqrt( ((u - cu)/fx)^2 + ((v - cv)/fy)^2 ) ) < cai_deg
+//     (c = image centre) is held fixed; cai_radius_px = sqrt(fx fy) tan(cai_deg);
+//  3. every other present corner is moved to minimise (eq. 28)
+//       J = J_CR + J_ST + J_VP + J_HL + J_FL        (core/correction/constraints.h: terms, weights)
+//     starting from the detected points, with NLopt LD_LBFGS and the analytic gradient (the
+//     paper uses Levenberg-Marquardt; L-BFGS because there are thousands of unknowns and J is a
+//     smooth scalar with an analytic gradient). J_CR, J_ST, J_VP, J_HL are sums over views;
+//     J_FL couples the views only through phi = (s^2/fx^2, s^2/fy^2), its least-squares fit
+//     (eq. 20) over all views: J(x) = min_phi sum_v J_v(x_v; phi). So J is minimised
+//     block-coordinate, linear in the number of views: with phi held, each view's J_v(x_v; phi)
+//     is minimised alone (ProjectiveConstraints::evaluate_view, O(corners of one view) per
+//     evaluation); then phi is updated, in rounds until a round lowers J by less than
+//     coupling_ftol (relative) or coupling_rounds were run. This is the paper's loop (§III-G:
+//     lines, vanishing points, horizons and focal lengths computed from the points, then the
+//     points corrected, repeated). Round 1 holds phi at the focal length of step 1 (the fit to
+//     the detected points is far off: their outer lines are bent); then phi <- its fit to the
+//     corrected points, accelerated by a secant (Anderson(1)) step on the residual fit - phi,
+//     because the plain update crawls: the views follow phi, so the fit moves a little each
+//     round (measured: 9x7 board, f = 300, 4 views, the per-view result 2.28 px RMS from the
+//     joint minimum after 2 plain rounds, 1.29 after 20; with the secant step 0.99 after 5). A
+//     secant step that raises J is undone (the plain fit from the last points instead), so
+//     after round 1 J never rises, and a fixed point (phi = its fit, every view stationary) is
+//     a stationary point of the paper's J (envelope theorem on phi): with tight tolerances the
+//     result is the joint minimum (tests/correction/paper_test.cc: 2e-4 px RMS apart).
+//     Measured (bench/correction_bench.cc speed: stereographic f = 250, sigma 0.1, seed 1,
+//     estimated focal, one core, 3 runs on a shared machine): 15 / 60 / 240 views in
+//     0.31-0.44 / 0.92-1.26 / 3.3-3.9 s, 5 rounds, 531 / 481 / 451 evaluations per view
+//     (one L-BFGS over all views at once: 0.15-0.17 / 1.1-1.2 / 5.6-5.9 s, 351 / 657 / 716
+//     evaluations of the whole J, growing with the views). coupling_ftol = 1e-2 stops after 2
+//     rounds (15 views 0.17 s) but 2.3 px RMS from the minimum of J instead of 1.0 (test case).
+//
+// Stopping criteria (options), per view solve: relative change of J_v below ftol_rel, or every
+// coordinate changing by less than xtol_px, or max_evaluations evaluations of J_v; over the
+// whole correction: coupling_ftol / coupling_rounds, and max_seconds. NLopt's roundoff_limited /
+// forced_stop keep the last x (DEPENDENCIES.md); the best point evaluated is kept in every
+// solve; NLopt's generic failure (L-BFGS's line search giving up where J_FL jumps, measured on
+// a floating view) keeps the best point too. "iterations" counts evaluations of one view's J_v
+// and its gradient, summed over views, rounds and focal rounds (one evaluation of the whole J
+// costs one per view).
+//
+// Known limitations, measured (bench/correction_bench.cc, `decal simulate` data):
+//  - the CAI corners themselves carry the lens's distortion (the CAI only bounds it to ~10 %),
+//    and the correction inherits it: at f = 750 px (stereographic, 640x480) nearly every corner
+//    is in the CAI and nothing moves (6 px RMS from the pin-hole positions, as detected);
+//  - J is invariant under a homography of one view's points, so a view with no (or < 4) CAI
+//    corners is fixed only through J_FL and its correction floats (stereographic f = 250,
+//    seed 1, sigma 0: 64-148 px RMS from the pin-hole positions on the views with <= 6 CAI
+//    corners, 6-15 px on the views with 24-114);
+//  - minimising J further lets those views drift further: against the former single L-BFGS
+//    over all views (which stopped earlier, at a higher J), the accuracy table of
+//    correction_bench has raw errors 1-4 px and anchored-view errors 5-11 px lower but "sim"
+//    errors 1-2 px higher (stereographic f = 250, sigma 0.1: 36.6 -> 37.8 px); with tight
+//    tolerances (ftol_rel = coupling_ftol = 1e-9) "sim" rises to 39.5 px, raw falls to 66.7.
+//
+// Degenerate views (§III-I): views whose vanishing points are all (nearly) at infinity are
+// excluded from J_FL with a warning; when every view is degenerate -> NumericalError. Lens
+// distortion bends the lines of a fronto-parallel board so that their fits meet at finite
+// points, so this is judged on the detected corners and again on the corrected ones; a focal
+// estimate that fails (1/f^2 <= 0), the usual symptom on distorted fronto-parallel views, is
+// a NumericalError too.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/board.h"
+#include "core/camera/calibration.h"
+#include "core/correction/constraints.h"
+#include "core/observations.h"
+
+namespace decal {
+
+struct PaperCorrectionOptions {
+  double cai_deg = 25.0;             // CAI incidence angle (paper eq. 27)
+  std::optional<double> focal_px;    // known focal length (fx = fy); else estimated
+  double ftol_rel = 1e-4;            // stop a view's solve: relative change of J_v
+  double xtol_px = 1e-6;             // stop a view's solve: change of every coordinate, px
+  int max_evaluations = 20000;       // stop a view's solve: evaluations of J_v
+  double coupling_ftol = 1e-3;       // stop the rounds: relative decrease of J in a round
+  int coupling_rounds = 10;          // stop the rounds: at most this many
+  double coupling_max_step = 10;     // the secant step on phi: at most this x the plain one
+  double max_seconds = 0;            // stop: wall time of the minimisation (0 = no limit)
+  int focal_rounds = 1;              // estimated focal: at most this many corrections
+  double focal_rtol = 0.01;          // ... stopping when fx, fy change less than this
+  double focal_round_ftol = 1e-3;    // ftol_rel of the rounds before the final correction
+  int lbfgs_memory = 10;             // L-BFGS stored corrections (NLopt's default, 1.3e6 / n,
+                                     // makes each step O(n^2) for thousands of unknowns)
+  ConstraintOptions constraints;     // normalization_px is set to sqrt(fx fy)
+};
+
+struct PaperCorrection {
+  Observations corrected;            // same structure as the input; CAI corners unchanged
+  CorrectionStats stats;             // kind "paper"
+  TermValues before, after;          // per term (px^2, core/correction/constraints.h weights)
+  cv::Vec2d focal_px{0, 0};          // (fx, fy) used for the CAI and the normalisation
+  bool focal_estimated = false;      // from the vanishing points (else given)
+  std::vector<cv::Vec2d> focal_history;  // per round (the first from the detected points, the
+                                         // last the one used)
+  std::optional<cv::Vec2d> focal_after;  // vanishing-point estimate on the corrected points
+  std::vector<int> degenerate_views; // excluded from J_FL
+  std::vector<std::string> warnings; // one line each, for "decal: warning: ..."
+  std::string stop_reason;           // why the rounds stopped, NLopt's results of the last round
+  int coupling_rounds = 0;           // rounds of per-view solves (of the final correction)
+  double seconds = 0;
+};
+
+// Throws NumericalError when all views are degenerate, or the focal length cannot be
+// estimated (and none was given); InputError on bad options.
+PaperCorrection correct_paper(const Board& board, const Observations& obs, cv::Size image_size,
+                              const PaperCorrectionOptions& options = {});
+
+}  // namespace decal

@@ -1,0 +1,292 @@
+#include "core/imaging/plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/io/atomic_file.h"
+#include "core/error.h"
+#include "core/imaging/image_io.h"
+#include "core/calibrate/outliers.h"
+
+namespace decal {
+
+namespace {
+
+const cv::Scalar kBlack(0, 0, 0), kGrey(160, 160, 160), kWhite(255, 255, 255);
+const cv::Scalar kBlue(200, 60, 0), kRed(0, 0, 220), kGreen(0, 160, 0), kMagenta(200, 0, 200);
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr int kTitleBand = 40;   // px above the plot area for the title
+constexpr int kShift = 4;        // sub-pixel bits for cv drawing
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), f, v);
+  return buf;
+}
+
+// Maps a region of pixel coordinates onto a canvas kPlotWidth wide, below a title band.
+struct Canvas {
+  cv::Mat img;         // the whole PNG: title band + plot area
+  cv::Mat area;        // the plot area (a view into img below the title band); drawing clips to it
+  cv::Point2d origin;  // pixel coordinates of the plot area's top-left corner
+  double scale = 1;    // canvas px per pixel
+
+  Canvas(const cv::Rect2d& region, const std::string& title) {
+    scale = kPlotWidth / region.width;
+    origin = region.tl();
+    const int h = static_cast<int>(std::ceil(region.height * scale));
+    img = cv::Mat(h + kTitleBand, kPlotWidth, CV_8UC3, kWhite);
+    area = img(cv::Rect(0, kTitleBand, kPlotWidth, h));
+    cv::putText(img, title, cv::Point(10, 27), kFont, 0.6, kBlack, 1, cv::LINE_AA);
+  }
+  // Pixel (0,0)-centre convention: pixel p covers [p-0.5, p+0.5].
+  cv::Point2d map(const cv::Point2d& q) const {
+    return {(q.x - origin.x + 0.5) * scale, (q.y - origin.y + 0.5) * scale};
+  }
+  cv::Point fixed(const cv::Point2d& c) const {  // for cv:: drawing with kShift
+    return {static_cast<int>(std::lround(c.x * (1 << kShift))), static_cast<int>(std::lround(c.y * (1 << kShift)))};
+  }
+  void line(const cv::Point2d& a, const cv::Point2d& b, const cv::Scalar& col, int w = 1) {
+    cv::line(area, fixed(a), fixed(b), col, w, cv::LINE_AA, kShift);
+  }
+  void dot(const cv::Point2d& a, double r, const cv::Scalar& col) {
+    cv::circle(area, fixed(a), static_cast<int>(std::lround(r * (1 << kShift))), col, cv::FILLED, cv::LINE_AA, kShift);
+  }
+  void outline(const cv::Size& image) {
+    cv::rectangle(area, fixed(map({-0.5, -0.5})), fixed(map({image.width - 0.5, image.height - 0.5})), kBlack, 1,
+                  cv::LINE_AA, kShift);
+  }
+};
+
+void write_png(const std::string& path, const cv::Mat& img) {
+  const std::vector<unsigned char> buf = encode_png(img, path);
+  write_file_atomic(path, std::string(buf.begin(), buf.end()));
+}
+
+cv::Scalar view_colour(size_t v, size_t n) {
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(static_cast<double>(170 * v / std::max<size_t>(n, 1)), 230, 200)), bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  const auto c = bgr.at<cv::Vec3b>(0, 0);
+  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
+}
+
+// The largest of 1, 2, 5 x 10^k not above x.
+double round_down_125(double x) {
+  const double p = std::pow(10.0, std::floor(std::log10(x)));
+  for (double m : {5.0, 2.0, 1.0})
+    if (m * p <= x) return m * p;
+  return p;
+}
+
+cv::Mat plot_residuals(const Observations& obs, const Residuals& res,
+                       double threshold_px, cv::Size image) {
+  std::vector<double> norms;
+  double sum2 = 0;
+  int outliers = 0;
+  for (size_t v = 0; v < res.size(); ++v)
+    for (size_t i = 0; i < res[v].size(); ++i)
+      if (res[v][i]) {
+        const double n = cv::norm(*res[v][i]);
+        if (n > threshold_px) {
+          ++outliers;
+          continue;
+        }
+        norms.push_back(n);
+        sum2 += n * n;
+      }
+  std::sort(norms.begin(), norms.end());
+  const double p95 = norms.empty() ? 1.0 : std::max(norms[norms.size() * 95 / 100], 1e-12);
+  // magnification: the 95th percentile residual is drawn 3% of the canvas width long
+  const double canvas_per_px_residual = 0.03 * kPlotWidth / p95;
+  Canvas c(cv::Rect2d(-0.5, -0.5, image.width, image.height),
+           "residuals (x" + fmt("%.3g", canvas_per_px_residual / (kPlotWidth / double(image.width))) +
+               "), RMS " + fmt("%.3f", std::sqrt(sum2 / std::max<size_t>(norms.size(), 1))) + " px over " +
+               std::to_string(norms.size()) + " corners, " + std::to_string(outliers) + " outliers (magenta)");
+  c.outline(image);
+  for (size_t v = 0; v < res.size(); ++v) {
+    const cv::Scalar col = view_colour(v, res.size());
+    for (size_t i = 0; i < res[v].size(); ++i) {
+      if (!res[v][i]) continue;
+      const cv::Point2d a = c.map(obs.views[v].points[i]);
+      const cv::Point2d e = *res[v][i];
+      const bool out = cv::norm(e) > threshold_px;
+      // outliers are drawn at most 10% of the width long, in their direction
+      double len = cv::norm(e) * canvas_per_px_residual;
+      const double cap = 0.1 * kPlotWidth;
+      const cv::Point2d d = len > cap ? e * (cap / len * canvas_per_px_residual) : e * canvas_per_px_residual;
+      c.line(a, a + d, out ? kMagenta : col, out ? 2 : 1);
+      c.dot(a, 1.2, out ? kMagenta : col);
+    }
+  }
+  // scale bar, bottom left: a round number of residual pixels
+  const double bar_px = round_down_125(0.1 * kPlotWidth / canvas_per_px_residual);
+  const cv::Point2d b0(20, c.area.rows - 20), b1(20 + bar_px * canvas_per_px_residual, c.area.rows - 20);
+  c.line(b0, b1, kBlack, 2);
+  c.line(b0 + cv::Point2d(0, -5), b0 + cv::Point2d(0, 5), kBlack, 2);
+  c.line(b1 + cv::Point2d(0, -5), b1 + cv::Point2d(0, 5), kBlack, 2);
+  cv::putText(c.area, fmt("%g px residual", bar_px), cv::Point(static_cast<int>(b1.x) + 10, c.area.rows - 14), kFont,
+              0.5, kBlack, 1, cv::LINE_AA);
+  return c.img;
+}
+
+cv::Mat plot_magnitude(const Observations& obs, const Residuals& res, double threshold_px, cv::Size image) {
+  // cells of about 1/24 of the width, square
+  const int nx = 24;
+  const double cell = image.width / static_cast<double>(nx);
+  const int ny = std::max(1, static_cast<int>(std::ceil(image.height / cell)));
+  std::vector<double> sum2(nx * ny, 0.0);
+  std::vector<int> n(nx * ny, 0);
+  for (size_t v = 0; v < res.size(); ++v)
+    for (size_t i = 0; i < res[v].size(); ++i) {
+      if (!res[v][i] || cv::norm(*res[v][i]) > threshold_px) continue;
+      const cv::Point2d q = obs.views[v].points[i];
+      const int cx = std::clamp(static_cast<int>((q.x + 0.5) / cell), 0, nx - 1);
+      const int cy = std::clamp(static_cast<int>((q.y + 0.5) / cell), 0, ny - 1);
+      sum2[cy * nx + cx] += res[v][i]->dot(*res[v][i]);
+      ++n[cy * nx + cx];
+    }
+  double vmax = 0;
+  for (int k = 0; k < nx * ny; ++k)
+    if (n[k]) vmax = std::max(vmax, std::sqrt(sum2[k] / n[k]));
+  if (vmax <= 0) vmax = 1;
+  Canvas c(cv::Rect2d(-0.5, -0.5, image.width, image.height),
+           "RMS residual per cell (" + std::to_string(nx) + "x" + std::to_string(ny) + " cells), max " +
+               fmt("%.3f", vmax) + " px");
+  // leave room on the right for the colour bar: the imager is drawn 90% wide
+  const double shrink = 0.88;
+  cv::Mat lut(1, 256, CV_8UC1);
+  for (int k = 0; k < 256; ++k) lut.at<uchar>(k) = static_cast<uchar>(k);
+  cv::Mat colours;
+  cv::applyColorMap(lut, colours, cv::COLORMAP_VIRIDIS);
+  auto colour_of = [&](double value) {
+    const int k = std::clamp(static_cast<int>(std::lround(255 * value / vmax)), 0, 255);
+    const auto b = colours.at<cv::Vec3b>(0, k);
+    return cv::Scalar(b[0], b[1], b[2]);
+  };
+  const double cw = cell * c.scale * shrink;
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      const int k = y * nx + x;
+      const cv::Point p0(static_cast<int>(std::lround(x * cw)), static_cast<int>(std::lround(y * cw)) + kTitleBand);
+      const cv::Point p1(static_cast<int>(std::lround((x + 1) * cw)) - 1,
+                         std::min(static_cast<int>(std::lround((y + 1) * cw)) - 1 + kTitleBand, c.img.rows - 1));
+      cv::rectangle(c.img, p0, p1, n[k] ? colour_of(std::sqrt(sum2[k] / n[k])) : cv::Scalar(210, 210, 210), cv::FILLED);
+    }
+  // colour bar
+  const int bx = static_cast<int>(kPlotWidth * 0.92), bw = 24;
+  const int by0 = kTitleBand + 10, by1 = c.img.rows - 20;
+  for (int y = by0; y <= by1; ++y)
+    cv::line(c.img, cv::Point(bx, y), cv::Point(bx + bw, y), colour_of(vmax * (by1 - y) / double(by1 - by0)));
+  cv::putText(c.img, fmt("%.3g px", vmax), cv::Point(bx + bw + 4, by0 + 10), kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  cv::putText(c.img, "0", cv::Point(bx + bw + 4, by1), kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  return c.img;
+}
+
+// The view whose present corners span the largest convex hull (the most of the field).
+size_t widest_view(const Observations& obs) {
+  size_t best = 0;
+  double best_area = -1;
+  for (size_t v = 0; v < obs.views.size(); ++v) {
+    std::vector<cv::Point2f> pts;
+    for (size_t i = 0; i < obs.views[v].points.size(); ++i)
+      if (obs.views[v].present(static_cast<int>(i))) pts.emplace_back(obs.views[v].points[i]);
+    if (pts.size() < 3) continue;
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(pts, hull);
+    const double a = cv::contourArea(hull);
+    if (a > best_area) {
+      best_area = a;
+      best = v;
+    }
+  }
+  return best;
+}
+
+cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Size image) {
+  // The field on a 24 x 18 grid over the imager (grey), and one view's corners as in
+  // Ricolfe-Viala 2013 Fig. 3: detected blue, corrected red.
+  const cv::Point2d centre((image.width - 1) / 2.0, (image.height - 1) / 2.0);
+  const cv::Rect2d limit(centre.x - image.width, centre.y - image.height, 2.0 * image.width, 2.0 * image.height);
+  cv::Rect2d region(-0.5, -0.5, image.width, image.height);
+  int off_canvas = 0;
+  auto corrected = [&](const cv::Point2d& qd) -> std::optional<cv::Point2d> {
+    const auto x = cal.unproject(qd);
+    if (!x) return std::nullopt;
+    const cv::Point2d qo = apply_K(cal.K, *x);
+    if (!limit.contains(qo)) {
+      ++off_canvas;
+      return std::nullopt;
+    }
+    // (cv::Rect's |= ignores empty rectangles: grow the box by hand)
+    const double x0 = std::min(region.x, qo.x), y0 = std::min(region.y, qo.y);
+    const double x1 = std::max(region.x + region.width, qo.x), y1 = std::max(region.y + region.height, qo.y);
+    region = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
+    return qo;
+  };
+  std::vector<std::pair<cv::Point2d, cv::Point2d>> grid, view_pairs;
+  constexpr int kGx = 24, kGy = 18;
+  for (int gy = 0; gy < kGy; ++gy)
+    for (int gx = 0; gx < kGx; ++gx) {
+      const cv::Point2d qd((gx + 0.5) * image.width / kGx - 0.5, (gy + 0.5) * image.height / kGy - 0.5);
+      if (auto qo = corrected(qd)) grid.emplace_back(qd, *qo);
+    }
+  const size_t v = widest_view(obs);
+  const std::string view_name = obs.views.empty() ? "" : obs.views[v].name;
+  if (!obs.views.empty())
+    for (size_t i = 0; i < obs.views[v].points.size(); ++i)
+      if (obs.views[v].present(static_cast<int>(i)))
+        if (auto qo = corrected(obs.views[v].points[i])) view_pairs.emplace_back(obs.views[v].points[i], *qo);
+  const double margin = 0.03 * std::max(region.width, region.height);
+  region = cv::Rect2d(region.x - margin, region.y - margin, region.width + 2 * margin, region.height + 2 * margin);
+  const bool paper = cal.correction && cal.correction->kind == "paper" && cal.correction->cai_radius_px > 0;
+  Canvas c(region, "distortion (" + std::string(cal.distortion ? cal.distortion->name() : "none") + "): " +
+                       view_name + " detected (blue) -> corrected (red), grid field grey" +
+                       (paper ? ", CAI green" : "") +
+                       (off_canvas ? ", " + std::to_string(off_canvas) + " off the plot" : ""));
+  c.outline(image);
+  for (const auto& [qd, qo] : grid) {
+    c.line(c.map(qd), c.map(qo), kGrey, 1);
+    c.dot(c.map(qo), 1.5, kGrey);
+  }
+  for (const auto& [qd, qo] : view_pairs) c.line(c.map(qd), c.map(qo), kBlack, 1);
+  for (const auto& [qd, qo] : view_pairs) c.dot(c.map(qd), 2.5, kBlue);
+  for (const auto& [qd, qo] : view_pairs) c.dot(c.map(qo), 2.5, kRed);
+  if (paper) {
+    const cv::Point2d m = c.map(centre);
+    cv::circle(c.area, c.fixed(m), static_cast<int>(std::lround(cal.correction->cai_radius_px * c.scale * (1 << kShift))),
+               kGreen, 2, cv::LINE_AA, kShift);
+  }
+  return c.img;
+}
+
+}  // namespace
+
+std::vector<std::string> write_plots(const std::string& dir, const Calibration& cal, const Board& board,
+                                     const Observations& obs) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) throw InputError(dir, 0, "cannot create the plot directory");
+  const cv::Size image(cal.image_width, cal.image_height);
+  if (image.width <= 0 || image.height <= 0) throw InputError("plots: the calibration has no image size");
+  const Residuals res = reprojection_residuals(cal, board, obs);
+  const auto t = robust_threshold(res, obs);
+  const double threshold = t ? t->threshold_px : 1e300;
+  const std::string base = (std::filesystem::path(dir) / "").string();
+  const std::vector<std::pair<std::string, cv::Mat>> plots = {
+      {base + "residuals.png", plot_residuals(obs, res, threshold, image)},
+      {base + "residual_magnitude.png", plot_magnitude(obs, res, threshold, image)},
+      {base + "distortion.png", plot_distortion(cal, obs, image)},
+  };
+  std::vector<std::string> paths;
+  for (const auto& [path, img] : plots) {
+    write_png(path, img);
+    paths.push_back(path);
+  }
+  return paths;
+}
+
+}  // namespace decal

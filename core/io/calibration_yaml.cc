@@ -1,0 +1,386 @@
+// Calibration <-> YAML (DESIGN.md "Output YAML") through cv::FileStorage.
+//
+// Writer: the keys of OpenCV's calibration sample first (so its loaders work unchanged;
+// both frame-count keys nr_of_frames and nframes), then decal's own keys. Scalars that are
+// lengths or errors are written as double (%.16e, exact round trip); counts as int.
+// Keys written only when they apply: distortion_params/_center/_domain (a model is set;
+// _center when the model has one), test_reprojection_error, board_warp (--board-warp),
+// per_view_outliers (non-empty),
+// correction (the decoupled method). No wall-clock key other than calibration_time, so two
+// writes of the same Calibration differ in that line only.
+//
+// Reader: a file with decal_version is decal's own and must have every key the writer
+// always writes. A file without it (plain OpenCV calibration output) needs only
+// image_width, image_height and camera_matrix; its distortion_coefficients (4, 5, 8, or
+// 12/14 with zeros past the 8th) become the model "opencv8" when that model is
+// registered, else the calibration has no native distortion model.
+#include "core/io/calibration_yaml.h"
+
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+#include <optional>
+
+#include "core/io/atomic_file.h"
+#include "core/board.h"
+#include "core/error.h"
+
+namespace decal {
+
+namespace {
+
+cv::Mat row_matrix(const std::vector<double>& v) {
+  return cv::Mat(1, static_cast<int>(v.size()), CV_64F, const_cast<double*>(v.data())).clone();
+}
+
+// Row-major elements of a CV_64F matrix (MatIterator divides by zero on an empty one).
+std::vector<double> elements(const cv::Mat& m) {
+  std::vector<double> v;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) v.push_back(m.at<double>(r, c));
+  return v;
+}
+
+// ---- reading helpers: every problem names the file and the key -------------------------
+
+class YamlReader {
+ public:
+  YamlReader(const std::string& path, const cv::FileStorage& fs) : path_(path), fs_(fs) {
+    decal_file_ = !fs_["decal_version"].isNone();
+  }
+  bool decal_file() const { return decal_file_; }
+  bool has(const char* key) const { return !fs_[key].isNone(); }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(path_, 0, "key " + key + ": " + what);
+  }
+  [[noreturn]] void missing(const std::string& key) const { throw InputError(path_, 0, "missing key " + key); }
+
+  // `required`: always required; `decal_required`: required in decal's own files.
+  std::optional<double> real(const char* key, bool required) const {
+    const cv::FileNode n = fs_[key];
+    if (n.isNone()) {
+      if (required) missing(key);
+      return std::nullopt;
+    }
+    if (!n.isReal() && !n.isInt()) fail(key, "is not a number");
+    const double v = static_cast<double>(n);
+    if (!std::isfinite(v)) fail(key, "is not finite");
+    return v;
+  }
+  std::optional<int> integer(const char* key, bool required) const {
+    const auto v = real(key, required);
+    if (!v) return std::nullopt;
+    if (*v != std::floor(*v) || std::fabs(*v) > 1e9) fail(key, "is not an integer");
+    return static_cast<int>(*v);
+  }
+  std::optional<std::string> text(const char* key, bool required) const {
+    const cv::FileNode n = fs_[key];
+    if (n.isNone()) {
+      if (required) missing(key);
+      return std::nullopt;
+    }
+    if (!n.isString()) fail(key, "is not a string");
+    return static_cast<std::string>(n);
+  }
+  // A matrix converted to double; rows/cols < 0 mean any.
+  std::optional<cv::Mat> matrix(const char* key, bool required, int rows, int cols) const {
+    const cv::FileNode n = fs_[key];
+    if (n.isNone()) {
+      if (required) missing(key);
+      return std::nullopt;
+    }
+    if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt() || !n["dt"].isString() || n["data"].isNone())
+      fail(key, "is not an !!opencv-matrix");
+    cv::Mat m;
+    try {
+      n >> m;
+    } catch (const cv::Exception&) {
+      fail(key, "is not a readable !!opencv-matrix");
+    }
+    if ((rows >= 0 && m.rows != rows) || (cols >= 0 && m.cols != cols))
+      fail(key, "is " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + ", expected " +
+                    (rows >= 0 ? std::to_string(rows) : std::string("N")) + "x" +
+                    (cols >= 0 ? std::to_string(cols) : std::string("N")));
+    if (m.channels() != 1) fail(key, "has more than one channel");
+    cv::Mat d;
+    if (!m.empty()) m.convertTo(d, CV_64F);
+    else d = cv::Mat(m.rows, m.cols, CV_64F);
+    for (int r = 0; r < d.rows; ++r)
+      for (int c = 0; c < d.cols; ++c)
+        if (!std::isfinite(d.at<double>(r, c))) fail(key, "has a non-finite element");
+    return d;
+  }
+  std::optional<std::vector<std::string>> strings(const char* key, bool required) const {
+    const cv::FileNode n = fs_[key];
+    if (n.isNone()) {
+      if (required) missing(key);
+      return std::nullopt;
+    }
+    if (!n.isSeq()) fail(key, "is not a sequence");
+    std::vector<std::string> out;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      if (!(*it).isString()) fail(key, "has an element that is not a string");
+      out.push_back(static_cast<std::string>(*it));
+    }
+    return out;
+  }
+  cv::FileNode node(const char* key) const { return fs_[key]; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  const cv::FileStorage& fs_;
+  bool decal_file_ = false;
+};
+
+std::vector<double> opencv8_from(const YamlReader& y, const cv::Mat& d) {
+  const std::vector<double> v = elements(d);
+  if (d.rows != 1 && d.cols != 1) y.fail("distortion_coefficients", "is not a vector");
+  const size_t n = v.size();
+  if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+    y.fail("distortion_coefficients", "has " + std::to_string(n) + " elements, expected 4, 5, 8, 12 or 14");
+  for (size_t i = 8; i < n; ++i)
+    if (v[i] != 0.0)
+      y.fail("distortion_coefficients", "coefficient " + std::to_string(i + 1) +
+                                            " is not zero (thin-prism/tilt terms are not supported)");
+  std::vector<double> out(8, 0.0);
+  for (size_t i = 0; i < n && i < 8; ++i) out[i] = v[i];
+  return out;
+}
+
+bool is_registered(const std::string& name) {
+  for (const auto& n : distortion_model_names())
+    if (n == name) return true;
+  return false;
+}
+
+}  // namespace
+
+std::string format_calibration_yaml(const Calibration& cal) {
+  const size_t n = cal.poses.size();
+  if (cal.per_view_rms.size() != n || (!cal.image_names.empty() && cal.image_names.size() != n) ||
+      (!cal.per_view_outliers.empty() && cal.per_view_outliers.size() != n))
+    throw InputError("calibration YAML: per-view lists differ in length (poses " + std::to_string(n) +
+                     ", per_view_rms " + std::to_string(cal.per_view_rms.size()) + ", image_names " +
+                     std::to_string(cal.image_names.size()) + ")");
+  if (cal.opencv8.size() != 8)
+    throw InputError("calibration YAML: opencv8 has " + std::to_string(cal.opencv8.size()) + " coefficients, not 8");
+  for (const auto& name : cal.image_names)
+    if (!name.empty() && (name[0] == '\'' || name[0] == '"'))  // FileStorage would drop the quotes
+      throw InputError("calibration YAML: image name " + name + " starts with a quote and cannot be stored");
+
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  // --- keys of OpenCV's calibration sample
+  fs << "calibration_time" << (cal.calibration_time.empty() ? local_time_text() : cal.calibration_time);
+  fs << "nr_of_frames" << static_cast<int>(n);
+  fs << "nframes" << static_cast<int>(n);
+  fs << "image_width" << cal.image_width;
+  fs << "image_height" << cal.image_height;
+  fs << "board_width" << cal.board_width;
+  fs << "board_height" << cal.board_height;
+  fs << "square_size" << cal.square_size;
+  fs << "camera_matrix" << cv::Mat(cal.K);
+  fs.writeComment("OpenCV k1 k2 p1 p2 k3 k4 k5 k6, fitted to the native distortion model");
+  fs << "distortion_coefficients" << row_matrix(cal.opencv8);
+  fs << "avg_reprojection_error" << cal.rms;
+  cv::Mat per_view(static_cast<int>(n), 1, CV_64F), extrinsics(static_cast<int>(n), 6, CV_64F);
+  for (size_t i = 0; i < n; ++i) {
+    per_view.at<double>(static_cast<int>(i)) = cal.per_view_rms[i];
+    for (int k = 0; k < 3; ++k) {
+      extrinsics.at<double>(static_cast<int>(i), k) = cal.poses[i].rvec[k];
+      extrinsics.at<double>(static_cast<int>(i), 3 + k) = cal.poses[i].tvec[k];
+    }
+  }
+  fs << "per_view_reprojection_errors" << per_view;
+  fs.writeComment("rvec, tvec per view: board -> camera (OpenCV convention)");
+  fs << "extrinsic_parameters" << extrinsics;
+
+  // --- decal's own keys
+  fs << "decal_version" << std::string(DECAL_VERSION);
+  fs << "method" << cal.method;
+  fs << "length_unit" << cal.length_unit;
+  if (cal.distortion) {
+    const DistortionModel& m = *cal.distortion;
+    fs << "distortion_model" << m.name();
+    std::string names;
+    for (const auto& p : m.param_names()) names += " " + p;
+    fs.writeComment("distortion_params:" + names);
+    fs << "distortion_params" << row_matrix(m.params());
+    if (m.has_centre()) fs << "distortion_center" << row_matrix({m.centre().x, m.centre().y});
+    fs << "distortion_domain" << to_string(m.domain());
+  } else {
+    fs << "distortion_model" << std::string("none");
+  }
+  fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px;
+  fs << "opencv_fit_max_px" << cal.opencv_fit_max_px;
+  if (cal.test_rms) fs << "test_reprojection_error" << *cal.test_rms;
+  if (cal.board_warp_refined) {
+    fs.writeComment("board bow kx ky (length_unit): z = kx (1 - xn^2) + ky (1 - yn^2), xn yn in [-1, 1] over the corners");
+    fs << "board_warp" << row_matrix({cal.board_warp.kx, cal.board_warp.ky});
+  }
+  fs << "image_names" << "[";
+  for (const auto& name : cal.image_names) fs << name;
+  fs << "]";
+  if (!cal.per_view_outliers.empty()) {
+    cv::Mat out(static_cast<int>(n), 1, CV_32S);
+    for (size_t i = 0; i < n; ++i) out.at<int>(static_cast<int>(i)) = cal.per_view_outliers[i];
+    fs << "per_view_outliers" << out;
+  }
+  if (cal.correction) {
+    const CorrectionStats& c = *cal.correction;
+    fs << "correction" << "{";
+    fs << "kind" << c.kind;
+    fs << "cai_radius_px" << c.cai_radius_px;
+    fs << "cai_points" << c.cai_points;
+    fs << "moved_points" << c.moved_points;
+    fs << "objective_before" << c.objective_before;
+    fs << "objective_after" << c.objective_after;
+    fs << "iterations" << c.iterations;
+    fs << "}";
+  }
+  return fs.releaseAndGetString();
+}
+
+void write_calibration_yaml(const std::string& path, const Calibration& cal) {
+  write_file_atomic(path, format_calibration_yaml(cal));
+}
+
+Calibration read_calibration_yaml(const std::string& path) {
+  // Read the text ourselves: FileStorage logs its own message on stderr for a missing file,
+  // and the CLI promises a single line.
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open calibration file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (text.str().empty()) throw InputError(path, 0, "empty calibration file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(text.str(), cv::FileStorage::READ | cv::FileStorage::MEMORY))
+      throw InputError(path, 0, "not a readable YAML/XML calibration file");
+  } catch (const cv::Exception& e) {
+    std::string why = e.err;
+    for (char& c : why)
+      if (c == '\n' || c == '\r') c = ' ';
+    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + why + ")");
+  }
+  const YamlReader y(path, fs);
+  const bool decal = y.decal_file();
+  Calibration cal;
+
+  cal.image_width = *y.integer("image_width", true);
+  cal.image_height = *y.integer("image_height", true);
+  if (cal.image_width <= 0 || cal.image_height <= 0) y.fail("image_width", "image size must be positive");
+  cal.board_width = y.integer("board_width", decal).value_or(0);
+  cal.board_height = y.integer("board_height", decal).value_or(0);
+  cal.square_size = y.real("square_size", decal).value_or(0.0);
+  cal.calibration_time = y.text("calibration_time", decal).value_or("");
+
+  const cv::Mat K = *y.matrix("camera_matrix", true, 3, 3);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) cal.K(r, c) = K.at<double>(r, c);
+  if (!(cal.K(0, 0) > 0) || !(cal.K(1, 1) > 0) || cal.K(1, 0) != 0 || cal.K(2, 0) != 0 || cal.K(2, 1) != 0 ||
+      cal.K(2, 2) != 1)
+    y.fail("camera_matrix", "is not [fx skew cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+
+  if (auto d = y.matrix("distortion_coefficients", decal, -1, -1)) cal.opencv8 = opencv8_from(y, *d);
+  cal.rms = y.real("avg_reprojection_error", decal).value_or(0.0);
+
+  // Frame count: either key; both must agree when both are there.
+  const auto nr = y.integer("nr_of_frames", false), nf = y.integer("nframes", false);
+  if (decal && !nr) y.missing("nr_of_frames");
+  if (nr && nf && *nr != *nf) y.fail("nframes", "differs from nr_of_frames");
+  const std::optional<int> frames = nr ? nr : nf;
+  if (frames && *frames < 0) y.fail("nr_of_frames", "is negative");
+
+  const bool need_views = decal && frames.value_or(0) > 0;
+  const int rows = frames.value_or(-1);
+  if (auto e = y.matrix("per_view_reprojection_errors", need_views, rows, 1))
+    cal.per_view_rms = elements(*e);
+  if (auto x = y.matrix("extrinsic_parameters", need_views, rows, 6)) {
+    for (int i = 0; i < x->rows; ++i) {
+      Pose p;
+      for (int k = 0; k < 3; ++k) {
+        p.rvec[k] = x->at<double>(i, k);
+        p.tvec[k] = x->at<double>(i, 3 + k);
+      }
+      cal.poses.push_back(p);
+    }
+  }
+  if (!cal.per_view_rms.empty() && !cal.poses.empty() && cal.per_view_rms.size() != cal.poses.size())
+    y.fail("extrinsic_parameters", "has " + std::to_string(cal.poses.size()) + " rows, per_view_reprojection_errors " +
+                                       std::to_string(cal.per_view_rms.size()));
+
+  cal.method = y.text("method", decal).value_or("");
+  cal.length_unit = y.text("length_unit", decal).value_or(decal ? "" : "mm");
+  if (decal) {
+    try {
+      metres_per_unit(cal.length_unit);
+    } catch (const InputError& e) {
+      y.fail("length_unit", e.what());
+    }
+  }
+  cal.opencv_fit_rms_px = y.real("opencv_fit_rms_px", decal).value_or(0.0);
+  cal.opencv_fit_max_px = y.real("opencv_fit_max_px", decal).value_or(0.0);
+  cal.test_rms = y.real("test_reprojection_error", false);
+  if (auto names = y.strings("image_names", decal)) {
+    if (frames && static_cast<int>(names->size()) != *frames && !names->empty())
+      y.fail("image_names", "has " + std::to_string(names->size()) + " names for " + std::to_string(*frames) + " frames");
+    cal.image_names = *names;
+  }
+  if (auto o = y.matrix("per_view_outliers", false, rows, 1))
+    for (int i = 0; i < o->rows; ++i) {
+      const double v = o->at<double>(i);
+      if (v < 0 || v != std::floor(v)) y.fail("per_view_outliers", "has an element that is not a count");
+      cal.per_view_outliers.push_back(static_cast<int>(v));
+    }
+
+  // Native distortion model. Errors of the registry (unknown name, wrong parameter
+  // count, unknown domain) carry no file name: add it.
+  const auto rebuild = [&](const std::string& name, const std::vector<double>& p, const std::string& domain,
+                           const cv::Point2d& centre) {
+    try {
+      cal.distortion = make_distortion_model(name, p, domain_from_string(domain), centre);
+    } catch (const InputError& e) {
+      throw InputError(path, 0, std::string("distortion model: ") + e.what());
+    }
+  };
+  const auto model = y.text("distortion_model", decal);
+  if (model && *model != "none") {
+    const auto params = y.matrix("distortion_params", false, 1, -1);
+    const std::vector<double> p =
+        params ? elements(*params) : std::vector<double>{};
+    const std::string domain = y.text("distortion_domain", decal).value_or("normalized");
+    cv::Point2d centre(0, 0);
+    if (auto c = y.matrix("distortion_center", false, 1, 2)) centre = {c->at<double>(0), c->at<double>(1)};
+    rebuild(*model, p, domain, centre);
+  } else if (!model && is_registered("opencv8")) {
+    rebuild("opencv8", cal.opencv8, "normalized", {0, 0});
+  }
+
+  if (const cv::FileNode c = y.node("correction"); !c.isNone()) {
+    if (!c.isMap()) y.fail("correction", "is not a map");
+    CorrectionStats s;
+    const auto field = [&](const char* key) {
+      const cv::FileNode n = c[key];
+      if (n.isNone()) y.missing(std::string("correction.") + key);
+      if (!n.isReal() && !n.isInt()) y.fail(std::string("correction.") + key, "is not a number");
+      return static_cast<double>(n);
+    };
+    if (!c["kind"].isNone()) {
+      if (!c["kind"].isString()) y.fail("correction.kind", "is not a string");
+      s.kind = static_cast<std::string>(c["kind"]);
+    }
+    s.cai_radius_px = field("cai_radius_px");
+    s.cai_points = static_cast<int>(field("cai_points"));
+    s.moved_points = static_cast<int>(field("moved_points"));
+    s.objective_before = field("objective_before");
+    s.objective_after = field("objective_after");
+    s.iterations = static_cast<int>(field("iterations"));
+    cal.correction = s;
+  }
+  return cal;
+}
+
+}  // namespace decal

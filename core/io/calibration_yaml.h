@@ -1,0 +1,17 @@
+// Calibration <-> YAML via cv::FileStorage (DESIGN.md "Output YAML"), written atomically.
+// Keys shared with OpenCV's calibration sample (camera_matrix, distortion_coefficients
+// 1x8, nr_of_frames and nframes, ...) plus decal's own (distortion_model,
+// distortion_params, distortion_center, distortion_domain, correction, ...).
+#pragma once
+#include <string>
+
+#include "core/camera/calibration.h"
+
+namespace decal {
+
+std::string format_calibration_yaml(const Calibration& cal);
+void write_calibration_yaml(const std::string& path, const Calibration& cal);
+// Throws InputError("FILE: problem") for a missing file or missing/malformed keys.
+Calibration read_calibration_yaml(const std::string& path);
+
+}  // namespace decal

@@ -1,0 +1,33 @@
+// decal's Calibration as an mrcal .cameramodel file (mrcal 2.2 text format: a Python
+// dict literal after '#' comment lines), so that mrcal's tools (mrcal-show-projection-diff,
+// mrcal-to-cahvor, mrcal.cameramodel() in Python, mrcal_read_cameramodel_file in C) load it.
+//
+// Lens model: LENSMODEL_OPENCV8, intrinsics = fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6
+// (mrcal's order = OpenCV's), i.e. K and Calibration::opencv8 — the OpenCV
+// approximation of decal's native model, the one the YAML's distortion_coefficients carry.
+// Numbers are written with %.17g (mrcal's C writer prints only 6 decimals).
+// Extrinsics are the identity (rt_cam_ref = 0): the camera is the reference frame.
+// A comment line "# reprojection RMS of the calibration (native model): X px" carries the
+// calibration's RMS (decal validate reads it back as decal_rms_px).
+//
+// What is lost, stated in the file's comment:
+//   - the OpenCV fit of the native model (opencv_fit_rms_px / opencv_fit_max_px);
+//   - the skew K(0,1): OPENCV8 has none. When it is non-zero it is dropped, which moves a
+//     pixel by skew * y_normalized, at most |skew| * max(cy, H-1-cy) / fy px on the imager.
+#pragma once
+#include <string>
+
+#include "core/camera/calibration.h"
+
+namespace decal {
+
+// The text of the .cameramodel file.
+std::string format_cameramodel_opencv8(const Calibration& cal);
+
+// format + write_file_atomic. Throws InputError naming `path` when it cannot be written.
+void write_cameramodel_opencv8(const std::string& path, const Calibration& cal);
+
+// The largest pixel shift caused by dropping the skew (see above); 0 without skew.
+double dropped_skew_max_px(const Calibration& cal);
+
+}  // namespace decal

@@ -1,0 +1,36 @@
+// truth.yaml of `decal simulate`: everything the simulator knows, for tests and the accuracy
+// benchmark. Written with cv::FileStorage (%YAML:1.0, doubles as %.16e, so values read back
+// bit-exactly), atomically. Keys:
+//   generator             the generating command line (without --out) and seed
+//   seed                  the seed, as a string (a uint32 does not fit FileStorage's int)
+//   lens                  rectilinear | stereographic | equidistant | equisolid | orthographic
+//   image_width, image_height
+//   fx, fy, cx, cy, skew  pixels; camera_matrix 3x3 = [fx skew cx; 0 fy cy; 0 0 1]
+//   distortion_center     1x2 (u, v) pixels, the centre c of core/sim/lens_camera.h
+//   board_width, board_height, square_size (0 for an object-points board), length_unit,
+//   object_points         (W*H)x3 in length_unit, board order
+//   noise_px, outlier_fraction, min_tilt_deg, max_tilt_deg, margin_px
+//   train_views, test_views   sequences of maps, one per view:
+//     name, rvec 1x3, tvec 1x3 (cam_from_board, OpenCV convention, length_unit), tilt_deg,
+//     ideal_px (W*H)x2 = K x (pin-hole pixel), distorted_px (W*H)x2 = noise-free lens pixel,
+//     outliers (W*H)x1 int (1 = moved as a gross outlier; all 0 in test views)
+// The observed (noisy) corners are in corners.vnl / test-corners.vnl, not here.
+#pragma once
+#include <string>
+
+#include "core/sim/simulate.h"
+
+namespace decal {
+
+struct Truth {
+  std::string generator;
+  Simulation sim;  // views' `observed` is empty when read back
+};
+
+std::string format_truth_yaml(const Simulation& sim, const std::string& generator);
+// format + write_file_atomic
+void write_truth(const std::string& path, const Simulation& sim, const std::string& generator);
+// Throws InputError("PATH: problem") for a missing file, key or a malformed matrix.
+Truth read_truth(const std::string& path);
+
+}  // namespace decal

@@ -1,0 +1,446 @@
+#include "core/solve/refine_lm.h"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+
+#include "core/camera/differentiable.h"
+#include "core/error.h"
+
+namespace decal {
+
+namespace {
+using Mat2X = IntrinsicsJacobian;
+using Mat26 = Eigen::Matrix<double, 2, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+Eigen::Matrix3d skew3(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v[2], v[1], v[2], 0, -v[0], -v[1], v[0], 0;
+  return S;
+}
+
+const DifferentiableDistortion* differentiable(const DistortionModel* model) {
+  if (!model) return nullptr;
+  const auto* d = dynamic_cast<const DifferentiableDistortion*>(model);
+  if (!d) throw InputError("distortion model " + model->name() + " has no analytic Jacobians (cannot be refined)");
+  return d;
+}
+
+int num_model_params(const DistortionModel* model) {
+  return model ? static_cast<int>(model->params().size()) : 0;
+}
+}  // namespace
+
+Pose apply_pose_update(const Pose& pose, const Vec6& delta) {
+  cv::Matx33d R, dR;
+  cv::Rodrigues(pose.rvec, R);
+  cv::Rodrigues(cv::Vec3d(delta[0], delta[1], delta[2]), dR);
+  Pose out;
+  cv::Rodrigues(dR * R, out.rvec);
+  out.tvec = pose.tvec + cv::Vec3d(delta[3], delta[4], delta[5]);
+  return out;
+}
+
+namespace {
+
+// What project() needs to know of the model, looked up once per pass over the corners
+// rather than per corner (params() copies a vector; the casts are virtual).
+struct ProjectionSetup {
+  const DistortionModel* model = nullptr;
+  const DifferentiableDistortion* diff = nullptr;
+  int np = 0;
+  bool normalized = false;  // Domain::Normalized (else Pixel)
+  bool centre = false;      // has_centre()
+  // Callers project every corner of a view in turn: the last rotation matrix is kept
+  // rather than one cv::Rodrigues per point (it was a quarter of a calibration's time).
+  mutable cv::Vec3d cached_rvec{std::numeric_limits<double>::quiet_NaN(), 0, 0};
+  mutable cv::Matx33d R;
+  explicit ProjectionSetup(const DistortionModel* m)
+      : model(m), diff(differentiable(m)), np(num_model_params(m)),
+        normalized(m && m->domain() == DistortionModel::Domain::Normalized), centre(m && m->has_centre()) {}
+};
+
+// P_flat is bowed by `warp` (when given) before it is projected; d_q_d_warp (2x2) is then
+// d q / d (kx, ky).
+std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d& K, const Pose& pose,
+                                   const cv::Point3d& P_flat, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
+                                   const cv::Point2d* near, const BoardWarp* warp = nullptr,
+                                   Eigen::Matrix2d* d_q_d_warp = nullptr) {
+  const cv::Point3d P = warp ? warp->apply(P_flat) : P_flat;
+  const DistortionModel* model = ps.model;
+  const DifferentiableDistortion* diff = ps.diff;
+  const int np = ps.np;
+  if (!(pose.rvec == ps.cached_rvec)) {
+    cv::Rodrigues(pose.rvec, ps.R);
+    ps.cached_rvec = pose.rvec;
+  }
+  const cv::Matx33d& Rc = ps.R;
+  const Eigen::Vector3d RP(Rc(0, 0) * P.x + Rc(0, 1) * P.y + Rc(0, 2) * P.z,
+                           Rc(1, 0) * P.x + Rc(1, 1) * P.y + Rc(1, 2) * P.z,
+                           Rc(2, 0) * P.x + Rc(2, 1) * P.y + Rc(2, 2) * P.z);
+  const Eigen::Vector3d X = RP + Eigen::Vector3d(pose.tvec[0], pose.tvec[1], pose.tvec[2]);
+  if (!(X[2] > 0)) return std::nullopt;
+  const double iz = 1.0 / X[2];
+  const cv::Point2d x(X[0] * iz, X[1] * iz);
+  Eigen::Matrix<double, 2, 3> dx_dX;
+  dx_dX << iz, 0, -X[0] * iz * iz, 0, iz, -X[1] * iz * iz;
+  const double fx = K(0, 0), s = K(0, 1), fy = K(1, 1);
+  Eigen::Matrix2d Kl;
+  Kl << fx, s, 0, fy;
+  const bool want = d_q_d_intrinsics || d_q_d_pose || d_q_d_warp;
+  Eigen::Matrix2d Din = Eigen::Matrix2d::Identity(), Dc = Eigen::Matrix2d::Zero();
+  Matrix2Xd Dk(2, np);
+  cv::Point2d q;
+  Eigen::Matrix2d dq_dx;
+  Mat2X dq_da = Mat2X::Zero(2, 5 + np + 2);
+  if (!model) {
+    q = apply_K(K, x);
+    dq_dx = Kl;
+    dq_da.col(0) << x.x, 0;
+    dq_da.col(1) << 0, x.y;
+    dq_da.col(4) << x.y, 0;
+  } else if (ps.normalized) {
+    // the detected pixel in normalized coordinates, as the start of an iterative distort
+    cv::Point2d xn;
+    if (near) {
+      const double yn = (near->y - K(1, 2)) / fy;
+      xn = {(near->x - K(0, 2) - s * yn) / fx, yn};
+    }
+    const auto xd = near ? diff->distort_with_jacobians_near(x, xn, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                             want ? &Dc : nullptr)
+                         : diff->distort_with_jacobians(x, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                        want ? &Dc : nullptr);
+    if (!xd) return std::nullopt;
+    q = apply_K(K, *xd);
+    dq_dx = Kl * Din;
+    dq_da.col(0) << xd->x, 0;
+    dq_da.col(1) << 0, xd->y;
+    dq_da.col(4) << xd->y, 0;
+    if (want) {
+      dq_da.block(0, 5, 2, np) = Kl * Dk;
+      if (ps.centre) dq_da.block(0, 5 + np, 2, 2) = Kl * Dc;
+    }
+  } else {
+    const cv::Point2d u = apply_K(K, x);
+    const auto qd = near ? diff->distort_with_jacobians_near(u, *near, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                             want ? &Dc : nullptr)
+                         : diff->distort_with_jacobians(u, want ? &Din : nullptr, want ? &Dk : nullptr,
+                                                        want ? &Dc : nullptr);
+    if (!qd) return std::nullopt;
+    q = *qd;
+    dq_dx = Din * Kl;
+    Eigen::Matrix<double, 2, 5> du_dK;
+    du_dK << x.x, 0, 1, 0, x.y, 0, x.y, 0, 1, 0;
+    if (want) {
+      dq_da.block(0, 0, 2, 5) = Din * du_dK;
+      dq_da.block(0, 5, 2, np) = Dk;
+      if (ps.centre) dq_da.block(0, 5 + np, 2, 2) = Dc;
+    }
+  }
+  if (!model || ps.normalized) {
+    dq_da.col(2) << 1, 0;
+    dq_da.col(3) << 0, 1;
+  }
+  if (d_q_d_intrinsics) *d_q_d_intrinsics = dq_da;
+  if (d_q_d_pose) {
+    // X(omega, dt) = exp([omega]x) R P + t + dt:  dX/domega = -[R P]x, dX/ddt = I.
+    Eigen::Matrix<double, 3, 6> dX;
+    dX.block<3, 3>(0, 0) = -skew3(RP);
+    dX.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
+    *d_q_d_pose = dq_dx * dx_dX * dX;
+  }
+  if (d_q_d_warp && warp) {
+    // dX/dk = R e_z * basis: the board point moves along the board's z axis
+    const cv::Vec2d b = warp->basis(P_flat);
+    const Eigen::Vector2d dq_dz = dq_dx * dx_dX * Eigen::Vector3d(Rc(0, 2), Rc(1, 2), Rc(2, 2));
+    d_q_d_warp->col(0) = b[0] * dq_dz;
+    d_q_d_warp->col(1) = b[1] * dq_dz;
+  }
+  return q;
+}
+
+}  // namespace
+
+std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const DistortionModel* model, const Pose& pose,
+                                                  const cv::Point3d& P, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
+                                                  const cv::Point2d* near, const BoardWarp* warp,
+                                                  Eigen::Matrix2d* d_q_d_warp) {
+  return project(ProjectionSetup(model), K, pose, P, d_q_d_intrinsics, d_q_d_pose, near, warp, d_q_d_warp);
+}
+
+std::optional<double> reprojection_cost(const Board& board, const Observations& obs, const cv::Matx33d& K,
+                                        const DistortionModel* model, const std::vector<Pose>& poses,
+                                        const BoardWarp& warp) {
+  double cost = 0;
+  const ProjectionSetup ps(model);
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int j = 0; j < board.size(); ++j) {
+      const double w = obs.views[v].weights[j];
+      if (!(w > 0)) continue;
+      const auto q = project(ps, K, poses[v], board.points[j], nullptr, nullptr, &obs.views[v].points[j], &warp);
+      if (!q) return std::nullopt;
+      const cv::Point2d e = *q - obs.views[v].points[j];
+      cost += w * (e.x * e.x + e.y * e.y);
+    }
+  return cost;
+}
+
+namespace {
+
+// The intrinsic block: full vector (fx fy cx cy skew k.. c..) and which entries are free.
+struct IntrinsicLayout {
+  int np = 0;
+  std::vector<int> free;  // indices into the full vector
+  int warp_index() const { return 5 + np + 2; }  // kx; ky follows
+};
+
+IntrinsicLayout make_layout(const DistortionModel* model, const LmOptions& o) {
+  IntrinsicLayout L;
+  L.np = num_model_params(model);
+  if (o.fix_intrinsics) return L;
+  for (int i = 0; i < 5; ++i)
+    if (!(i == 4 && o.fix_skew)) L.free.push_back(i);
+  for (int k = 0; k < L.np; ++k) {
+    bool fixed = false;
+    for (int f : o.fixed_params) fixed |= f == k;
+    if (!fixed) L.free.push_back(5 + k);
+  }
+  if (o.refine_centre && model && model->has_centre()) {
+    L.free.push_back(5 + L.np);
+    L.free.push_back(5 + L.np + 1);
+  }
+  if (o.board_warp && o.refine_board_warp) {
+    L.free.push_back(L.warp_index());
+    L.free.push_back(L.warp_index() + 1);
+  }
+  return L;
+}
+
+// Applies the update da (over the free entries) to K and a copy of the model.
+bool apply_intrinsic_update(const IntrinsicLayout& L, const Eigen::VectorXd& da, cv::Matx33d& K,
+                            DistortionModel* model, BoardWarp& warp) {
+  std::vector<double> p = model ? model->params() : std::vector<double>{};
+  cv::Point2d c = model ? model->centre() : cv::Point2d();
+  for (size_t i = 0; i < L.free.size(); ++i) {
+    const int idx = L.free[i];
+    const double d = da[static_cast<Eigen::Index>(i)];
+    if (idx == 0) K(0, 0) += d;
+    else if (idx == 1) K(1, 1) += d;
+    else if (idx == 2) K(0, 2) += d;
+    else if (idx == 3) K(1, 2) += d;
+    else if (idx == 4) K(0, 1) += d;
+    else if (idx < 5 + L.np) p[idx - 5] += d;
+    else if (idx == 5 + L.np) c.x += d;
+    else if (idx == 5 + L.np + 1) c.y += d;
+    else if (idx == L.warp_index()) warp.kx += d;
+    else warp.ky += d;
+  }
+  if (model) {
+    for (double v : p)
+      if (!std::isfinite(v)) return false;
+    model->set_params(p);
+    model->set_centre(c);
+  }
+  return K(0, 0) > 0 && K(1, 1) > 0;
+}
+
+}  // namespace
+
+LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, DistortionModel* model,
+                   std::vector<Pose>& poses, const LmOptions& options) {
+  const int nv = static_cast<int>(obs.views.size());
+  if (static_cast<int>(poses.size()) != nv) throw InputError("refine_lm: one pose per view is needed");
+  differentiable(model);
+  const IntrinsicLayout L = make_layout(model, options);
+  const int m = static_cast<int>(L.free.size());
+  LmResult res;
+  BoardWarp warp = options.board_warp ? *options.board_warp : BoardWarp{};
+  const auto c0 = reprojection_cost(board, obs, K, model, poses, warp);
+  if (!c0) {
+    // name the first corner that cannot be projected
+    std::string where = "a corner";
+    const ProjectionSetup ps(model);
+    for (int v = 0; v < nv && where == "a corner"; ++v)
+      for (int j = 0; j < board.size(); ++j)
+        if (obs.views[v].weights[j] > 0 && !project(ps, K, poses[v], board.points[j], nullptr, nullptr, nullptr, &warp)) {
+          where = "corner " + std::to_string(j) + " (row " + std::to_string(j / board.width) + ", column " +
+                  std::to_string(j % board.width) + ") of view '" + obs.views[v].name + "'";
+          break;
+        }
+    throw NumericalError("refinement start: " + where + " is behind the camera or outside the valid domain of model " +
+                         (model ? model->name() : std::string("pin-hole")) +
+                         " (rays 90 deg or more off the axis, as a 180 deg fisheye sees, have no pin-hole image)");
+  }
+  double cost = *c0;
+  res.initial_cost = cost;
+  double lambda = 1e-3;
+  Mat2X Ja;
+  Mat26 Jb;
+  Eigen::Matrix2d Jw = Eigen::Matrix2d::Zero();  // d q / d (kx, ky)
+  std::vector<Mat6> V(nv);
+  std::vector<Vec6> gb(nv);
+  std::vector<Eigen::MatrixXd> W(nv);
+  Eigen::MatrixXd U;
+  Eigen::VectorXd ga;
+  int n_residuals = 0;
+  // Normal equations, block by block, at the current parameters: each view's Jacobian
+  // rows are stacked (weighted by sqrt(w)) and multiplied once per view, which is far
+  // cheaper than rank-2 updates of dynamic-size blocks per corner.
+  Eigen::MatrixXd Jav;                               // 2n x m, the view's intrinsic columns
+  Eigen::Matrix<double, Eigen::Dynamic, 6> Jbv;      // 2n x 6, its pose columns
+  Eigen::VectorXd ev;                                // 2n weighted residuals
+  auto build = [&]() {
+    const ProjectionSetup ps(model);
+    U = Eigen::MatrixXd::Zero(m, m);
+    ga = Eigen::VectorXd::Zero(m);
+    n_residuals = 0;
+    for (int v = 0; v < nv; ++v) {
+      const View& view = obs.views[v];
+      const int n = view.count_present();
+      Jav.resize(2 * n, m);
+      Jbv.resize(2 * n, 6);
+      ev.resize(2 * n);
+      int row = 0;
+      for (int j = 0; j < board.size(); ++j) {
+        const double w = view.weights[j];
+        if (!(w > 0)) continue;
+        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &view.points[j], &warp,
+                               options.refine_board_warp ? &Jw : nullptr);
+        if (!q) throw NumericalError("refinement: a corner left the valid domain of the model");
+        const double sw = std::sqrt(w);
+        ev[row] = sw * (q->x - view.points[j].x);
+        ev[row + 1] = sw * (q->y - view.points[j].y);
+        for (int c = 0; c < m; ++c) {
+          const int idx = L.free[c];
+          if (idx >= L.warp_index()) Jav.block<2, 1>(row, c) = sw * Jw.col(idx - L.warp_index());
+          else Jav.block<2, 1>(row, c) = sw * Ja.col(idx);
+        }
+        Jbv.middleRows<2>(row) = sw * Jb;
+        row += 2;
+      }
+      U.noalias() += Jav.transpose() * Jav;
+      ga.noalias() += Jav.transpose() * ev;
+      V[v].noalias() = Jbv.transpose() * Jbv;
+      gb[v].noalias() = Jbv.transpose() * ev;
+      W[v].noalias() = Jav.transpose() * Jbv;
+      n_residuals += row;
+    }
+  };
+  for (int it = 0; it < options.max_iterations; ++it) {
+    build();
+    bool accepted = false;
+    double step_rel = 0;
+    for (int tries = 0; tries < 40 && !accepted; ++tries) {
+      // Damped blocks and the Schur complement on the intrinsics.
+      Eigen::MatrixXd S = U;
+      Eigen::VectorXd rhs = -ga;
+      for (int i = 0; i < m; ++i) S(i, i) += lambda * std::max(U(i, i), 1e-12);
+      std::vector<Eigen::LDLT<Mat6>> Vinv(nv);
+      bool ok = true;
+      for (int v = 0; v < nv; ++v) {
+        Mat6 Vd = V[v];
+        for (int i = 0; i < 6; ++i) Vd(i, i) += lambda * std::max(V[v](i, i), 1e-12);
+        Vinv[v].compute(Vd);
+        if (Vinv[v].info() != Eigen::Success) ok = false;
+        if (m > 0) {
+          const Eigen::MatrixXd VinvWt = Vinv[v].solve(W[v].transpose());  // 6 x m
+          S.noalias() -= W[v] * VinvWt;
+          rhs.noalias() += W[v] * Vinv[v].solve(gb[v]);
+        }
+      }
+      if (!ok) throw NumericalError("refinement: singular normal equations (a view with too few corners?)");
+      Eigen::VectorXd da = Eigen::VectorXd::Zero(m);
+      if (m > 0) {
+        Eigen::LDLT<Eigen::MatrixXd> Sl(S);
+        da = Sl.solve(rhs);
+        if (Sl.info() != Eigen::Success || !da.allFinite()) {
+          lambda *= 10;
+          continue;
+        }
+      }
+      cv::Matx33d K2 = K;
+      std::unique_ptr<DistortionModel> model2 = model ? model->clone() : nullptr;
+      BoardWarp warp2 = warp;
+      if (!apply_intrinsic_update(L, da, K2, model2.get(), warp2)) {
+        lambda *= 10;
+        continue;
+      }
+      std::vector<Pose> poses2(nv);
+      double step2 = da.squaredNorm(), scale2 = 0;
+      for (int i = 0; i < m; ++i) {
+        const int idx = L.free[i];
+        const double cur = idx == 0 ? K(0, 0) : idx == 1 ? K(1, 1) : idx == 2 ? K(0, 2) : idx == 3 ? K(1, 2) : 0.0;
+        scale2 += cur * cur;
+      }
+      // Decrease the linear model predicts: -2 g^T d - d^T J^T J d.
+      double predicted = m > 0 ? -2.0 * ga.dot(da) - da.dot(U * da) : 0.0;
+      for (int v = 0; v < nv; ++v) {
+        Vec6 db = Vinv[v].solve(-gb[v] - (m > 0 ? Vec6(W[v].transpose() * da) : Vec6::Zero()));
+        poses2[v] = apply_pose_update(poses[v], db);
+        step2 += db.squaredNorm();
+        scale2 += cv::norm(poses[v].tvec) * cv::norm(poses[v].tvec) + 1.0;
+        predicted -= 2.0 * gb[v].dot(db) + db.dot(V[v] * db) + (m > 0 ? 2.0 * da.dot(W[v] * db) : 0.0);
+      }
+      // Nothing left to gain (at the minimum to rounding): stop here instead of trying
+      // ever larger damping, up to 40 cost evaluations that cannot succeed.
+      if (predicted <= options.cost_tolerance * cost) break;
+      const auto c2 = reprojection_cost(board, obs, K2, model2.get(), poses2, warp2);
+      if (c2 && *c2 <= cost) {
+        const double decrease = cost - *c2;
+        K = K2;
+        if (model) {
+          model->set_params(model2->params());
+          model->set_centre(model2->centre());
+        }
+        poses = poses2;
+        warp = warp2;
+        step_rel = std::sqrt(step2 / std::max(scale2, 1e-300));
+        accepted = true;
+        lambda = std::max(lambda / 3.0, 1e-12);
+        res.iterations = it + 1;
+        const bool small = decrease <= options.cost_tolerance * cost || step_rel <= options.step_tolerance;
+        cost = *c2;
+        if (small) res.converged = true;
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    if (!accepted) {  // no descent at any damping: at a minimum to machine precision
+      res.converged = true;
+      res.iterations = it;
+    }
+    if (res.converged) break;
+  }
+  res.final_cost = cost;
+  if (options.board_warp) *options.board_warp = warp;
+  // Covariance of the free intrinsics: sigma^2 S^-1 with the undamped Schur complement.
+  res.free_intrinsics = L.free;
+  if (m > 0) {
+    build();
+    Eigen::MatrixXd S = U;
+    for (int v = 0; v < nv; ++v) {
+      Eigen::LDLT<Mat6> Vl(V[v]);
+      S.noalias() -= W[v] * Vl.solve(W[v].transpose());
+    }
+    const int dof = n_residuals - m - 6 * nv;
+    const double sigma2 = dof > 0 ? cost / dof : 0.0;
+    res.intrinsics_covariance = sigma2 * S.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
+  }
+  return res;
+}
+
+cv::Vec4d intrinsic_sigmas(const LmResult& res) {
+  cv::Vec4d s(NAN, NAN, NAN, NAN);
+  for (size_t i = 0; i < res.free_intrinsics.size(); ++i) {
+    const int idx = res.free_intrinsics[i];
+    if (idx < 4 && Eigen::Index(i) < res.intrinsics_covariance.rows())
+      s[idx] = std::sqrt(std::max(0.0, res.intrinsics_covariance(Eigen::Index(i), Eigen::Index(i))));
+  }
+  return s;
+}
+
+}  // namespace decal

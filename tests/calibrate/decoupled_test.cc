@@ -1,0 +1,510 @@
+// Tests of the decoupled method: the rational and division models, the distortion fit, the
+// projective correction and the decoupled calibration on simulated data.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/correction/projective.h"
+#include "core/calibrate/decoupled.h"
+#include "core/camera/division.h"
+#include "core/camera/rational.h"
+#include "core/solve/distortion_fit.h"
+#include "core/error.h"
+#include "core/sim/ideal_errors.h"
+#include "core/sim/simulate.h"
+
+using namespace decal;
+
+namespace {
+
+constexpr double kRoundTripPx = 1e-9;
+
+// A rational map with strong barrel-type correction and some asymmetry (all 18 entries
+// non-trivial), centre off the image centre.
+RationalModel example_rational() {
+  RationalModel m;
+  RationalModel::MatrixA A;
+  A << 0.02, -0.01, 0.015, 1.0, 0.01, 0.001,
+       -0.012, 0.018, 0.01, -0.008, 1.01, -0.002,
+       0.25, 0.03, 0.3, 0.02, -0.015, 1.0;
+  // a31, a33 > 0 push the denominator down... keep it positive: n3 = 1 + 0.25 x^2 + ...
+  // (here the map contracts the periphery: a "pin-cushion" correction; sign does not matter
+  // for the tests, only that the map is one-to-one on the image).
+  A.row(2) << -0.25, 0.03, -0.3, 0.02, -0.015, 1.0;
+  m.set_A(A);
+  m.set_centre({300.0, 260.0});
+  return m;
+}
+
+std::vector<cv::Point2d> image_grid(int w, int h, int step) {
+  std::vector<cv::Point2d> g;
+  for (int y = 0; y <= h - 1; y += step)
+    for (int x = 0; x <= w - 1; x += step) g.emplace_back(x, y);
+  g.emplace_back(w - 1.0, h - 1.0);
+  g.emplace_back(0.0, h - 1.0);
+  g.emplace_back(w - 1.0, 0.0);
+  return g;
+}
+
+template <class F>
+Eigen::MatrixXd central_difference(F f, const Eigen::VectorXd& x, int rows, double h) {
+  Eigen::MatrixXd J(rows, x.size());
+  for (int k = 0; k < x.size(); ++k) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[k] += h;
+    xm[k] -= h;
+    J.col(k) = (f(xp) - f(xm)) / (2 * h);
+  }
+  return J;
+}
+
+Board paper_board() { return make_uniform_board(11, 15, 19.8, "mm"); }
+
+Simulation paper_simulation(Lens lens, double f, double noise, unsigned seed) {
+  SimulationSpec s = default_spec(lens, f, 640, 480, paper_board());
+  s.principal_point = {318, 243};
+  s.distortion_centre = {295, 267};  // 23 px from the principal point
+  s.noise_px = noise;
+  s.seed = seed;
+  return simulate(s);
+}
+
+}  // namespace
+
+TEST_CASE("rational model round trip on the image grid incl centre and edges", "[decoupled]") {
+  const RationalModel m = example_rational();
+  REQUIRE(m.valid_radius() > 500.0);  // covers the whole 640x480 image about (300, 260)
+  auto grid = image_grid(640, 480, 20);
+  grid.push_back(m.centre());
+  double worst = 0;
+  for (const auto& q : grid) {
+    auto qo = m.undistort(q);
+    REQUIRE(qo);
+    auto back = m.distort(*qo);
+    REQUIRE(back);
+    worst = std::max(worst, std::hypot(back->x - q.x, back->y - q.y));
+    // and the other way round, from an ideal point
+    auto qd = m.distort(q);
+    if (qd) {
+      auto qo2 = m.undistort(*qd);
+      REQUIRE(qo2);
+      worst = std::max(worst, std::hypot(qo2->x - q.x, qo2->y - q.y));
+    }
+  }
+  CHECK(worst < kRoundTripPx);
+  // identity A: the map is the identity
+  RationalModel id;
+  id.set_centre({100, 50});
+  auto q = id.undistort({412.5, 33.25});
+  REQUIRE(q);
+  CHECK(q->x == Approx(412.5).epsilon(1e-15));
+  CHECK(q->y == Approx(33.25).epsilon(1e-15));
+}
+
+TEST_CASE("rational model refuses points outside its valid disc", "[decoupled]") {
+  RationalModel m;
+  RationalModel::MatrixA A = m.A();
+  A(2, 0) = A(2, 2) = -2.0;  // n3 = 1 - 2 |x|^2 vanishes at |x| = 0.707 L
+  m.set_A(A);
+  m.set_centre({0, 0});
+  // along a ray the radial derivative of r / (1 - 2 r^2 / L^2)... is positive until n3 = 0;
+  // the valid radius must be below 707 px and the model must refuse points beyond it
+  CHECK(m.valid_radius() < 707.2);
+  CHECK(m.valid_radius() > 600.0);
+  CHECK_FALSE(m.undistort({m.valid_radius() + 1.0, 0.0}));
+  CHECK(m.undistort({m.valid_radius() - 1.0, 0.0}));
+}
+
+TEST_CASE("rational Jacobians match central differences", "[decoupled]") {
+  const RationalModel m = example_rational();
+  const cv::Point2d q(512.3, 97.8);
+  Eigen::Matrix2d Jq, Jc;
+  Matrix2Xd Jp;
+  REQUIRE(m.undistort_with_jacobians(q, &Jq, &Jp, &Jc));
+  auto f_q = [&](const Eigen::VectorXd& x) {
+    auto o = *m.undistort({x[0], x[1]});
+    return Eigen::Vector2d(o.x, o.y);
+  };
+  const Eigen::MatrixXd nq = central_difference(f_q, Eigen::Vector2d(q.x, q.y), 2, 1e-3);
+  CHECK((nq - Jq).norm() < 1e-7 * Jq.norm());
+  auto f_p = [&](const Eigen::VectorXd& x) {
+    RationalModel mm = m;
+    mm.set_params(std::vector<double>(x.data(), x.data() + 18));
+    auto o = *mm.undistort(q);
+    return Eigen::Vector2d(o.x, o.y);
+  };
+  const auto p = m.params();
+  const Eigen::MatrixXd np = central_difference(f_p, Eigen::Map<const Eigen::VectorXd>(p.data(), 18), 2, 1e-6);
+  CHECK((np - Jp).norm() < 1e-6 * Jp.norm());
+  auto f_c = [&](const Eigen::VectorXd& x) {
+    RationalModel mm = m;
+    mm.set_centre({x[0], x[1]});
+    auto o = *mm.undistort(q);
+    return Eigen::Vector2d(o.x, o.y);
+  };
+  const Eigen::MatrixXd nc = central_difference(f_c, Eigen::Vector2d(m.centre().x, m.centre().y), 2, 1e-3);
+  CHECK((nc - Jc).norm() < 1e-6 * std::max(1.0, Jc.norm()));
+  // distort (Newton + implicit function theorem)
+  Eigen::Matrix2d Dq;
+  Matrix2Xd Dp;
+  REQUIRE(m.distort_with_jacobians(q, &Dq, &Dp, nullptr));
+  auto g_q = [&](const Eigen::VectorXd& x) {
+    auto o = *m.distort({x[0], x[1]});
+    return Eigen::Vector2d(o.x, o.y);
+  };
+  const Eigen::MatrixXd ndq = central_difference(g_q, Eigen::Vector2d(q.x, q.y), 2, 1e-3);
+  CHECK((ndq - Dq).norm() < 1e-6 * Dq.norm());
+  auto g_p = [&](const Eigen::VectorXd& x) {
+    RationalModel mm = m;
+    mm.set_params(std::vector<double>(x.data(), x.data() + 18));
+    auto o = *mm.distort(q);
+    return Eigen::Vector2d(o.x, o.y);
+  };
+  const Eigen::MatrixXd ndp = central_difference(g_p, Eigen::Map<const Eigen::VectorXd>(p.data(), 18), 2, 1e-6);
+  CHECK((ndp - Dp).norm() < 1e-5 * Dp.norm());
+}
+
+TEST_CASE("division model: stereographic exactness, round trip, Jacobians, valid disc", "[decoupled]") {
+  // A stereographic lens about c seen as a pin-hole: r_u = r_d / (1 - r_d^2 / 4 f^2),
+  // i.e. lambda1 = -L^2 / (4 f^2) with L = 1000 px.
+  const double f = 250.0;
+  DivisionModel m(2);
+  m.set_params({-1e6 / (4 * f * f), 0.0});
+  m.set_centre({315, 267});
+  for (double theta_deg : {0.0, 10.0, 40.0, 70.0}) {
+    const double th = theta_deg * M_PI / 180;
+    const double rd = 2 * f * std::tan(th / 2), ru = f * std::tan(th);
+    auto qo = m.undistort({315 + rd * 0.6, 267 - rd * 0.8});
+    REQUIRE(qo);
+    CHECK(std::hypot(qo->x - 315, qo->y - 267) == Approx(ru).margin(1e-9));
+  }
+  // valid disc: D = 1 - r^2/(4f^2) > 0 and D - 2 s D' = 1 + r^2/(4 f^2) > 0 -> r < 2f
+  CHECK(m.valid_radius() == Approx(2 * f).epsilon(1e-9));
+  CHECK_FALSE(m.undistort({315 + 2 * f + 1, 267}));
+  double worst = 0;
+  for (const auto& q : image_grid(640, 480, 16)) {
+    if (std::hypot(q.x - 315, q.y - 267) >= 0.99 * 2 * f) continue;
+    auto qo = m.undistort(q);
+    REQUIRE(qo);
+    auto back = m.distort(*qo);
+    REQUIRE(back);
+    worst = std::max(worst, std::hypot(back->x - q.x, back->y - q.y));
+  }
+  CHECK(worst < kRoundTripPx);
+  // Jacobians of undistort and distort, two coefficients in use
+  DivisionModel m2(2);
+  m2.set_params({-0.8, 0.3});
+  m2.set_centre({300, 250});
+  const cv::Point2d q(470.5, 95.25);
+  Eigen::Matrix2d Jq, Jc;
+  Matrix2Xd Jp;
+  REQUIRE(m2.undistort_with_jacobians(q, &Jq, &Jp, &Jc));
+  auto f_all = [&](const Eigen::VectorXd& x) {
+    DivisionModel mm(2);
+    mm.set_params({x[2], x[3]});
+    mm.set_centre({x[4], x[5]});
+    auto o = *mm.undistort({x[0], x[1]});
+    return Eigen::Vector2d(o.x, o.y);
+  };
+  Eigen::VectorXd x0(6);
+  x0 << q.x, q.y, -0.8, 0.3, 300, 250;
+  Eigen::VectorXd h(6);
+  const Eigen::MatrixXd num = central_difference(f_all, x0, 2, 1e-5);
+  Eigen::MatrixXd ana(2, 6);
+  ana << Jq, Jp, Jc;
+  CHECK((num - ana).norm() < 1e-6 * ana.norm());
+  Eigen::Matrix2d Dq, Dc;
+  Matrix2Xd Dp;
+  const cv::Point2d qi = *m2.undistort(q);
+  REQUIRE(m2.distort_with_jacobians(qi, &Dq, &Dp, &Dc));
+  auto g_all = [&](const Eigen::VectorXd& x) {
+    DivisionModel mm(2);
+    mm.set_params({x[2], x[3]});
+    mm.set_centre({x[4], x[5]});
+    auto o = *mm.distort({x[0], x[1]});
+    return Eigen::Vector2d(o.x, o.y);
+  };
+  x0.head(2) << qi.x, qi.y;
+  const Eigen::MatrixXd numd = central_difference(g_all, x0, 2, 1e-5);
+  Eigen::MatrixXd anad(2, 6);
+  anad << Dq, Dp, Dc;
+  CHECK((numd - anad).norm() < 1e-6 * anad.norm());
+}
+
+TEST_CASE("rational closed form recovers a known A exactly from noise-free pairs", "[decoupled]") {
+  const RationalModel truth = example_rational();
+  std::vector<cv::Point2d> qd, qo;
+  for (const auto& q : image_grid(640, 480, 40)) {
+    qd.push_back(q);
+    qo.push_back(*truth.undistort(q));
+  }
+  const RationalModel::MatrixA A = rational_closed_form(qd, qo, truth.centre());
+  CHECK((A - truth.A()).cwiseAbs().maxCoeff() < 1e-9);
+  // and the full fit (closed form + LM eq. 35 + distorted side) keeps it
+  auto fit = fit_distortion(truth, qd, qo, {640, 480});
+  CHECK(fit.rms_px < 1e-8);
+  CHECK(fit.warning.empty());
+  // a different centre is a gauge: the same map is found, with different A
+  RationalModel other = truth;
+  other.set_centre({330, 230});
+  auto fit2 = fit_distortion(other, qd, qo, {640, 480});
+  CHECK(fit2.rms_px < 1e-8);
+}
+
+TEST_CASE("projective correction recovers the ideal points of a noise-free stereographic lens", "[decoupled]") {
+  // f = 750, centre 23 px from the principal point. The correction's gauge (centre fixed,
+  // unit scale there) is the simulator's own convention (lens_camera.h: the lens is a
+  // radial map about c with unit scale at c), so no similarity is left to remove: the
+  // corrected points are compared with the ideal ones directly.
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.0, 3);
+  const Board b = paper_board();
+  const Observations obs = observations_of(sim.train, b);
+  ProjectiveOptions po;
+  po.terms = 1;
+  const ProjectiveCorrection pc = correct_projective(b, obs, {640, 480}, po);
+  CHECK(ideal_errors(pc.corrected, sim).raw < 0.05);
+  CHECK(pc.model->centre().x == Approx(295).margin(0.01));
+  CHECK(pc.model->centre().y == Approx(267).margin(0.01));
+  CHECK(pc.model->params()[0] == Approx(-1e6 / (4 * 750.0 * 750.0)).epsilon(1e-5));
+  CHECK(pc.stats.kind == "projective");
+  CHECK(pc.stats.objective_after < 1e-12 * pc.stats.objective_before + 1e-12);
+}
+
+TEST_CASE("projective correction at sigma 0.1 stays within 1.5 sigma of the ideal points", "[decoupled]") {
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.1, 2);
+  const Board b = paper_board();
+  const Observations obs = observations_of(sim.train, b);
+  const ProjectiveCorrection pc = correct_projective(b, obs, {640, 480}, {});
+  CHECK(ideal_errors(pc.corrected, sim).raw < 0.15);
+  CHECK(pc.rms_px == Approx(0.1 * std::sqrt(2.0)).epsilon(0.1));  // 2-D noise RMS
+}
+
+TEST_CASE("decoupled calibration recovers K and poses on simulated stereographic data", "[decoupled]") {
+  const Board b = paper_board();
+  SECTION("noise-free: exact up to the solver tolerance") {
+    const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.0, 1);
+    CalibrateOptions o;
+    DecoupledExtras ex;
+    const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o, &ex);
+    CHECK(cal.K(0, 0) == Approx(750).margin(1e-3));
+    CHECK(cal.K(1, 1) == Approx(750).margin(1e-3));
+    CHECK(cal.K(0, 2) == Approx(318).margin(1e-3));
+    CHECK(cal.K(1, 2) == Approx(243).margin(1e-3));
+    CHECK(cal.rms < 1e-4);
+    CHECK(cal.distortion->name() == "division");
+    CHECK(cal.distortion->centre().x == Approx(295).margin(1e-3));
+    for (size_t v = 0; v < cal.poses.size(); ++v)
+      CHECK(cv::norm(cal.poses[v].tvec - sim.train[v].cam_from_board.tvec) < 1e-3);
+  }
+  SECTION("sigma 0.1, with the joint refinement: |df|, |dc| < 1 px, poses < 1.5 mm") {
+    const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.1, 4);
+    CalibrateOptions o;
+    o.refine = true;
+    const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o);
+    CHECK(std::abs(cal.K(0, 0) - 750) < 1.0);
+    CHECK(std::abs(cal.K(1, 1) - 750) < 1.0);
+    CHECK(std::abs(cal.K(0, 2) - 318) < 1.0);
+    CHECK(std::abs(cal.K(1, 2) - 243) < 1.0);
+    double pe = 0;
+    for (size_t v = 0; v < cal.poses.size(); ++v) pe += cv::norm(cal.poses[v].tvec - sim.train[v].cam_from_board.tvec);
+    CHECK(pe / cal.poses.size() < 1.5);
+    CHECK(cal.rms == Approx(0.1 * std::sqrt(2.0)).epsilon(0.1));
+    REQUIRE(cal.per_view_rms.size() == 15);
+  }
+}
+
+TEST_CASE("decoupled calibration with the rational model", "[decoupled]") {
+  const Board b = paper_board();
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.0, 5);
+  CalibrateOptions o;
+  o.model = "rational";
+  DecoupledExtras ex;
+  const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o, &ex);
+  // The rational family contains the 1-parameter division model, so noise-free
+  // stereographic data are fitted exactly and K comes from the (exact) corrected points.
+  CHECK(ex.fit_rms_px < 1e-6);
+  CHECK(cal.K(0, 0) == Approx(750).margin(1e-3));
+  CHECK(cal.K(0, 2) == Approx(318).margin(1e-3));
+  CHECK(cal.rms < 1e-5);
+}
+
+TEST_CASE("decoupled calibration rejects bad options", "[decoupled]") {
+  const Board b = paper_board();
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.0, 1);
+  const Observations obs = observations_of(sim.train, b);
+  CalibrateOptions o;
+  o.correction = "nonsense";
+  CHECK_THROWS_AS(calibrate_decoupled(b, obs, {640, 480}, o), InputError);
+  o.correction = "projective";
+  o.model = "opencv8";
+  CHECK_THROWS_AS(calibrate_decoupled(b, obs, {640, 480}, o), InputError);
+  Observations two = obs;
+  two.views.resize(2);
+  CHECK_THROWS_AS(calibrate_decoupled(b, two, {640, 480}, CalibrateOptions{}), NumericalError);
+}
+
+#include <cstdio>
+#include <fstream>
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/io/calibration_yaml.h"
+#include "core/calibrate/opencv_fit.h"
+
+TEST_CASE("decoupled YAML works with OpenCV and its opencv_fit figures are what OpenCV sees", "[decoupled]") {
+  const Board b = paper_board();
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.1, 2);
+  const Observations obs = observations_of(sim.train, b);
+  const Calibration cal = calibrate_decoupled(b, obs, {640, 480}, CalibrateOptions{});
+  const std::string path = std::string(DECAL_BINARY) + ".decoupled_yaml_test.yaml";
+  write_calibration_yaml(path, cal);
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  REQUIRE(fs.isOpened());
+  cv::Mat K, D;
+  fs["camera_matrix"] >> K;
+  fs["distortion_coefficients"] >> D;
+  const double rms_reported = double(fs["opencv_fit_rms_px"]), max_reported = double(fs["opencv_fit_max_px"]);
+  fs.release();
+  std::remove(path.c_str());
+  REQUIRE(K.rows == 3);
+  REQUIRE(D.total() == 8);
+  // The observed region: the samples the fit itself uses (core/calibrate/opencv_fit.h).
+  const auto samples = opencv_fit_samples(cal, obs);
+  REQUIRE(samples.size() > 100);
+  std::vector<cv::Point3d> rays;
+  std::vector<cv::Point2d> pixels;
+  for (const auto& s : samples) {
+    rays.emplace_back(s.ray.x, s.ray.y, 1.0);
+    pixels.push_back(s.pixel);
+  }
+  // projectPoints with the YAML's K and coefficients vs decal's own model
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, projected);
+  double s2 = 0, mx = 0;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const double e = cv::norm(projected[i] - pixels[i]);
+    s2 += e * e;
+    mx = std::max(mx, e);
+  }
+  const double rms = std::sqrt(s2 / pixels.size());
+  CHECK(rms == Approx(rms_reported).epsilon(1e-6).margin(1e-9));
+  CHECK(mx == Approx(max_reported).epsilon(1e-6).margin(1e-9));
+  CHECK(rms_reported < 0.5);  // f = 750: measured 0.12 px (OpenCV's 8 coefficients, observed region)
+  // undistortPoints (iterated to convergence) then decal's projection: the same difference
+  // seen from the other side, equal to first order
+  std::vector<cv::Point2d> undist;
+  cv::undistortPoints(pixels, undist, K, D, cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-15));
+  double u2 = 0, round_trip = 0;
+  std::vector<cv::Point3d> back_rays;
+  for (const auto& u : undist) back_rays.emplace_back(u.x, u.y, 1.0);
+  std::vector<cv::Point2d> reprojected;
+  cv::projectPoints(back_rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, reprojected);
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    round_trip = std::max(round_trip, cv::norm(reprojected[i] - pixels[i]));
+    auto q = cal.project({undist[i].x, undist[i].y, 1.0});
+    REQUIRE(q);
+    u2 += (*q - pixels[i]).dot(*q - pixels[i]);
+  }
+  CHECK(round_trip < 1e-6);  // the TermCriteria made OpenCV's undistortion exact
+  CHECK(std::sqrt(u2 / pixels.size()) == Approx(rms_reported).epsilon(0.25));
+}
+
+TEST_CASE("projective correction with the rational and poly families", "[decoupled]") {
+  // Noise-free stereographic f = 750: the rational family contains the 1-coefficient
+  // division map, so in its first-order gauge at the division centre it is exact; poly-r2
+  // (distort direction r_d = r (1 + k1 r^2)) is not, and must still be close at f = 750.
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.0, 3);
+  const Board b = paper_board();
+  Observations obs = observations_of(sim.train, b);
+  obs.views.resize(6);  // the rational path iterates distort(): keep the test short
+  Simulation kept = sim;  // the 6 views corrected
+  kept.train.resize(obs.views.size());
+  auto rms_vs_ideal = [&](const ProjectiveCorrection& pc) { return ideal_errors(pc.corrected, kept).raw; };
+  ProjectiveOptions o;
+  o.family = "rational";
+  const ProjectiveCorrection rat = correct_projective(b, obs, {640, 480}, o);
+  CHECK(rat.model->name() == "rational");
+  CHECK(rat.rms_px < 1e-6);
+  CHECK(rms_vs_ideal(rat) < 0.05);
+  o.family = "poly-r2";
+  const ProjectiveCorrection poly = correct_projective(b, obs, {640, 480}, o);
+  CHECK(poly.model->name() == "poly-r2");
+  CHECK(poly.rms_px > 1e-4);   // not exact for this lens ...
+  CHECK(poly.rms_px < 0.5);    // ... but close at f = 750
+  o.family = "nonsense";
+  CHECK_THROWS_AS(correct_projective(b, obs, {640, 480}, o), InputError);
+}
+
+TEST_CASE("decoupled calibration without the joint refinement", "[decoupled]") {
+  // Steps 1-3 only: K from Zhang on the corrected points. Equisolid f = 320 (no family is
+  // exact; BIC keeps 3 division coefficients), sigma = 0.1: measured |df| 0.2, |dc| 0.25 px.
+  const Board b = paper_board();
+  const Simulation sim = paper_simulation(Lens::Equisolid, 320, 0.1, 1);
+  CalibrateOptions o;
+  o.refine = false;
+  DecoupledExtras ex;
+  const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o, &ex);
+  CHECK(std::abs(cal.K(0, 0) - 320) < 1.0);
+  CHECK(std::abs(cal.K(1, 1) - 320) < 1.0);
+  CHECK(std::abs(cal.K(0, 2) - 318) < 1.0);
+  CHECK(std::abs(cal.K(1, 2) - 243) < 1.0);
+  CHECK(cal.distortion->params().size() == 3);
+  CHECK(ex.fit_rms_px < 0.2);
+  CHECK(ex.pinhole_rms_px < 1.0);
+}
+
+TEST_CASE("projective correction leaves out corners near 90 deg of an equidistant lens", "[decoupled]") {
+  // Equidistant f = 200 at 640x480: the simulator places corners up to ~90 deg incidence,
+  // where the pin-hole image is at infinity. Those corners are excluded (stretch > 50x);
+  // the rest are corrected to 0.24 px RMS up to 65 deg (measured, seed 1: 2.4 sigma, short
+  // of issue 4's 2 sigma; the 3-coefficient division map is not exact for this lens).
+  const Simulation sim = paper_simulation(Lens::Equidistant, 200, 0.1, 1);
+  const Board b = paper_board();
+  const Observations obs = observations_of(sim.train, b);
+  const ProjectiveCorrection pc = correct_projective(b, obs, {640, 480}, {});
+  CHECK(pc.excluded_points > 0);
+  CHECK(pc.rms_px == Approx(0.1 * std::sqrt(2.0)).epsilon(0.1));
+  const cv::Matx33d K = sim.spec.K();
+  double e2 = 0;
+  int n = 0;
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (int i = 0; i < b.size(); ++i) {
+      const cv::Point2d x = apply_K_inverse(K, sim.train[v].ideal[i]);
+      if (std::atan(std::hypot(x.x, x.y)) > 65.0 * M_PI / 180 || !(pc.corrected.views[v].weights[i] > 0)) continue;
+      const auto d = pc.corrected.views[v].points[i] - sim.train[v].ideal[i];
+      e2 += d.dot(d);
+      ++n;
+    }
+  REQUIRE(n > 1000);
+  CHECK(std::sqrt(e2 / n) < 0.3);
+}
+
+TEST_CASE("rational fit refuses a map that folds inside the observed region", "[decoupled]") {
+  // q_o = c + d / (1 + 4 |d|^2 / L^2) is a rational map (a31 = a33 = 4) whose radius
+  // r / (1 + 4 r^2 / L^2) peaks at r = L / 2 = 500 px and folds back beyond: pairs observed
+  // out to 600 px must be refused, pairs within 450 px accepted.
+  DivisionModel fold(1);
+  fold.set_params({4.0});
+  fold.set_centre({0, 0});
+  auto pairs = [&](double rmax, std::vector<cv::Point2d>& qd, std::vector<cv::Point2d>& qo) {
+    qd.clear();
+    qo.clear();
+    for (double r = 10; r <= rmax; r += 10)
+      for (int k = 0; k < 12; ++k) {
+        const cv::Point2d d(r * std::cos(k * M_PI / 6 + 0.1), r * std::sin(k * M_PI / 6 + 0.1));
+        const double D = 1 + 4 * d.dot(d) / 1e6;
+        qd.push_back(d);
+        qo.push_back(d / D);
+      }
+  };
+  RationalModel start;
+  start.set_centre({0, 0});
+  std::vector<cv::Point2d> qd, qo;
+  pairs(600, qd, qo);
+  CHECK_THROWS_AS(fit_distortion(start, qd, qo, {1200, 1200}), NumericalError);
+  pairs(450, qd, qo);
+  const auto fit = fit_distortion(start, qd, qo, {900, 900});
+  CHECK(fit.rms_px < 1e-6);
+  CHECK_FALSE(fit.warning.empty());  // image corners up to 1271 px from c lie beyond the fold
+}
