@@ -11,6 +11,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "core/camera/registry.h"
 #include "core/pinhole/line_locate.h"
 
 using namespace decal;

@@ -1,7 +1,6 @@
-// decal calibrate: corner files + board -> calibration YAML (DESIGN.md "Command line"),
+// decal calibrate: corner files + board -> calibration YAML,
 // optionally the mrcal .cameramodel, a JSON report and diagnostic plots. Every output is
 // written atomically before the --max-rms gate is judged (exit 1 after writing).
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -70,7 +69,6 @@ Observations read_all_corners(const std::vector<std::string>& files, const Board
   return all;
 }
 
-// --focal-weight is an addition to DESIGN.md's CLI contract (core/correction/projective.h J_FL).
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   flags.push_back({"corners", 1, true});
@@ -90,35 +88,19 @@ int run(const std::vector<std::string>& argv) {
   const bool quiet = a.has("quiet");
 
   CalibrateOptions opt;
-  opt.method = a.get_or("method", "decoupled");
-  if (opt.method != "decoupled" && opt.method != "zhang")
-    throw InputError("--method: '" + opt.method + "' is not decoupled or zhang");
-  opt.correction = a.get_or("correction", "projective");
-  if (opt.correction != "projective" && opt.correction != "paper")
-    throw InputError("--correction: '" + opt.correction + "' is not projective or paper");
+  opt.method = a.get_or("method", opt.method);
+  opt.correction = a.get_or("correction", opt.correction);
   opt.model = a.get_or("model", "");
   if (a.has("refine") && a.has("no-refine")) throw InputError("give --refine or --no-refine, not both");
   if (a.has("no-refine")) opt.refine = false;  // otherwise CalibrateOptions' default (on)
   opt.board_warp = a.has("board-warp");
-  opt.quiet = quiet;
   if (opt.method == "zhang")
     for (const char* f : {"correction", "refine", "no-refine", "cai-deg", "focal", "focal-weight"})
       if (a.has(f)) throw InputError(std::string("--") + f + " applies to --method decoupled only");
-  if (a.has("cai-deg")) {
-    opt.cai_deg = a.get_double("cai-deg");
-    if (!(opt.cai_deg > 0 && opt.cai_deg < 90)) throw InputError("--cai-deg: must be in (0, 90) degrees");
-  }
-  if (a.has("focal")) {
-    opt.focal_px = a.get_double("focal");
-    if (!(*opt.focal_px > 0)) throw InputError("--focal: must be positive");
-  }
-  if (a.has("focal-weight")) {
-    opt.focal_weight = a.get_double("focal-weight");
-    if (!(std::isfinite(opt.focal_weight) && opt.focal_weight >= 0))
-      throw InputError("--focal-weight: must be a finite number >= 0");
-    if (opt.focal_weight > 0 && opt.correction != "projective")
-      throw InputError("--focal-weight applies to --correction projective only");
-  }
+  if (a.has("cai-deg")) opt.cai_deg = a.get_double("cai-deg");
+  if (a.has("focal")) opt.focal_px = a.get_double("focal");
+  if (a.has("focal-weight")) opt.focal_weight = a.get_double("focal-weight");
+  validate_options(opt);
   std::optional<double> max_rms;
   if (a.has("max-rms")) {
     max_rms = a.get_double("max-rms");
@@ -127,6 +109,8 @@ int run(const std::vector<std::string>& argv) {
 
   const Observations obs = read_all_corners(a.all("corners"), board, quiet);
   Calibration cal = calibrate(board, obs, cv::Size(w, h), opt);
+  if (!quiet)
+    for (const auto& warning : cal.warnings) std::fprintf(stderr, "decal: warning: %s\n", warning.c_str());
   if (a.has("test-corners")) {
     CornersReadOptions topt;
     topt.min_views = 1;

@@ -94,7 +94,6 @@ int run(const std::vector<std::string>& argv) {
     for (const char* f : {"cai-deg", "focal"})
       if (a.has(f)) throw InputError(std::string("--") + f + " applies to --correction paper only");
     ProjectiveOptions opt;
-    opt.quiet = quiet;
     if (a.has("focal-weight")) {
       opt.focal_weight = a.get_double("focal-weight");
       if (!(std::isfinite(opt.focal_weight) && opt.focal_weight >= 0))

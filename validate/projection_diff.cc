@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/error.h"
+#include "core/types.h"
 #include "validate/implied_rotation.h"
 
 namespace decal::validate {
@@ -40,7 +41,7 @@ DiffGrid projection_diff(const Projector& m0, const Projector& m1, const DiffOpt
   DiffGrid d;
   d.grid = sample_imager(o.gridn_width, o.gridn_height, size);
   const size_t n = d.grid.q.size();
-  d.focus_center = o.focus_center ? *o.focus_center : cv::Point2d((size.width - 1) / 2.0, (size.height - 1) / 2.0);
+  d.focus_center = o.focus_center ? *o.focus_center : image_centre(size);
   d.focus_radius = o.focus_radius ? *o.focus_radius : std::min(size.width, size.height) / 6.0;
   if (o.fit_cells && o.fit_cells->size() != n) throw InputError("projection diff: fit mask has the wrong size");
 

@@ -1,6 +1,6 @@
 // calibrate(): method dispatch, outlier rejection around either method, and the fields of
-// Calibration every method shares (timing, names, OpenCV fit). The zhang branch is here;
-// the decoupled branch lives in core/calibrate/decoupled.cc (helper "decoupled").
+// Calibration every method shares (timing, OpenCV fit). Zhang's method is here; the
+// decoupled method is core/calibrate/decoupled.cc.
 #include "core/calibrate/calibrate.h"
 
 #include <chrono>
@@ -11,9 +11,11 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/calibrate/decoupled.h"
+#include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/calibrate/opencv_fit.h"
 #include "core/calibrate/outliers.h"
+#include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/pinhole/zhang.h"
 
@@ -21,17 +23,15 @@ namespace decal {
 
 namespace {
 
-const char* const kZhangModels[] = {"poly-r2-r4", "poly-r2", "poly-r-r2", "opencv8"};
-
 // Zhang 2000 with the chosen radial model (Normalized domain, centre 0):
 // closed form -> linear distortion guess -> LM on eq. 9 (skew included).
 Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
                             const std::string& model_name, bool board_warp) {
-  auto model = make_distortion_model(model_name);
+  auto model = make_distortion_model(model_name, {}, method_domain(Method::Zhang));
   const ZhangInit init = zhang_closed_form(board, obs);
   std::vector<int> free;
-  // opencv8: k4 k5 k6 would duplicate k1 k2 k3 at zero distortion; they start at 0.
-  const int n_linear = model_name == "opencv8" ? 5 : static_cast<int>(model->params().size());
+  const int linear = model_info(model_name).linear_guess_params;
+  const int n_linear = linear >= 0 ? linear : static_cast<int>(model->params().size());
   for (int i = 0; i < n_linear; ++i) free.push_back(i);
   model->set_params(linear_distortion_guess(board, obs, init, *model, free));
   Calibration cal;
@@ -49,7 +49,8 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
   cal.board_warp = warp;
   cal.board_warp_refined = board_warp;
   cal.distortion = std::shared_ptr<DistortionModel>(std::move(model));
-  cal.method = "zhang";
+  cal.method = to_string(Method::Zhang);
+  for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   echo_inputs(cal, board, image_size);
   fill_reprojection_stats(cal, board, obs);
   return cal;
@@ -78,39 +79,20 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
                       const CalibrateOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (image_size.width <= 0 || image_size.height <= 0) throw InputError("--image-size: must be positive");
+  validate_options(options);
+  const std::string model = chosen_model(options);
   std::function<Calibration(const Observations&)> solve;
-  if (options.method == "zhang") {
-    const std::string model = options.model.empty() ? "poly-r2-r4" : options.model;
-    bool ok = false;
-    for (const char* m : kZhangModels) ok |= model == m;
-    if (!ok)
-      throw InputError("--model " + model + " is not available with --method zhang (poly-r2-r4, poly-r2, poly-r-r2, opencv8)");
-    if (options.correction != "projective" && options.correction != "paper")
-      throw InputError("--correction: unknown '" + options.correction + "'");
-    solve = [&, model](const Observations& o) {
-      return calibrate_zhang(board, o, image_size, model, options.board_warp);
-    };
-  } else if (options.method == "decoupled") {
-    if (options.board_warp && !options.refine)
-      throw InputError("--board-warp is refined in the joint refinement: it cannot go with --no-refine");
-    // ---- decoupled branch (helper "decoupled", core/calibrate/decoupled.h) ----
-    CalibrateOptions inner = options;
-    inner.fit_opencv8 = false;  // fitted once below, not in every outlier round
-    solve = [&, inner](const Observations& o) { return calibrate_decoupled(board, o, image_size, inner); };
-  } else {
-    throw InputError("--method: unknown '" + options.method + "' (expected decoupled or zhang)");
-  }
+  if (method_from_string(options.method) == Method::Zhang)
+    solve = [&](const Observations& o) { return calibrate_zhang(board, o, image_size, model, options.board_warp); };
+  else
+    solve = [&](const Observations& o) { return calibrate_decoupled(board, o, image_size, options); };
   Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
   refuse_undetermined(cal, image_size);
-  cal.image_names.clear();
-  for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   // The OpenCV 8-vector (exact copy or fitted over the observed region).
   const OpenCVFit fit = fit_opencv8(cal, obs);
   cal.opencv8 = fit.coeffs;
   cal.opencv_fit_rms_px = fit.rms_px;
   cal.opencv_fit_max_px = fit.max_px;
-  if (!options.quiet)
-    for (const auto& w : cal.warnings) std::fprintf(stderr, "decal: warning: %s\n", w.c_str());
   cal.calibration_time = local_time_text();
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cal;

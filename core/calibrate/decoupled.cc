@@ -1,42 +1,31 @@
 #include "core/calibrate/decoupled.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "core/camera/registry.h"
 #include "core/correction/paper.h"
 #include "core/correction/projective.h"
-#include "core/camera/rational.h"
 #include "core/solve/distortion_fit.h"
 #include "core/error.h"
-#include "core/calibrate/opencv_fit.h"
+#include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/pinhole/zhang.h"
 
 namespace decal {
 
-std::string default_decoupled_model() { return "division"; }
-
-namespace {
-
-bool is_rational(const DistortionModel& m) { return dynamic_cast<const RationalModel*>(&m) != nullptr; }
-
-}  // namespace
-
 Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv::Size image_size,
                                 const CalibrateOptions& options, DecoupledExtras* extras) {
-  const auto t0 = std::chrono::steady_clock::now();
   DecoupledExtras local;
   DecoupledExtras& ex = extras ? *extras : local;
   if (obs.views.size() < 3) throw NumericalError("decoupled calibration needs at least 3 views");
 
   // 1. Correction.
   Calibration cal;
-  cv::Point2d centre((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  cv::Point2d centre = image_centre(image_size);
   std::shared_ptr<DistortionModel> correction_model;
   if (options.correction == "projective") {
     ProjectiveOptions po;
-    po.quiet = options.quiet;
     po.focal_weight = options.focal_weight;
     ProjectiveCorrection pc = correct_projective(board, obs, image_size, po);
     for (const auto& w : pc.warnings) ex.warnings.push_back(w);
@@ -44,7 +33,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
     correction_model = pc.model;
     centre = pc.model->centre();
     cal.correction = pc.stats;
-  } else if (options.correction == "paper") {
+  } else {
     PaperCorrectionOptions po;
     po.cai_deg = options.cai_deg;
     po.focal_px = options.focal_px;
@@ -52,8 +41,6 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
     ex.corrected = pc.corrected;
     for (const auto& w : pc.warnings) ex.warnings.push_back(w);
     cal.correction = pc.stats;
-  } else {
-    throw InputError("unknown --correction '" + options.correction + "' (expected projective or paper)");
   }
   ex.correction_model = correction_model;
   // The corners the correction could not place (projective: beyond the map's reach, e.g.
@@ -83,15 +70,10 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
                           " corners left out: the distortion map cannot place them (incidence near 90 deg)");
 
   // 2. Distortion model fit q_d -> q_o.
-  const std::string model_name = options.model.empty() ? default_decoupled_model() : options.model;
-  if (model_name == "opencv8")
-    throw InputError("--model opencv8 is a Normalized-domain model: use --method zhang (the decoupled method "
-                     "always writes an opencv8 fit in distortion_coefficients)");
-  std::unique_ptr<DistortionModel> start =
-      make_distortion_model(model_name, {}, DistortionModel::Domain::Pixel, centre);
-  // A division fit starts from the correction's own map, with as many coefficients as the
-  // correction's BIC choice kept (division.h: 1 to 3).
-  std::vector<int> fixed;
+  const ModelInfo& info = model_info(chosen_model(options));
+  std::unique_ptr<DistortionModel> start = make_distortion_model(info.name, {}, method_domain(Method::Decoupled), centre);
+  // A fit of the correction's own family starts from the correction's map, with as many
+  // coefficients as the correction's BIC choice kept.
   if (correction_model && correction_model->name() == start->name() &&
       start->accepts_param_count(correction_model->params().size()))
     start->set_params(correction_model->params());
@@ -103,8 +85,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
         q_o.push_back(ex.corrected.views[v].points[i]);
       }
   DistortionFitOptions fo;
-  fo.fit_centre = !is_rational(*start);
-  fo.fixed_params = fixed;
+  fo.fit_centre = info.fit_centre;
   DistortionFitResult fit = fit_distortion(*start, q_d, q_o, image_size, fo);
   if (!fit.warning.empty()) ex.warnings.push_back(fit.warning);
   ex.fit_rms_px = fit.rms_px;
@@ -127,18 +108,12 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   if (options.refine) {
     LmOptions jo;
     jo.fix_skew = true;
-    if (is_rational(*model)) {
-      // A joint refinement of A is ill-posed: besides the centre (a gauge of A) and A's
-      // linear/projective part (absorbed by K and a common rotation of the poses), A's
-      // quadratic terms alias with the second-order terms of that rotation homography, so
-      // the principal point drifts (measured: |dc| 0.4 -> 4 px at f = 750, sigma = 0.1).
-      // The rational map therefore stays as fitted; K and the poses are refined through it.
+    if (!info.refine_jointly) {
+      // The map stays as fitted; K and the poses are refined through it.
       jo.refine_centre = false;
-      jo.fixed_params.resize(18);
-      for (int k = 0; k < 18; ++k) jo.fixed_params[k] = k;
+      for (int k = 0; k < static_cast<int>(model->params().size()); ++k) jo.fixed_params.push_back(k);
     } else {
-      jo.refine_centre = true;
-      jo.fixed_params = fixed;
+      jo.refine_centre = info.fit_centre;
     }
     BoardWarp warp = BoardWarp::for_board(board);
     if (options.board_warp) {
@@ -154,21 +129,13 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
 
   // 5. Fill the calibration; reprojection error eq. 36.
   echo_inputs(cal, board, image_size);
-  cal.method = "decoupled";
+  cal.method = to_string(Method::Decoupled);
   cal.K = K;
   cal.distortion = model;
   cal.poses = poses;
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   fill_reprojection_stats(cal, board, used);  // eq. 36
 
-  // 6. OpenCV 8-coefficient fit over the observed region (core/calibrate/opencv_fit.h).
-  if (options.fit_opencv8) {
-    const OpenCVFit ocv = fit_opencv8(cal, used);
-    cal.opencv8 = ocv.coeffs;
-    cal.opencv_fit_rms_px = ocv.rms_px;
-    cal.opencv_fit_max_px = ocv.max_px;
-  }
-  cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   cal.warnings = ex.warnings;  // printed once by calibrate(), not once per outlier round
   return cal;
 }

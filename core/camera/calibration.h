@@ -1,4 +1,5 @@
-// The result of a calibration, as written to YAML (DESIGN.md "Output YAML").
+// The result of a calibration: the camera (K and the native distortion model), the views'
+// poses and the fit figures, as written to the YAML (README, "Output YAML").
 //
 // Projection of a camera-frame point X (board -> camera by the view's pose):
 //   x = (X/Z, Y/Z)
@@ -17,23 +18,9 @@
 #include "core/board_warp.h"
 #include "core/camera/model.h"
 #include "core/observations.h"
+#include "core/types.h"
 
 namespace decal {
-
-struct Pose {          // cam_from_board, OpenCV convention
-  cv::Vec3d rvec{0, 0, 0};
-  cv::Vec3d tvec{0, 0, 0};
-};
-
-struct CorrectionStats {  // the decoupled method's point correction
-  std::string kind;       // "projective" | "paper"
-  double cai_radius_px = 0;
-  int cai_points = 0;
-  int moved_points = 0;
-  double objective_before = 0;
-  double objective_after = 0;
-  int iterations = 0;
-};
 
 struct Calibration {
   // Inputs echoed into the file
@@ -62,7 +49,7 @@ struct Calibration {
   std::optional<cv::Vec4d> sigma_fxfycxcy;
   std::vector<double> per_view_rms;
   std::vector<int> per_view_outliers;   // corners rejected as outliers per view (may be empty)
-  std::vector<std::string> warnings;    // of the final solve; calibrate() prints them unless quiet
+  std::vector<std::string> warnings;    // of the final solve, for the caller to show
 
   double rms = 0;                       // sqrt(sum |e|^2 / N) over all used corners
   int used_points = 0;

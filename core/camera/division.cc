@@ -173,6 +173,4 @@ std::optional<cv::Point2d> DivisionModel::with_distort_jacobians(const cv::Point
   return qd;
 }
 
-DECAL_REGISTER_DISTORTION_MODEL(DivisionModel, "division");
-
 }  // namespace decal

@@ -12,10 +12,8 @@
 // (never a sentinel value). One direction is exact, the other is either analytic or
 // iterated to better than 1e-9 (in the domain's units).
 //
-// Models register themselves by name (see DECAL_REGISTER_DISTORTION_MODEL) so that the
-// YAML reader can rebuild any model from its name, parameters, centre and domain.
+// The list of models and what the pipeline knows about each is core/camera/registry.h.
 #pragma once
-#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -54,6 +52,10 @@ class DistortionModel {
   // distorted -> ideal
   virtual std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const = 0;
 
+  // OpenCV's 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6) of exactly this map, when it has them:
+  // a Normalized-domain model centred at 0 whose formula is a special case of OpenCV's.
+  virtual std::optional<std::vector<double>> opencv8_equivalent() const { return std::nullopt; }
+
  protected:
   cv::Point2d centre_{0.0, 0.0};
   Domain domain_ = Domain::Normalized;
@@ -62,20 +64,4 @@ class DistortionModel {
 std::string to_string(DistortionModel::Domain d);                 // "normalized" | "pixel"
 DistortionModel::Domain domain_from_string(const std::string& s); // throws InputError
 
-// Registry. make_distortion_model throws InputError for an unknown name or a wrong
-// number of parameters (an empty `params` gives the model's identity parameters).
-using DistortionFactory = std::function<std::unique_ptr<DistortionModel>()>;
-bool register_distortion_model(const std::string& name, DistortionFactory factory);
-std::vector<std::string> distortion_model_names();
-std::unique_ptr<DistortionModel> make_distortion_model(
-    const std::string& name, const std::vector<double>& params = {},
-    DistortionModel::Domain domain = DistortionModel::Domain::Normalized,
-    const cv::Point2d& centre = {0.0, 0.0});
-
 }  // namespace decal
-
-// In a model's .cc file, at namespace scope:
-//   DECAL_REGISTER_DISTORTION_MODEL(PolyR2Model, "poly-r2");
-#define DECAL_REGISTER_DISTORTION_MODEL(TYPE, NAME)                          \
-  static const bool decal_registered_##TYPE = ::decal::register_distortion_model( \
-      NAME, [] { return std::unique_ptr<::decal::DistortionModel>(new TYPE()); })

@@ -8,8 +8,6 @@
 
 namespace decal {
 
-DECAL_REGISTER_DISTORTION_MODEL(OpenCV8Model, "opencv8");
-
 std::vector<std::string> OpenCV8Model::param_names() const {
   return {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
 }

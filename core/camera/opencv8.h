@@ -28,6 +28,7 @@ class OpenCV8Model : public DistortionModel, public DifferentiableDistortion {
   std::vector<double> params() const override { return k_; }
   void set_params(const std::vector<double>& p) override;
   bool has_centre() const override { return false; }
+  std::optional<std::vector<double>> opencv8_equivalent() const override { return k_; }
 
   std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const override;
   std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;

@@ -8,10 +8,6 @@
 
 namespace decal {
 
-DECAL_REGISTER_DISTORTION_MODEL(PolyR2Model, "poly-r2");
-DECAL_REGISTER_DISTORTION_MODEL(PolyR2R4Model, "poly-r2-r4");
-DECAL_REGISTER_DISTORTION_MODEL(PolyRR2Model, "poly-r-r2");
-
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -32,6 +28,14 @@ double smallest_positive_root(double a, double b) {
 RadialPolyModel::RadialPolyModel(std::string name, std::vector<int> exponents)
     : name_(std::move(name)), exponents_(std::move(exponents)), k_(exponents_.size(), 0.0) {
   update_limits();
+}
+
+std::optional<std::vector<double>> RadialPolyModel::opencv8_equivalent() const {
+  if (domain() != Domain::Normalized || centre() != cv::Point2d(0, 0)) return std::nullopt;
+  if (exponents_ != std::vector<int>{2} && exponents_ != std::vector<int>{2, 4}) return std::nullopt;
+  std::vector<double> c(8, 0.0);
+  for (size_t i = 0; i < k_.size(); ++i) c[i] = k_[i];
+  return c;
 }
 
 std::vector<std::string> RadialPolyModel::param_names() const {

@@ -42,6 +42,8 @@ class RadialPolyModel : public DistortionModel, public DifferentiableDistortion 
   std::vector<double> params() const override { return k_; }
   void set_params(const std::vector<double>& p) override;
   const std::vector<int>& exponents() const { return exponents_; }
+  // Exponents {2} and {2, 4} about 0 in the Normalized domain are OpenCV's k1, k2.
+  std::optional<std::vector<double>> opencv8_equivalent() const override;
 
   double f(double r) const;                 // 1 + sum k_i r^e_i
   double radial(double r) const { return r * f(r); }  // F(r)

@@ -197,6 +197,4 @@ std::optional<cv::Point2d> RationalModel::distort_with_jacobians(const cv::Point
   return qd;
 }
 
-DECAL_REGISTER_DISTORTION_MODEL(RationalModel, "rational");
-
 }  // namespace decal

@@ -142,7 +142,7 @@ ProjectiveConstraints::ProjectiveConstraints(const Board& board, const Observati
     if (static_cast<int>(v.points.size()) != n_ || static_cast<int>(v.weights.size()) != n_)
       throw InputError("view " + v.name + ": " + std::to_string(v.points.size()) + " corners, the board has " +
                        std::to_string(n_));
-  centre_ = cv::Point2d((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  centre_ = image_centre(image_size);
   half_diagonal_ = 0.5 * std::hypot(image_size.width, image_size.height);
   s_ = options.normalization_px > 0 ? options.normalization_px : half_diagonal_;
 

@@ -70,6 +70,7 @@
 
 #include "core/board.h"
 #include "core/observations.h"
+#include "core/types.h"
 
 namespace decal {
 

@@ -276,7 +276,7 @@ constexpr int kMinFocalPairs = 3;
 
 std::optional<cv::Vec2d> estimate_focal(const Board& board, const Observations& obs, cv::Size image_size,
                                         const ConstraintOptions& copt) {
-  const cv::Point2d c((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  const cv::Point2d c = image_centre(image_size);
   const double half_diagonal = 0.5 * std::hypot(image_size.width, image_size.height);
   for (double fraction : kCentralFractions) {
     Observations central = obs;

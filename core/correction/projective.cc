@@ -13,6 +13,7 @@
 
 #include "core/solve/decoupled_lm.h"
 #include "core/camera/division.h"
+#include "core/camera/registry.h"
 #include "core/solve/distortion_fit.h"
 #include "core/error.h"
 
@@ -30,7 +31,7 @@ struct Normaliser {
   // Image centre and half the larger side; board centroid and RMS radius (Hartley-style).
   static Normaliser of(const Board& board, cv::Size image_size) {
     Normaliser nz;
-    nz.o = {(image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0};
+    nz.o = image_centre(image_size);
     nz.si = 0.5 * std::max(image_size.width, image_size.height);
     double sx = 0, sy = 0;
     for (const auto& p : board.points) sx += p.x, sy += p.y;

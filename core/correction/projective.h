@@ -112,7 +112,6 @@ struct ProjectiveOptions {
   double focal_weight = 0.0;              // J_FL regulariser weight w >= 0 (0 = off; see above)
   int max_iterations = 100;               // LM iterations per round
   bool nlopt_polish = true;               // final LD_LBFGS polish
-  bool quiet = true;
 };
 
 struct ProjectiveCorrection {

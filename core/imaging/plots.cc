@@ -209,7 +209,7 @@ size_t widest_view(const Observations& obs) {
 cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Size image) {
   // The field on a 24 x 18 grid over the imager (grey), and one view's corners as in
   // Ricolfe-Viala 2013 Fig. 3: detected blue, corrected red.
-  const cv::Point2d centre((image.width - 1) / 2.0, (image.height - 1) / 2.0);
+  const cv::Point2d centre = image_centre(image);
   const cv::Rect2d limit(centre.x - image.width, centre.y - image.height, 2.0 * image.width, 2.0 * image.height);
   cv::Rect2d region(-0.5, -0.5, image.width, image.height);
   int off_canvas = 0;

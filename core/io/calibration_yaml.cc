@@ -24,6 +24,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/board.h"
+#include "core/camera/registry.h"
 #include "core/error.h"
 
 namespace decal {

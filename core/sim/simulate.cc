@@ -272,7 +272,7 @@ SimulationSpec default_spec(Lens lens, double fx, int width, int height, const B
   s.fx = s.fy = fx;
   s.image_width = width;
   s.image_height = height;
-  s.principal_point = s.distortion_centre = {(width - 1) / 2.0, (height - 1) / 2.0};
+  s.principal_point = s.distortion_centre = image_centre({width, height});
   s.board = board;
   return s;
 }

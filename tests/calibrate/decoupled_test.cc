@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/correction/projective.h"
+#include "core/calibrate/calibrate.h"
 #include "core/calibrate/decoupled.h"
 #include "core/camera/division.h"
 #include "core/camera/rational.h"
@@ -333,11 +334,20 @@ TEST_CASE("decoupled calibration rejects bad options", "[decoupled]") {
   const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.0, 1);
   const Observations obs = observations_of(sim.train, b);
   CalibrateOptions o;
+  CHECK_NOTHROW(validate_options(o));
   o.correction = "nonsense";
-  CHECK_THROWS_AS(calibrate_decoupled(b, obs, {640, 480}, o), InputError);
+  CHECK_THROWS_AS(validate_options(o), InputError);
+  CHECK_THROWS_AS(calibrate(b, obs, {640, 480}, o), InputError);
   o.correction = "projective";
-  o.model = "opencv8";
-  CHECK_THROWS_AS(calibrate_decoupled(b, obs, {640, 480}, o), InputError);
+  o.model = "opencv8";  // a normalized-domain model: Zhang's method only
+  CHECK_THROWS_AS(validate_options(o), InputError);
+  o.model = "nonsense";
+  CHECK_THROWS_AS(validate_options(o), InputError);
+  o.model = "rational";
+  CHECK_NOTHROW(validate_options(o));
+  o.focal_weight = 1;
+  o.correction = "paper";
+  CHECK_THROWS_AS(validate_options(o), InputError);
   Observations two = obs;
   two.views.resize(2);
   CHECK_THROWS_AS(calibrate_decoupled(b, two, {640, 480}, CalibrateOptions{}), NumericalError);
@@ -355,7 +365,9 @@ TEST_CASE("decoupled YAML works with OpenCV and its opencv_fit figures are what 
   const Board b = paper_board();
   const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.1, 2);
   const Observations obs = observations_of(sim.train, b);
-  const Calibration cal = calibrate_decoupled(b, obs, {640, 480}, CalibrateOptions{});
+  CalibrateOptions o;
+  o.reject_outliers = false;
+  const Calibration cal = calibrate(b, obs, {640, 480}, o);
   const std::string path = std::string(DECAL_BINARY) + ".decoupled_yaml_test.yaml";
   write_calibration_yaml(path, cal);
   cv::FileStorage fs(path, cv::FileStorage::READ);

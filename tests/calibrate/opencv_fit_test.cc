@@ -7,6 +7,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/calibrate/opencv_fit.h"
+#include "core/camera/registry.h"
 #include "support/zhang_data.h"
 
 using namespace decal;

@@ -222,7 +222,6 @@ TEST_CASE("simulated 2 percent gross outliers: both methods recover the no-outli
   for (const char* method : {"decoupled", "zhang"}) {
     CalibrateOptions o;
     o.method = method;
-    o.quiet = true;
     const Fit c = fit_of(calibrate(board, clean, cv::Size(800, 600), o));
     const Fit d = fit_of(calibrate(board, dirty, cv::Size(800, 600), o));
     o.reject_outliers = false;

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/camera/radial_poly.h"
+#include "core/camera/registry.h"
 
 using namespace decal;
 

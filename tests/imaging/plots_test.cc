@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/camera/registry.h"
 #include "core/imaging/plots.h"
 
 using namespace decal;

@@ -12,40 +12,13 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/camera/registry.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 
 using namespace decal;
 
 namespace {
-
-// A test-only model (not a real decal model): radial x (1 + k1 r^2 + k2 r^4) about the
-// centre, undistorted by fixed-point iteration. Only its name and parameters matter here.
-class YamlTestRadial : public DistortionModel {
- public:
-  std::string name() const override { return "yaml-test-radial"; }
-  std::vector<std::string> param_names() const override { return {"k1", "k2"}; }
-  std::unique_ptr<DistortionModel> clone() const override { return std::make_unique<YamlTestRadial>(*this); }
-  std::vector<double> params() const override { return {k1_, k2_}; }
-  void set_params(const std::vector<double>& p) override {
-    k1_ = p.at(0);
-    k2_ = p.at(1);
-  }
-  std::optional<cv::Point2d> distort(const cv::Point2d& u) const override {
-    const cv::Point2d d = u - centre_;
-    const double r2 = d.dot(d);
-    return centre_ + d * (1 + k1_ * r2 + k2_ * r2 * r2);
-  }
-  std::optional<cv::Point2d> undistort(const cv::Point2d& q) const override {
-    cv::Point2d u = q;
-    for (int i = 0; i < 100; ++i) u = u + (q - *distort(u));
-    return u;
-  }
-
- private:
-  double k1_ = 0, k2_ = 0;
-};
-DECAL_REGISTER_DISTORTION_MODEL(YamlTestRadial, "yaml-test-radial");
 
 Calibration sample_calibration() {
   Calibration c;
@@ -58,7 +31,7 @@ Calibration sample_calibration() {
   c.method = "decoupled";
   c.calibration_time = "2026-12-13 12:00:00 +0000";
   c.K = cv::Matx33d(535.91573396163199, 0.204494, 342.28315473308373, 0, 536.1 / 3.0 * 3.0, 235.57082909788173, 0, 0, 1);
-  auto m = make_distortion_model("yaml-test-radial", {-1.0 / 3.0e6, 2.5e-13}, DistortionModel::Domain::Pixel,
+  auto m = make_distortion_model("poly-r2-r4", {-1.0 / 3.0e6, 2.5e-13}, DistortionModel::Domain::Pixel,
                                  {320.25, 241.0 / 3.0});
   c.distortion = std::shared_ptr<DistortionModel>(m.release());
   c.opencv8 = {-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964, -0.00028122100441115472,
@@ -158,7 +131,7 @@ TEST_CASE("OpenCV's FileStorage reads camera_matrix 3x3 and distortion_coefficie
   CHECK(static_cast<double>(fs["square_size"]) == 0.025);  // a double, not 2.5000000372529030e-02
   CHECK(static_cast<double>(fs["avg_reprojection_error"]) == c.rms);
   CHECK(static_cast<std::string>(fs["decal_version"]) == DECAL_VERSION);
-  CHECK(static_cast<std::string>(fs["distortion_model"]) == "yaml-test-radial");
+  CHECK(static_cast<std::string>(fs["distortion_model"]) == "poly-r2-r4");
   CHECK(static_cast<std::string>(fs["distortion_domain"]) == "pixel");
   CHECK(static_cast<double>(fs["correction"]["cai_radius_px"]) == 123.5);
   cv::Mat P;
@@ -207,7 +180,7 @@ TEST_CASE("the YAML reader rebuilds the calibration exactly", "[yaml]") {
   CHECK(r.correction->objective_after == 0.0625);
   CHECK(r.correction->iterations == 17);
   REQUIRE(r.distortion);
-  CHECK(r.distortion->name() == "yaml-test-radial");
+  CHECK(r.distortion->name() == "poly-r2-r4");
   CHECK(r.distortion->params() == c.distortion->params());
   CHECK(r.distortion->domain() == DistortionModel::Domain::Pixel);
   CHECK(r.distortion->centre() == c.distortion->centre());

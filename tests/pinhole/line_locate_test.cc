@@ -8,6 +8,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/pinhole/line_locate.h"
 

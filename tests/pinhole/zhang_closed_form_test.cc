@@ -73,7 +73,6 @@ TEST_CASE("calibrate refuses views that do not determine the camera, on its unce
   const auto s = pinhole_views({pose(0.3, 0.1, 0, 600), pose(0.3, 0.1, 0, 750), pose(-0.2, 0.35, 0.1, 600)}, 1.0);
   CalibrateOptions o;
   o.method = "zhang";
-  o.quiet = true;
   CHECK_THROWS_WITH(calibrate(s.board, s.obs, {640, 480}, o), Catch::Contains("the views do not determine the camera"));
   // five well-spread views at the same noise: accepted, with sigmas of a few pixels
   const auto good = pinhole_views(test::synthetic_poses(5, 1), 1.0);

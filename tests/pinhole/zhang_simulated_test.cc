@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
+#include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/sim/simulate.h"
 #include "core/pinhole/zhang.h"

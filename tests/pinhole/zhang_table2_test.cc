@@ -15,6 +15,7 @@
 
 #include "core/io/corners_io.h"
 #include "core/camera/radial_poly.h"
+#include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/pinhole/zhang.h"
 #include "support/zhang_data.h"

@@ -8,6 +8,7 @@
 #include "core/camera/model.h"
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
+#include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/sim/simulate.h"
 
@@ -72,7 +73,6 @@ TEST_CASE("board bow is recovered from a bowed board and improves K; a flat boar
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
   CalibrateOptions with;
   with.board_warp = true;
-  with.quiet = true;
   CalibrateOptions without = with;
   without.board_warp = false;
   double err_with = 0, err_without = 0;

@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "core/camera/radial_poly.h"
+#include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/refine_lm.h"
 #include "core/pinhole/zhang.h"

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/board.h"
+#include "core/camera/registry.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "validate/diff_plot.h"

@@ -1,0 +1,110 @@
+#include "core/camera/registry.h"
+
+#include <algorithm>
+
+#include "core/camera/division.h"
+#include "core/camera/opencv8.h"
+#include "core/camera/radial_poly.h"
+#include "core/camera/rational.h"
+#include "core/error.h"
+
+namespace decal {
+
+namespace {
+
+template <class T>
+std::function<std::unique_ptr<DistortionModel>()> factory() {
+  return [] { return std::unique_ptr<DistortionModel>(new T()); };
+}
+
+std::vector<ModelInfo> build_registry() {
+  const std::vector<Method> decoupled{Method::Decoupled}, zhang{Method::Zhang};
+  std::vector<ModelInfo> r;
+  r.push_back({"division", "Fitzgibbon's division model about a centre, 1-3 coefficients", decoupled, true,
+               true, -1, "the disc about the centre where the map stays one-to-one", factory<DivisionModel>()});
+  // rational: its centre is a gauge of the map, its linear and projective parts are absorbed by K
+  // and a common rotation of the poses, and its quadratic terms alias with that rotation at
+  // second order, so a joint refinement lets the principal point drift by pixels: held as fitted.
+  r.push_back({"rational", "Claus-Fitzgibbon rational function (3x6 lifting) about a fixed centre", decoupled, false, false, -1, "the disc about the centre where no ray folds", factory<RationalModel>()});
+  r.push_back({"poly-r2", "radial polynomial 1 + k1 r^2", {Method::Decoupled, Method::Zhang}, true, true, -1,
+               "the radii where r f(r) increases", factory<PolyR2Model>()});
+  r.push_back({"poly-r2-r4", "radial polynomial 1 + k1 r^2 + k2 r^4", {Method::Decoupled, Method::Zhang},
+               true, true, -1, "the radii where r f(r) increases", factory<PolyR2R4Model>()});
+  r.push_back({"poly-r-r2", "radial polynomial 1 + k1 r + k2 r^2 (analytic inverse)", {Method::Decoupled, Method::Zhang}, true, true, -1, "the radii where r f(r) increases",
+               factory<PolyRR2Model>()});
+  r.push_back({"opencv8", "OpenCV's rational model k1 k2 p1 p2 k3 k4 k5 k6 (normalized coordinates)", zhang, false, true, 5, "where 1 + k4 r^2 + k5 r^4 + k6 r^6 > 0", factory<OpenCV8Model>()});
+  return r;
+}
+
+std::string known_names() {
+  std::string known;
+  for (const auto& n : distortion_model_names()) known += (known.empty() ? "" : ", ") + n;
+  return known;
+}
+
+}  // namespace
+
+const std::vector<ModelInfo>& model_registry() {
+  static const std::vector<ModelInfo> r = build_registry();
+  return r;
+}
+
+const ModelInfo& model_info(const std::string& name) {
+  for (const auto& m : model_registry())
+    if (m.name == name) return m;
+  throw InputError("unknown distortion model '" + name + "' (known: " + known_names() + ")");
+}
+
+std::vector<std::string> distortion_model_names() {
+  std::vector<std::string> names;
+  for (const auto& m : model_registry()) names.push_back(m.name);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+bool model_allows(const ModelInfo& info, Method method) {
+  return std::find(info.methods.begin(), info.methods.end(), method) != info.methods.end();
+}
+
+std::vector<std::string> model_names_for(Method method) {
+  std::vector<std::string> names;
+  for (const auto& m : model_registry())
+    if (model_allows(m, method)) names.push_back(m.name);
+  return names;
+}
+
+std::string default_model(Method method) {
+  // Decoupled: the most accurate family on every simulated case and on the real fisheye
+  // sample (README, "Accuracy"). Zhang: the model of Zhang's paper.
+  return method == Method::Decoupled ? "division" : "poly-r2-r4";
+}
+
+DistortionModel::Domain method_domain(Method method) {
+  return method == Method::Decoupled ? DistortionModel::Domain::Pixel : DistortionModel::Domain::Normalized;
+}
+
+std::string opencv_coefficients_model() { return "opencv8"; }
+
+std::string to_string(Method m) { return m == Method::Zhang ? "zhang" : "decoupled"; }
+
+Method method_from_string(const std::string& s) {
+  if (s == "decoupled") return Method::Decoupled;
+  if (s == "zhang") return Method::Zhang;
+  throw InputError("--method: '" + s + "' is not decoupled or zhang");
+}
+
+std::unique_ptr<DistortionModel> make_distortion_model(const std::string& name, const std::vector<double>& params,
+                                                       DistortionModel::Domain domain, const cv::Point2d& centre) {
+  auto model = model_info(name).make();
+  model->set_domain(domain);
+  model->set_centre(centre);
+  if (!params.empty()) {
+    if (!model->accepts_param_count(params.size()))
+      throw InputError("distortion model '" + name + "' takes " + std::to_string(model->param_names().size()) +
+                       " parameters, got " + std::to_string(params.size()));
+    model->set_params(params);
+  }
+  return model;
+}
+
+}  // namespace decal
