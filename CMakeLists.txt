@@ -23,6 +23,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(Catch2 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
 find_path(MRCAL_INCLUDE_DIR mrcal/mrcal.h REQUIRED)
 find_library(MRCAL_LIBRARY mrcal REQUIRED)
 
@@ -34,6 +35,7 @@ target_include_directories(decal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${OpenC
 # Not opencv_imgcodecs: Debian's pulls in GDAL and ~140 libraries (~0.08 s CPU at every
 # process start). Image files go through the module below, dlopen-ed by core/imaging/image_io.cc.
 target_link_libraries(decal_core PUBLIC opencv_core opencv_imgproc opencv_calib3d Eigen3::Eigen NLopt::nlopt
+                      nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS})
 add_library(decal_imageio MODULE imageio/decal_imageio.cc)
 target_include_directories(decal_imageio PRIVATE ${OpenCV_INCLUDE_DIRS})

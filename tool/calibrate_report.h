@@ -1,5 +1,5 @@
 // The JSON report of "decal calibrate --report OUT.json": every number of the YAML plus
-// per-view RMS, outliers, iterations and time (one object; numbers %.17g).
+// per-view RMS, outliers, iterations and time (one object).
 //
 //   {"command": "calibrate", "decal_version", "method", "calibration_time",
 //    "image_width", "image_height", "board_width", "board_height", "square_size",
@@ -9,12 +9,13 @@
 //    "distortion_center": [x, y] | null,
 //    "distortion_coefficients": [k1 k2 p1 p2 k3 k4 k5 k6], "opencv_fit_rms_px", "opencv_fit_max_px",
 //    "avg_reprojection_error", "used_points", "test_reprojection_error": x | null,
+//    "board_warp": [kx, ky] | null, "sigma_fx_fy_cx_cy": [4] | null,
 //    "views": [{"image", "rms_px", "outliers", "rvec": [3], "tvec": [3]}, ...],
 //    "correction": {"kind", "cai_radius_px", "cai_points", "moved_points", "objective_before",
 //                   "objective_after", "iterations"} | null,
 //    "iterations", "seconds"}
+// Numbers round-trip exactly (nlohmann-json's shortest form); a non-finite one is null.
 #pragma once
-#include "core/io/json.h"
 #include <string>
 
 #include "core/camera/calibration.h"
@@ -22,10 +23,5 @@
 namespace decal::tool {
 
 std::string format_calibrate_report_json(const Calibration& cal);
-
-// JSON string literal of `s` (quotes, backslashes and control characters escaped).
-using decal::json_string;
-// %.17g; non-finite -> null (JSON has no NaN).
-using decal::json_number;
 
 }  // namespace decal::tool

@@ -1,4 +1,5 @@
-// The JSON report of "decal correct --report OUT.json" (one object; numbers %.17g).
+// The JSON report of "decal correct --report OUT.json" (one object; numbers round-trip exactly,
+// a non-finite one is null).
 //
 //   {"command": "correct", "correction": "paper"|"projective", "corners": FILE,
 //    "image_size": [W, H], "views": N, "corners_present": n,

@@ -3,11 +3,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "core/pinhole/line_locate.h"
 #include "tool/args.h"
-#include "tool/calibrate_report.h"
 #include "tool/command.h"
 
 namespace decal::tool {
@@ -38,8 +39,6 @@ cv::Point2d pair_of(const std::string& text, const std::string& what) {
   return {v[0], v[1]};
 }
 
-std::string point_json(const cv::Point2d& p) { return "[" + json_number(p.x) + ", " + json_number(p.y) + "]"; }
-
 int run(const std::vector<std::string>& argv) {
   const Args a("locate-line", argv, {{"calib"}, {"camera-from-world"}, {"world", 2}, {"pixels", 2}});
   for (const char* f : {"calib", "camera-from-world", "world", "pixels"}) a.require(f);
@@ -56,17 +55,17 @@ int run(const std::vector<std::string>& argv) {
   const LineCorrection r = locate_line(cal, o);
   const Pose& p = r.corrected_camera_from_world;
   const double deg = 180.0 / M_PI;
-  std::string out = "{\n";
-  out += "  \"yaw_correction_deg\": " + json_number(r.yaw_correction_rad * deg) + ",\n";
-  out += "  \"x_correction\": " + json_number(r.camera_shift.x) + ",\n";
-  out += "  \"y_correction\": " + json_number(r.camera_shift.y) + ",\n";
-  out += "  \"corrected_camera_from_world\": [";
-  for (int i = 0; i < 6; ++i) out += (i ? ", " : "") + json_number(i < 3 ? p.rvec[i] : p.tvec[i - 3]);
-  out += "],\n";
-  out += "  \"ground_transform\": {\"yaw_deg\": " + json_number(r.yaw_correction_rad * deg) +
-         ", \"tx\": " + json_number(r.ground_translation.x) + ", \"ty\": " + json_number(r.ground_translation.y) + "},\n";
-  out += "  \"mapped_a\": " + point_json(r.mapped_a) + ",\n";
-  out += "  \"mapped_b\": " + point_json(r.mapped_b) + "\n}\n";
+  nlohmann::ordered_json j;
+  j["yaw_correction_deg"] = r.yaw_correction_rad * deg;
+  j["x_correction"] = r.camera_shift.x;
+  j["y_correction"] = r.camera_shift.y;
+  j["corrected_camera_from_world"] = {p.rvec[0], p.rvec[1], p.rvec[2], p.tvec[0], p.tvec[1], p.tvec[2]};
+  j["ground_transform"] = {{"yaw_deg", r.yaw_correction_rad * deg},
+                           {"tx", r.ground_translation.x},
+                           {"ty", r.ground_translation.y}};
+  j["mapped_a"] = {r.mapped_a.x, r.mapped_a.y};
+  j["mapped_b"] = {r.mapped_b.x, r.mapped_b.y};
+  const std::string out = j.dump(2) + "\n";
   std::fwrite(out.data(), 1, out.size(), stdout);
   return kExitOk;
 }
