@@ -13,51 +13,12 @@
 #include "core/error.h"
 #include "core/sim/ideal_errors.h"
 #include "core/sim/simulate.h"
+#include "support/differences.h"
 
 using namespace decal;
+using decal::testing::central_difference;
 
 namespace {
-
-constexpr double kRoundTripPx = 1e-9;
-
-// A rational map with strong barrel-type correction and some asymmetry (all 18 entries
-// non-trivial), centre off the image centre.
-RationalModel example_rational() {
-  RationalModel m;
-  RationalModel::MatrixA A;
-  A << 0.02, -0.01, 0.015, 1.0, 0.01, 0.001,
-       -0.012, 0.018, 0.01, -0.008, 1.01, -0.002,
-       0.25, 0.03, 0.3, 0.02, -0.015, 1.0;
-  // a31, a33 > 0 push the denominator down... keep it positive: n3 = 1 + 0.25 x^2 + ...
-  // (here the map contracts the periphery: a "pin-cushion" correction; sign does not matter
-  // for the tests, only that the map is one-to-one on the image).
-  A.row(2) << -0.25, 0.03, -0.3, 0.02, -0.015, 1.0;
-  m.set_A(A);
-  m.set_centre({300.0, 260.0});
-  return m;
-}
-
-std::vector<cv::Point2d> image_grid(int w, int h, int step) {
-  std::vector<cv::Point2d> g;
-  for (int y = 0; y <= h - 1; y += step)
-    for (int x = 0; x <= w - 1; x += step) g.emplace_back(x, y);
-  g.emplace_back(w - 1.0, h - 1.0);
-  g.emplace_back(0.0, h - 1.0);
-  g.emplace_back(w - 1.0, 0.0);
-  return g;
-}
-
-template <class F>
-Eigen::MatrixXd central_difference(F f, const Eigen::VectorXd& x, int rows, double h) {
-  Eigen::MatrixXd J(rows, x.size());
-  for (int k = 0; k < x.size(); ++k) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[k] += h;
-    xm[k] -= h;
-    J.col(k) = (f(xp) - f(xm)) / (2 * h);
-  }
-  return J;
-}
 
 Board paper_board() { return make_uniform_board(11, 15, 19.8, "mm"); }
 
@@ -72,185 +33,10 @@ Simulation paper_simulation(Lens lens, double f, double noise, unsigned seed) {
 
 }  // namespace
 
-TEST_CASE("rational model round trip on the image grid incl centre and edges", "[decoupled]") {
-  const RationalModel m = example_rational();
-  REQUIRE(m.valid_radius() > 500.0);  // covers the whole 640x480 image about (300, 260)
-  auto grid = image_grid(640, 480, 20);
-  grid.push_back(m.centre());
-  double worst = 0;
-  for (const auto& q : grid) {
-    auto qo = m.undistort(q);
-    REQUIRE(qo);
-    auto back = m.distort(*qo);
-    REQUIRE(back);
-    worst = std::max(worst, std::hypot(back->x - q.x, back->y - q.y));
-    // and the other way round, from an ideal point
-    auto qd = m.distort(q);
-    if (qd) {
-      auto qo2 = m.undistort(*qd);
-      REQUIRE(qo2);
-      worst = std::max(worst, std::hypot(qo2->x - q.x, qo2->y - q.y));
-    }
-  }
-  CHECK(worst < kRoundTripPx);
-  // identity A: the map is the identity
-  RationalModel id;
-  id.set_centre({100, 50});
-  auto q = id.undistort({412.5, 33.25});
-  REQUIRE(q);
-  CHECK(q->x == Approx(412.5).epsilon(1e-15));
-  CHECK(q->y == Approx(33.25).epsilon(1e-15));
-}
 
-TEST_CASE("rational model refuses points outside its valid disc", "[decoupled]") {
-  RationalModel m;
-  RationalModel::MatrixA A = m.A();
-  A(2, 0) = A(2, 2) = -2.0;  // n3 = 1 - 2 |x|^2 vanishes at |x| = 0.707 L
-  m.set_A(A);
-  m.set_centre({0, 0});
-  // along a ray the radial derivative of r / (1 - 2 r^2 / L^2)... is positive until n3 = 0;
-  // the valid radius must be below 707 px and the model must refuse points beyond it
-  CHECK(m.valid_radius() < 707.2);
-  CHECK(m.valid_radius() > 600.0);
-  CHECK_FALSE(m.undistort({m.valid_radius() + 1.0, 0.0}));
-  CHECK(m.undistort({m.valid_radius() - 1.0, 0.0}));
-}
 
-TEST_CASE("rational Jacobians match central differences", "[decoupled]") {
-  const RationalModel m = example_rational();
-  const cv::Point2d q(512.3, 97.8);
-  Eigen::Matrix2d Jq, Jc;
-  Matrix2Xd Jp;
-  REQUIRE(m.undistort_with_jacobians(q, &Jq, &Jp, &Jc));
-  auto f_q = [&](const Eigen::VectorXd& x) {
-    auto o = *m.undistort({x[0], x[1]});
-    return Eigen::Vector2d(o.x, o.y);
-  };
-  const Eigen::MatrixXd nq = central_difference(f_q, Eigen::Vector2d(q.x, q.y), 2, 1e-3);
-  CHECK((nq - Jq).norm() < 1e-7 * Jq.norm());
-  auto f_p = [&](const Eigen::VectorXd& x) {
-    RationalModel mm = m;
-    mm.set_params(std::vector<double>(x.data(), x.data() + 18));
-    auto o = *mm.undistort(q);
-    return Eigen::Vector2d(o.x, o.y);
-  };
-  const auto p = m.params();
-  const Eigen::MatrixXd np = central_difference(f_p, Eigen::Map<const Eigen::VectorXd>(p.data(), 18), 2, 1e-6);
-  CHECK((np - Jp).norm() < 1e-6 * Jp.norm());
-  auto f_c = [&](const Eigen::VectorXd& x) {
-    RationalModel mm = m;
-    mm.set_centre({x[0], x[1]});
-    auto o = *mm.undistort(q);
-    return Eigen::Vector2d(o.x, o.y);
-  };
-  const Eigen::MatrixXd nc = central_difference(f_c, Eigen::Vector2d(m.centre().x, m.centre().y), 2, 1e-3);
-  CHECK((nc - Jc).norm() < 1e-6 * std::max(1.0, Jc.norm()));
-  // distort (Newton + implicit function theorem)
-  Eigen::Matrix2d Dq;
-  Matrix2Xd Dp;
-  REQUIRE(m.distort_with_jacobians(q, &Dq, &Dp, nullptr));
-  auto g_q = [&](const Eigen::VectorXd& x) {
-    auto o = *m.distort({x[0], x[1]});
-    return Eigen::Vector2d(o.x, o.y);
-  };
-  const Eigen::MatrixXd ndq = central_difference(g_q, Eigen::Vector2d(q.x, q.y), 2, 1e-3);
-  CHECK((ndq - Dq).norm() < 1e-6 * Dq.norm());
-  auto g_p = [&](const Eigen::VectorXd& x) {
-    RationalModel mm = m;
-    mm.set_params(std::vector<double>(x.data(), x.data() + 18));
-    auto o = *mm.distort(q);
-    return Eigen::Vector2d(o.x, o.y);
-  };
-  const Eigen::MatrixXd ndp = central_difference(g_p, Eigen::Map<const Eigen::VectorXd>(p.data(), 18), 2, 1e-6);
-  CHECK((ndp - Dp).norm() < 1e-5 * Dp.norm());
-}
 
-TEST_CASE("division model: stereographic exactness, round trip, Jacobians, valid disc", "[decoupled]") {
-  // A stereographic lens about c seen as a pin-hole: r_u = r_d / (1 - r_d^2 / 4 f^2),
-  // i.e. lambda1 = -L^2 / (4 f^2) with L = 1000 px.
-  const double f = 250.0;
-  DivisionModel m(2);
-  m.set_params({-1e6 / (4 * f * f), 0.0});
-  m.set_centre({315, 267});
-  for (double theta_deg : {0.0, 10.0, 40.0, 70.0}) {
-    const double th = theta_deg * M_PI / 180;
-    const double rd = 2 * f * std::tan(th / 2), ru = f * std::tan(th);
-    auto qo = m.undistort({315 + rd * 0.6, 267 - rd * 0.8});
-    REQUIRE(qo);
-    CHECK(std::hypot(qo->x - 315, qo->y - 267) == Approx(ru).margin(1e-9));
-  }
-  // valid disc: D = 1 - r^2/(4f^2) > 0 and D - 2 s D' = 1 + r^2/(4 f^2) > 0 -> r < 2f
-  CHECK(m.valid_radius() == Approx(2 * f).epsilon(1e-9));
-  CHECK_FALSE(m.undistort({315 + 2 * f + 1, 267}));
-  double worst = 0;
-  for (const auto& q : image_grid(640, 480, 16)) {
-    if (std::hypot(q.x - 315, q.y - 267) >= 0.99 * 2 * f) continue;
-    auto qo = m.undistort(q);
-    REQUIRE(qo);
-    auto back = m.distort(*qo);
-    REQUIRE(back);
-    worst = std::max(worst, std::hypot(back->x - q.x, back->y - q.y));
-  }
-  CHECK(worst < kRoundTripPx);
-  // Jacobians of undistort and distort, two coefficients in use
-  DivisionModel m2(2);
-  m2.set_params({-0.8, 0.3});
-  m2.set_centre({300, 250});
-  const cv::Point2d q(470.5, 95.25);
-  Eigen::Matrix2d Jq, Jc;
-  Matrix2Xd Jp;
-  REQUIRE(m2.undistort_with_jacobians(q, &Jq, &Jp, &Jc));
-  auto f_all = [&](const Eigen::VectorXd& x) {
-    DivisionModel mm(2);
-    mm.set_params({x[2], x[3]});
-    mm.set_centre({x[4], x[5]});
-    auto o = *mm.undistort({x[0], x[1]});
-    return Eigen::Vector2d(o.x, o.y);
-  };
-  Eigen::VectorXd x0(6);
-  x0 << q.x, q.y, -0.8, 0.3, 300, 250;
-  Eigen::VectorXd h(6);
-  const Eigen::MatrixXd num = central_difference(f_all, x0, 2, 1e-5);
-  Eigen::MatrixXd ana(2, 6);
-  ana << Jq, Jp, Jc;
-  CHECK((num - ana).norm() < 1e-6 * ana.norm());
-  Eigen::Matrix2d Dq, Dc;
-  Matrix2Xd Dp;
-  const cv::Point2d qi = *m2.undistort(q);
-  REQUIRE(m2.distort_with_jacobians(qi, &Dq, &Dp, &Dc));
-  auto g_all = [&](const Eigen::VectorXd& x) {
-    DivisionModel mm(2);
-    mm.set_params({x[2], x[3]});
-    mm.set_centre({x[4], x[5]});
-    auto o = *mm.distort({x[0], x[1]});
-    return Eigen::Vector2d(o.x, o.y);
-  };
-  x0.head(2) << qi.x, qi.y;
-  const Eigen::MatrixXd numd = central_difference(g_all, x0, 2, 1e-5);
-  Eigen::MatrixXd anad(2, 6);
-  anad << Dq, Dp, Dc;
-  CHECK((numd - anad).norm() < 1e-6 * anad.norm());
-}
 
-TEST_CASE("rational closed form recovers a known A exactly from noise-free pairs", "[decoupled]") {
-  const RationalModel truth = example_rational();
-  std::vector<cv::Point2d> qd, qo;
-  for (const auto& q : image_grid(640, 480, 40)) {
-    qd.push_back(q);
-    qo.push_back(*truth.undistort(q));
-  }
-  const RationalModel::MatrixA A = rational_closed_form(qd, qo, truth.centre());
-  CHECK((A - truth.A()).cwiseAbs().maxCoeff() < 1e-9);
-  // and the full fit (closed form + LM eq. 35 + distorted side) keeps it
-  auto fit = fit_distortion(truth, qd, qo, {640, 480});
-  CHECK(fit.rms_px < 1e-8);
-  CHECK(fit.warning.empty());
-  // a different centre is a gauge: the same map is found, with different A
-  RationalModel other = truth;
-  other.set_centre({330, 230});
-  auto fit2 = fit_distortion(other, qd, qo, {640, 480});
-  CHECK(fit2.rms_px < 1e-8);
-}
 
 TEST_CASE("projective correction recovers the ideal points of a noise-free stereographic lens", "[decoupled]") {
   // f = 750, centre 23 px from the principal point. The correction's gauge (centre fixed,
@@ -492,31 +278,3 @@ TEST_CASE("projective correction leaves out corners near 90 deg of an equidistan
   CHECK(std::sqrt(e2 / n) < 0.3);
 }
 
-TEST_CASE("rational fit refuses a map that folds inside the observed region", "[decoupled]") {
-  // q_o = c + d / (1 + 4 |d|^2 / L^2) is a rational map (a31 = a33 = 4) whose radius
-  // r / (1 + 4 r^2 / L^2) peaks at r = L / 2 = 500 px and folds back beyond: pairs observed
-  // out to 600 px must be refused, pairs within 450 px accepted.
-  DivisionModel fold(1);
-  fold.set_params({4.0});
-  fold.set_centre({0, 0});
-  auto pairs = [&](double rmax, std::vector<cv::Point2d>& qd, std::vector<cv::Point2d>& qo) {
-    qd.clear();
-    qo.clear();
-    for (double r = 10; r <= rmax; r += 10)
-      for (int k = 0; k < 12; ++k) {
-        const cv::Point2d d(r * std::cos(k * M_PI / 6 + 0.1), r * std::sin(k * M_PI / 6 + 0.1));
-        const double D = 1 + 4 * d.dot(d) / 1e6;
-        qd.push_back(d);
-        qo.push_back(d / D);
-      }
-  };
-  RationalModel start;
-  start.set_centre({0, 0});
-  std::vector<cv::Point2d> qd, qo;
-  pairs(600, qd, qo);
-  CHECK_THROWS_AS(fit_distortion(start, qd, qo, {1200, 1200}), NumericalError);
-  pairs(450, qd, qo);
-  const auto fit = fit_distortion(start, qd, qo, {900, 900});
-  CHECK(fit.rms_px < 1e-6);
-  CHECK_FALSE(fit.warning.empty());  // image corners up to 1271 px from c lie beyond the fold
-}
