@@ -12,12 +12,15 @@ namespace decal::tool {
 namespace {
 
 const char* kUsage =
-    "usage: decal simulate --lens rectilinear|stereographic|equidistant|equisolid|orthographic\n"
+    "usage: decal simulate --lens rectilinear|stereographic|equidistant|equisolid|orthographic|\n"
+    "                             kannala-brandt|double-sphere\n"
     "                      --fx PX --image-size WxH --board WxH (--spacing LEN | --object-points FILE\n"
     "                      [--units U]) --out DIR\n"
     "                      [--fy PX] [--principal-point U,V] [--skew PX] [--distortion-center U,V]\n"
     "                      [--images N] [--test-images N] [--noise PX] [--outliers FRACTION]\n"
     "                      [--seed N] [--tilt-range MIN,MAX] [--board-warp KX,KY]\n"
+    "                      [--kb K1,K2,K3,K4] [--ds XI,ALPHA] [--tangential P1,P2]\n"
+    "                      [--max-incidence-deg D] [--partial FRACTION]\n"
     "\n"
     "Simulates chessboard corners seen by a pin-hole camera K = [fx skew cx; 0 fy cy; 0 0 1]\n"
     "followed by a lens mapping (Ricolfe-Viala 2013 eq. 22-26: rectilinear f tan(t),\n"
@@ -33,7 +36,16 @@ const char* kUsage =
     "position of every corner, outlier mask). Defaults: fy = fx, skew 0, principal point at the\n"
     "image centre ((W-1)/2, (H-1)/2), distortion centre at the principal point, seed 1. The same\n"
     "flags give byte-identical files. Exit 2 on a bad value, 3 when no valid pose can be drawn\n"
-    "(the lens cannot image the board inside the image).\n";
+    "(the lens cannot image the board inside the image).\n"
+    "\n"
+    "Lens laws beyond the mappings, about the principal point, valid past 90 degrees:\n"
+    "kannala-brandt (OpenCV's fisheye law) r = f t_d, t_d = t (1 + K1 t^2 + K2 t^4 + K3 t^6 +\n"
+    "K4 t^8), --kb (default 0,0,0,0); double-sphere (Usenko et al. 2018) --ds XI,ALPHA\n"
+    "(required). --tangential P1,P2 adds OpenCV's decentring on top of any lens.\n"
+    "--max-incidence-deg D: the lens sees rays up to D degrees off the axis; boards near the\n"
+    "image edges reach D where the image extends that far; corners beyond are missing.\n"
+    "--partial F: a fraction F of the views is drawn partly out of frame. Missing corners are\n"
+    "written '- - -' in the .vnl files and marked in truth.yaml's `present`.\n";
 
 cv::Point2d parse_point(const Args& a, const std::string& flag, const cv::Point2d& fallback) {
   if (!a.has(flag)) return fallback;
@@ -45,7 +57,8 @@ int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   for (const char* f : {"lens", "fx", "fy", "image-size", "principal-point", "skew",
                         "distortion-center", "images", "test-images", "noise", "outliers", "seed",
-                        "tilt-range", "board-warp", "out"})
+                        "tilt-range", "board-warp", "kb", "ds", "tangential", "max-incidence-deg",
+                        "partial", "out"})
     flags.push_back({f});
   const Args a("simulate", argv, flags);
   a.require("lens");
@@ -56,7 +69,13 @@ int run(const std::vector<std::string>& argv) {
   const auto lens = lens_from_name(lens_text);
   if (!lens)
     throw InputError("--lens: '" + lens_text +
-                     "' is not one of rectilinear, stereographic, equidistant, equisolid, orthographic");
+                     "' is not one of rectilinear, stereographic, equidistant, equisolid, orthographic, "
+                     "kannala-brandt, double-sphere");
+  if (a.has("kb") && *lens != Lens::KannalaBrandt) throw InputError("--kb: only with --lens kannala-brandt");
+  if (a.has("ds") != (*lens == Lens::DoubleSphere))
+    throw InputError(a.has("ds") ? "--ds: only with --lens double-sphere" : "--lens double-sphere needs --ds XI,ALPHA");
+  if (a.has("distortion-center") && !is_mapping_lens(*lens))
+    throw InputError("--distortion-center: a " + lens_text + " lens is centred on the principal point");
   const auto [w, h] = parse_size(a.get("image-size"), "--image-size");
   SimulationSpec s = default_spec(*lens, a.get_double("fx"), w, h, board_from_args(a));
   s.fy = a.get_double_or("fy", s.fx);
@@ -75,6 +94,23 @@ int run(const std::vector<std::string>& argv) {
     const auto w = parse_list(a.get("board-warp"), 2, "--board-warp");
     s.board_warp = cv::Vec2d(w[0], w[1]);
   }
+  if (a.has("kb")) {
+    const auto k = parse_list(a.get("kb"), 4, "--kb");
+    s.kb = cv::Vec4d(k[0], k[1], k[2], k[3]);
+  }
+  if (a.has("ds")) {
+    const auto d = parse_list(a.get("ds"), 2, "--ds");
+    s.ds_xi = d[0];
+    s.ds_alpha = d[1];
+  }
+  if (a.has("tangential")) {
+    const auto p = parse_list(a.get("tangential"), 2, "--tangential");
+    s.tangential = cv::Vec2d(p[0], p[1]);
+  }
+  s.max_incidence_deg = a.get_double_or("max-incidence-deg", 0.0);
+  if (a.has("max-incidence-deg") && !(s.max_incidence_deg >= 1 && s.max_incidence_deg <= 180))
+    throw InputError("--max-incidence-deg: must be in 1..180");
+  s.partial_fraction = a.get_double_or("partial", 0.0);
   if (a.has("tilt-range")) {
     const auto t = parse_list(a.get("tilt-range"), 2, "--tilt-range");
     s.min_tilt_deg = t[0];

@@ -17,6 +17,7 @@ IdealErrors ideal_errors(const Observations& corrected, const Simulation& sim, d
     for (size_t i = 0; i < truth[v].ideal.size(); ++i) {
       if (use_view && !(*use_view)[v]) continue;
       if (!corrected.views[v].present(static_cast<int>(i))) continue;
+      if (!std::isfinite(truth[v].ideal[i].x)) continue;  // behind the pin-hole plane
       const cv::Point2d m = truth[v].ideal[i] - sim.spec.principal_point;
       if (std::hypot(m.x / sim.spec.fx, m.y / sim.spec.fy) > tan_max) continue;
       w.emplace_back(corrected.views[v].points[i].x, corrected.views[v].points[i].y);

@@ -15,12 +15,16 @@ std::string lens_name(Lens lens) {
     case Lens::Equidistant: return "equidistant";
     case Lens::Equisolid: return "equisolid";
     case Lens::Orthographic: return "orthographic";
+    case Lens::KannalaBrandt: return "kannala-brandt";
+    case Lens::DoubleSphere: return "double-sphere";
   }
   return "";
 }
 
 std::optional<Lens> lens_from_name(const std::string& name) {
   for (Lens l : all_lenses())
+    if (lens_name(l) == name) return l;
+  for (Lens l : {Lens::KannalaBrandt, Lens::DoubleSphere})
     if (lens_name(l) == name) return l;
   return std::nullopt;
 }
@@ -29,6 +33,8 @@ std::vector<Lens> all_lenses() {
   return {Lens::Rectilinear, Lens::Stereographic, Lens::Equidistant, Lens::Equisolid,
           Lens::Orthographic};
 }
+
+bool is_mapping_lens(Lens lens) { return lens != Lens::KannalaBrandt && lens != Lens::DoubleSphere; }
 
 double lens_max_angle(Lens lens) {
   return (lens == Lens::Rectilinear || lens == Lens::Orthographic) ? kPi / 2 : kPi;
@@ -52,8 +58,8 @@ std::optional<double> lens_radius(Lens lens, double f, double theta) {
     case Lens::Stereographic:
       if (!(theta < kPi)) return std::nullopt;
       return 2 * f * std::tan(theta / 2);
+    default: return std::nullopt;
   }
-  return std::nullopt;
 }
 
 std::optional<double> lens_angle(Lens lens, double f, double r) {
@@ -71,8 +77,8 @@ std::optional<double> lens_angle(Lens lens, double f, double r) {
       if (!(u <= 2)) return std::nullopt;
       return 2 * std::asin(u / 2);
     case Lens::Stereographic: return 2 * std::atan(u / 2);
+    default: return std::nullopt;
   }
-  return std::nullopt;
 }
 
 }  // namespace decal

@@ -18,16 +18,21 @@
 
 namespace decal {
 
-enum class Lens { Rectilinear, Stereographic, Equidistant, Equisolid, Orthographic };
+// The five mapping lenses, and two lens laws with coefficients that are not mappings of
+// theta alone (core/sim/true_lens.h): lens_radius / lens_angle know only the five.
+enum class Lens { Rectilinear, Stereographic, Equidistant, Equisolid, Orthographic, KannalaBrandt, DoubleSphere };
 
-// "rectilinear" | "stereographic" | "equidistant" | "equisolid" | "orthographic"
+// "rectilinear" | "stereographic" | "equidistant" | "equisolid" | "orthographic" |
+// "kannala-brandt" | "double-sphere"
 std::string lens_name(Lens lens);
 // Inverse of lens_name; std::nullopt for any other text.
 std::optional<Lens> lens_from_name(const std::string& name);
+// The five mapping lenses (eq. 22-26).
 std::vector<Lens> all_lenses();
+bool is_mapping_lens(Lens lens);
 
 // Forward mapping theta -> r (eq. 22-26 above). std::nullopt when theta is outside the
-// lens's theta domain (including theta < 0, NaN) or f <= 0.
+// lens's theta domain (including theta < 0, NaN), f <= 0 or the lens is not a mapping lens.
 std::optional<double> lens_radius(Lens lens, double f, double theta);
 
 // Inverse mapping r -> theta. std::nullopt when r is outside the lens's r range

@@ -19,6 +19,19 @@
 // leave the image. Gross outliers (training views only): round(outlier_fraction * total training
 // corners) distinct corners, each moved by U[5, 50] px in a uniform random direction, redrawn
 // until inside the image. Test views get the same noise and no outliers.
+// Wide lenses and partial boards (only when asked; none of it draws a random number otherwise):
+//   - kannala-brandt / double-sphere lenses and tangential decentring (core/sim/true_lens.h);
+//     their boards may reach past 90 deg off the axis (the placement works on rays);
+//   - max_incidence_deg D: the lens images rays up to D off the axis (a field stop); an edge
+//     region's target is pulled in to the pixel at incidence D where that is inside the image,
+//     so boards reach D; corners beyond D or beyond the law's domain are missing, and a view
+//     then needs at least half its corners;
+//   - partial_fraction F: round(F n) views (chosen by their own stream) are drawn partly out of
+//     frame: the bounding box sticks out of its region's edge (a random edge for the centre
+//     region) by U[0.15, 0.5] of its size; the corners outside the image (margin included) are
+//     missing; such a view has at least one missing corner and keeps at least 30 % of them,
+//     spread over >= 2 rows and >= 2 columns.
+// Missing corners are written `- - -` in the .vnl files; `present` marks them.
 // Randomness is core/sim/portable_random.h with separate streams for training poses, test poses,
 // training noise, test noise and outliers: changing --noise or --outliers leaves the poses as they
 // were, changing --images leaves the test views as they were, and the same spec gives
@@ -33,6 +46,7 @@
 #include "core/board.h"
 #include "core/camera/calibration.h"
 #include "core/sim/lens_camera.h"
+#include "core/sim/true_lens.h"
 #include "core/observations.h"
 
 namespace decal {
@@ -53,9 +67,17 @@ struct SimulationSpec {
   double margin_px = 5;               // noise-free corners this far inside the image
   cv::Vec2d board_warp{0, 0};         // the physical board's bow kx, ky (core/board_warp.h),
                                       // board units; `board` stays the nominal flat one
+  cv::Vec4d kb{0, 0, 0, 0};           // kannala-brandt k1..k4
+  double ds_xi = 0, ds_alpha = 0.5;   // double-sphere
+  cv::Vec2d tangential{0, 0};         // p1, p2 on top of any lens
+  double max_incidence_deg = 0;       // field stop; 0 = the lens law's own reach
+  double partial_fraction = 0;        // of the views, drawn partly out of frame
 
   cv::Matx33d K() const;
   LensCamera camera() const;
+  TrueLens true_lens() const;
+  // None of the flags above is used: the draws and files of the five mapping lenses as before.
+  bool classic() const;
 };
 
 // Spec with principal point and distortion centre at the image centre ((W-1)/2, (H-1)/2), fy = fx.
@@ -69,6 +91,10 @@ struct SimulatedView {
   std::vector<cv::Point2d> distorted;  // noise-free lens pixel q_d
   std::vector<cv::Point2d> observed;   // distorted + noise (+ outlier displacement)
   std::vector<unsigned char> outlier;  // 1 where the corner was moved as a gross outlier
+  // 1 where the corner is imaged inside the image. Where 0: observed is meaningless, ideal is
+  // NaN when the point is not in front of the camera (z <= 0), distorted NaN beyond the lens's reach.
+  std::vector<unsigned char> present;
+  bool complete() const;             // no missing corner
 };
 
 struct Simulation {
@@ -80,10 +106,10 @@ constexpr int kMaxPoseDraws = 2000;
 
 // Throws InputError when the spec is invalid (non-positive focal lengths, centre or principal
 // point outside the image, board with < 2x2 corners, negative noise, fraction outside [0,1],
-// tilt range outside [0, 89]); NumericalError when no valid pose is found for some view.
+// tilt range outside [0, 89], lens coefficients out of range); NumericalError when no valid pose is found for some view.
 Simulation simulate(const SimulationSpec& spec);
 
-// The observed corners of `views` as decal Observations (all corners present, weight 1).
+// The observed corners of `views` as decal Observations (weight 1; 0 where missing).
 Observations observations_of(const std::vector<SimulatedView>& views, const Board& board);
 
 }  // namespace decal

@@ -27,7 +27,13 @@ void write_views(cv::FileStorage& fs, const std::string& key, const std::vector<
        << "name" << v.name << "rvec" << cv::Mat(v.cam_from_board.rvec).reshape(1, 1)
        << "tvec" << cv::Mat(v.cam_from_board.tvec).reshape(1, 1) << "tilt_deg" << v.tilt_deg
        << "ideal_px" << points_mat(v.ideal) << "distorted_px" << points_mat(v.distorted)
-       << "outliers" << outl << "}";
+       << "outliers" << outl;
+    if (!v.complete()) {
+      cv::Mat pres(static_cast<int>(v.present.size()), 1, CV_32S);
+      for (int i = 0; i < pres.rows; ++i) pres.at<int>(i) = v.present[i];
+      fs << "present" << pres;
+    }
+    fs << "}";
   }
   fs << "]";
 }
@@ -55,6 +61,13 @@ struct Reader {
     cv::FileNode n = node(parent, key);
     if (!n.isString()) throw InputError(path, 0, "truth: '" + key + "' is not a string");
     return static_cast<std::string>(n);
+  }
+  std::vector<double> list(const cv::FileNode& parent, const std::string& key, size_t n) const {
+    std::vector<double> v;
+    node(parent, key) >> v;
+    if (v.size() != n)
+      throw InputError(path, 0, "truth: '" + key + "' must have " + std::to_string(n) + " numbers");
+    return v;
   }
   cv::Mat mat(const cv::FileNode& parent, const std::string& key, int rows, int cols) const {
     cv::Mat m;
@@ -88,6 +101,11 @@ struct Reader {
       s.distorted = points(v, "distorted_px", n);
       const cv::Mat o = mat(v, "outliers", n, 1);
       for (int i = 0; i < n; ++i) s.outlier.push_back(o.at<double>(i) != 0);
+      s.present.assign(n, 1);
+      if (!v["present"].empty()) {
+        const cv::Mat p = mat(v, "present", n, 1);
+        for (int i = 0; i < n; ++i) s.present[i] = p.at<double>(i) != 0;
+      }
       out.push_back(std::move(s));
     }
     return out;
@@ -116,6 +134,11 @@ std::string format_truth_yaml(const Simulation& sim, const std::string& generato
      << s.outlier_fraction << "min_tilt_deg" << s.min_tilt_deg << "max_tilt_deg" << s.max_tilt_deg
      << "margin_px" << s.margin_px;
   if (s.board_warp != cv::Vec2d(0, 0)) fs << "board_warp" << std::vector<double>{s.board_warp[0], s.board_warp[1]};
+  if (s.lens == Lens::KannalaBrandt) fs << "kb_coefficients" << std::vector<double>{s.kb[0], s.kb[1], s.kb[2], s.kb[3]};
+  if (s.lens == Lens::DoubleSphere) fs << "double_sphere" << std::vector<double>{s.ds_xi, s.ds_alpha};
+  if (s.tangential != cv::Vec2d(0, 0)) fs << "tangential" << std::vector<double>{s.tangential[0], s.tangential[1]};
+  if (s.max_incidence_deg > 0) fs << "max_incidence_deg" << s.max_incidence_deg;
+  if (s.partial_fraction > 0) fs << "partial_fraction" << s.partial_fraction;
   write_views(fs, "train_views", sim.train);
   write_views(fs, "test_views", sim.test);
   return fs.releaseAndGetString();
@@ -169,6 +192,25 @@ Truth read_truth(const std::string& path) {
     s.min_tilt_deg = r.real(r.root, "min_tilt_deg");
     s.max_tilt_deg = r.real(r.root, "max_tilt_deg");
     s.margin_px = r.real(r.root, "margin_px");
+    if (!r.root["board_warp"].empty()) {
+      const auto w = r.list(r.root, "board_warp", 2);
+      s.board_warp = {w[0], w[1]};
+    }
+    if (s.lens == Lens::KannalaBrandt) {
+      const auto k = r.list(r.root, "kb_coefficients", 4);
+      s.kb = {k[0], k[1], k[2], k[3]};
+    }
+    if (s.lens == Lens::DoubleSphere) {
+      const auto d = r.list(r.root, "double_sphere", 2);
+      s.ds_xi = d[0];
+      s.ds_alpha = d[1];
+    }
+    if (!r.root["tangential"].empty()) {
+      const auto p = r.list(r.root, "tangential", 2);
+      s.tangential = {p[0], p[1]};
+    }
+    if (!r.root["max_incidence_deg"].empty()) s.max_incidence_deg = r.real(r.root, "max_incidence_deg");
+    if (!r.root["partial_fraction"].empty()) s.partial_fraction = r.real(r.root, "partial_fraction");
     t.sim.train = r.views("train_views", n);
     t.sim.test = r.views("test_views", n);
     s.n_images = static_cast<int>(t.sim.train.size());

@@ -1,0 +1,30 @@
+#!/bin/bash
+# "Real fisheye law, partial boards": a simulated 1280x800 camera whose lens is OpenCV's fisheye
+# (Kannala-Brandt) fit of a real camera (samples/fisheye-jy, fitted here by cv::fisheye::calibrate),
+# 30 views of a 10x7 board, half of them partly out of frame, sigma 0.2 px; calibrated by decal's
+# default, `--method zhang --model opencv8` and cv::fisheye::calibrate (the truth's own family),
+# each scored by the projection difference to the true lens over the observed region after the
+# best rotation (bench/fisheye_partial_eval.cc).
+# usage: bench/fisheye_partial.sh [BUILD_DIR] [SEED]   (needs the decal and fisheye_partial_eval targets)
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+src=$(dirname "$here")
+build=${1:-$src/build}
+seed=${2:-1}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+lens=$("$build/fisheye_partial_eval" --fit-real "$src/samples/fisheye-jy/corners.vnl" --board 8x6 \
+       --spacing 0.0244 --image-size 1280x800)
+# shellcheck disable=SC2086
+"$build/decal" simulate --lens kannala-brandt $lens --image-size 1280x800 --board 10x7 --spacing 30mm \
+  --images 30 --test-images 0 --partial 0.5 --noise 0.2 --seed "$seed" --out "$tmp/sim"
+echo "decal simulate --lens kannala-brandt $lens --image-size 1280x800 --board 10x7 --spacing 30mm --images 30 --test-images 0 --partial 0.5 --noise 0.2 --seed $seed"
+common=(--corners "$tmp/sim/corners.vnl" --board 10x7 --spacing 30mm --image-size 1280x800 --quiet)
+models=()
+if "$build/decal" calibrate "${common[@]}" -o "$tmp/default.yaml" 2>"$tmp/err1"; then
+  models+=("decal default=$tmp/default.yaml")
+else echo "decal default: exit $? ($(tail -1 "$tmp/err1"))"; fi
+if "$build/decal" calibrate "${common[@]}" --method zhang --model opencv8 -o "$tmp/zhang8.yaml" 2>"$tmp/err2"; then
+  models+=("decal zhang opencv8=$tmp/zhang8.yaml")
+else echo "decal zhang opencv8: exit $? ($(tail -1 "$tmp/err2"))"; fi
+"$build/fisheye_partial_eval" --truth "$tmp/sim/truth.yaml" --corners "$tmp/sim/corners.vnl" "${models[@]}"
