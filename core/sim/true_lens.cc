@@ -64,6 +64,14 @@ double kb_max_theta(const cv::Vec4d& k) {
   return kPi;
 }
 
+double TrueLens::kb_domain() const {
+  if (!(domain_kb_ == kb)) {
+    domain_ = kb_max_theta(kb);
+    domain_kb_ = kb;
+  }
+  return domain_;
+}
+
 LensCamera TrueLens::mapping_camera() const {
   LensCamera c;
   c.lens = lens;
@@ -75,7 +83,7 @@ LensCamera TrueLens::mapping_camera() const {
 double TrueLens::reach() const {
   double law = kPi;
   if (lens == Lens::KannalaBrandt) {
-    law = kb_max_theta(kb);
+    law = kb_domain();
   } else if (lens == Lens::DoubleSphere) {
     const double w1 = alpha <= 0.5 ? alpha / (1 - alpha) : (1 - alpha) / alpha;
     const double w2 = (w1 + xi) / std::sqrt(2 * w1 * xi + xi * xi + 1);
@@ -93,7 +101,7 @@ std::optional<cv::Point2d> TrueLens::project(const cv::Vec3d& v) const {
   const bool decentred = tangential != cv::Vec2d(0, 0);
   cv::Point2d m, c(cx, cy);
   if (lens == Lens::KannalaBrandt) {
-    if (theta > kb_max_theta(kb)) return std::nullopt;
+    if (theta > kb_domain()) return std::nullopt;
     const double rho = std::hypot(v[0], v[1]);
     const double s = rho > 0 ? kb_theta_d(kb, theta) / rho : 0;
     m = {v[0] * s, v[1] * s};
@@ -131,7 +139,7 @@ std::optional<cv::Vec3d> TrueLens::unproject(const cv::Point2d& q) const {
   }
   cv::Vec3d v;
   if (lens == Lens::KannalaBrandt) {
-    const double rd = std::hypot(m.x, m.y), top = kb_max_theta(kb);
+    const double rd = std::hypot(m.x, m.y), top = kb_domain();
     if (rd > kb_theta_d(kb, top)) return std::nullopt;
     // theta_d is increasing on [0, top]: Newton's steps kept inside a shrinking bracket
     double lo = 0, hi = top, t = std::min(rd, top);

@@ -16,6 +16,7 @@
 // double-sphere. The lens images rays up to reach() off the axis: the law's own domain (where
 // theta_d still grows, for kannala-brandt), capped by max_incidence (a field stop).
 #pragma once
+#include <cmath>
 #include <optional>
 
 #include <opencv2/core.hpp>
@@ -42,6 +43,12 @@ struct TrueLens {
   double reach() const;
   // The mapping lenses' pin-hole + radial camera (K, centre); meaningless for the others.
   LensCamera mapping_camera() const;
+
+ private:
+  // kb_max_theta(kb), remembered for the kb it was computed for (one object, one thread)
+  double kb_domain() const;
+  mutable cv::Vec4d domain_kb_{NAN, NAN, NAN, NAN};
+  mutable double domain_ = 0;
 };
 
 // kannala-brandt: theta_d(theta), and the first theta in (0, pi] where it stops growing (pi
