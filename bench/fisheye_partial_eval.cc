@@ -4,7 +4,8 @@
 //       cv::fisheye::calibrate (CALIB_RECOMPUTE_EXTRINSIC | CALIB_FIX_SKEW) on a real camera's
 //       corners; prints its K and D as `decal simulate` flags (the true lens of the simulation).
 //   fisheye_partial_eval --truth truth.yaml --corners corners.vnl [LABEL=MODEL.yaml ...]
-//       fits cv::fisheye::calibrate on the same corners (present corners only), then prints per
+//       fits cv::fisheye::calibrate on the same corners (present corners only; started from the
+//       truth's K with D = 0, as bench/accuracy.sh gives mrcal the truth's focal), then prints per
 //       model (decal's YAML, and that fisheye fit) the projection difference to the true lens
 //       over the observed region: validate/projection_diff.h with the implied rotation fitted
 //       on, and the statistics taken over, the grid cells (60 across) inside the convex hull of
@@ -50,8 +51,11 @@ struct Fit {
   double rms;
 };
 
-// OpenCV's fisheye calibration, run to convergence (maximum likelihood for its own law).
-Fit fisheye_fit(const Observations& obs, const Board& board, cv::Size size) {
+// OpenCV's fisheye calibration, run to convergence (maximum likelihood for its own law). `start`:
+// CALIB_USE_INTRINSIC_GUESS from that K with D = 0 (OpenCV's own start, f = max(W, H) / pi, puts
+// the corners of a 1280x800 image past 90 deg and its InitExtrinsics then fails on partial views).
+Fit fisheye_fit(const Observations& obs, const Board& board, cv::Size size,
+                const std::optional<cv::Matx33d>& start = std::nullopt) {
   std::vector<std::vector<cv::Point3d>> objs;
   std::vector<std::vector<cv::Point2d>> imgs;
   for (const View& v : obs.views) {
@@ -63,10 +67,11 @@ Fit fisheye_fit(const Observations& obs, const Board& board, cv::Size size) {
     imgs.push_back(q);
   }
   Fit f;
-  f.K = cv::Matx33d::eye();
+  f.K = start ? *start : cv::Matx33d::eye();
   std::vector<cv::Vec3d> r, t;
+  const int guess = start ? cv::fisheye::CALIB_USE_INTRINSIC_GUESS : 0;
   f.rms = cv::fisheye::calibrate(objs, imgs, size, f.K, f.D, r, t,
-                                 cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW,
+                                 cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW | guess,
                                  cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-15));
   return f;
 }
@@ -146,7 +151,7 @@ int run(int argc, char** argv) {
     const validate::LoadedModel m = validate::load_model(path);
     row(label, truth_projector, *m.projector, region, m.reprojection_rms_px.value_or(NAN));
   }
-  const Fit f = fisheye_fit(obs, s.board, size);
+  const Fit f = fisheye_fit(obs, s.board, size, s.K());
   row("cv::fisheye::calibrate", truth_projector, TrueLensProjector(kb_lens(f), size, "fisheye"), region, f.rms);
   return 0;
 }
