@@ -121,7 +121,7 @@ TEST_CASE("kannala-brandt: round trips to 110 deg, the law's domain, OpenCV's la
 }
 
 TEST_CASE("double-sphere: round trips past 90 deg, its valid domain, known special cases", "[sim]") {
-  const TrueLens bf = ds_lens(-0.18, 0.59);  // Usenko et al. 2018's values for a 195 deg lens are near
+  const TrueLens bf = ds_lens(-0.18, 0.59);  // of the order of Usenko et al. 2018's wide-lens fits
   // w1 = (1 - a)/a, w2 = (w1 + xi)/sqrt(2 w1 xi + xi^2 + 1): z > -w2 |X|
   const double w1 = (1 - 0.59) / 0.59, w2 = (w1 - 0.18) / std::sqrt(2 * w1 * -0.18 + 0.18 * 0.18 + 1);
   CHECK(bf.reach() == Approx(std::acos(-w2)).epsilon(1e-14));
