@@ -21,6 +21,26 @@ void decal_imageio_read_gray(const char* path, cv::Mat* out) {
   }
 }
 
+// The image of a file in its own channels and depth (EXIF orientation applied, as in the
+// grayscale read); *out stays empty when the file cannot be read.
+void decal_imageio_read_any(const char* path, cv::Mat* out) {
+  try {
+    *out = cv::imread(path, cv::IMREAD_ANYCOLOR | cv::IMREAD_ANYDEPTH);
+  } catch (const cv::Exception&) {
+    out->release();
+  }
+}
+
+// Bytes of an image encoded by the file extension `ext` (".jpg", ".png", ...); false when
+// the format is unknown or encoding fails.
+bool decal_imageio_encode(const char* ext, const cv::Mat* img, std::vector<unsigned char>* out) {
+  try {
+    return cv::imencode(ext, *img, *out);
+  } catch (const cv::Exception&) {
+    return false;
+  }
+}
+
 // PNG bytes of an 8-bit image; false when encoding fails.
 bool decal_imageio_encode_png(const cv::Mat* img, std::vector<unsigned char>* out) {
   try {

@@ -3,14 +3,17 @@
 // written atomically before the --max-rms gate is judged (exit 1 after writing).
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
 #include "core/io/cameramodel_io.h"
 #include "core/io/corners_io.h"
+#include "core/io/ros_camera_info.h"
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
+#include "core/imaging/image_set.h"
 #include "core/imaging/plots.h"
 #include "tool/args.h"
 #include "tool/calibrate_report.h"
@@ -20,17 +23,23 @@ namespace decal::tool {
 namespace {
 
 const char* kUsage =
-    "usage: decal calibrate --corners FILE [--corners FILE ...] --board WxH\n"
-    "                       (--spacing LEN | --object-points FILE [--units mm|cm|m|in])\n"
-    "                       --image-size WxH -o OUT.yaml\n"
+    "usage: decal calibrate (--corners FILE [--corners FILE ...] --image-size WxH\n"
+    "                        | --images IMAGE|DIR ... [--save-corners FILE] [--image-size WxH])\n"
+    "                       --board WxH (--spacing LEN | --object-points FILE [--units mm|cm|m|in])\n"
+    "                       -o OUT.yaml\n"
     "                       [--method decoupled|zhang] [--correction projective|paper] [--refine|--no-refine]\n"
     "                       [--model rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8]\n"
     "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp]\n"
     "                       [--test-corners FILE] [--max-rms PX]\n"
-    "                       [--cameramodel OUT.cameramodel] [--report OUT.json] [--plots DIR] [--quiet]\n"
+    "                       [--cameramodel OUT.cameramodel] [--ros-camera-info OUT.yaml]\n"
+    "                       [--report OUT.json] [--plots DIR] [--quiet]\n"
     "\n"
     "Calibrates one camera from chessboard corners (corners.vnl, mrcal's format; several\n"
     "--corners files are concatenated) and writes the OpenCV-compatible YAML.\n"
+    "--images IMAGE... | DIR: detects the corners itself, as decal detect does (every\n"
+    "      argument after --images that is not a flag is an image; a directory gives its\n"
+    "      image files by name). The image size is the images' (all must share it; a given\n"
+    "      --image-size must agree). --save-corners FILE keeps the detections as corners.vnl.\n"
     "  --method decoupled (default): Ricolfe-Viala 2013, distortion removed before the\n"
     "      pin-hole fit (--correction, --model rational|division|poly-*, --cai-deg, --focal).\n"
     "      A final joint refinement of everything follows (--refine, the default, chosen by the\n"
@@ -48,7 +57,9 @@ const char* kUsage =
     "--max-rms PX: exit 1 when avg_reprojection_error exceeds PX (outputs are still written).\n"
     "--cameramodel: mrcal LENSMODEL_OPENCV8 model of the result. --report: JSON with every\n"
     "      number of the YAML plus per-view RMS, iterations, time. --plots DIR: residual and\n"
-    "      distortion PNGs.\n"
+    "      distortion PNGs. --ros-camera-info: ROS camera_info YAML (camera_calibration_parsers'\n"
+    "      format; distortion_model rational_polynomial = the YAML's 8 coefficients, P = [K|0]),\n"
+    "      camera_name from OUT.yaml's file name.\n"
     "Prints a summary on stdout unless --quiet. Exit 2 on bad input, 3 on a numerical failure\n"
     "(e.g. degenerate views, named in the message).\n";
 
@@ -70,10 +81,21 @@ Observations read_all_corners(const std::vector<std::string>& files, const Board
   return all;
 }
 
+// Detections from --images: at least 3 views, as read_all_corners demands of corner files.
+const Observations& enough_views(const Observations& obs) {
+  if (obs.views.size() < 3)
+    throw InputError("--images: the board was found in " + std::to_string(obs.views.size()) + " of " +
+                     std::to_string(obs.views.size() + obs.skipped.size()) + " images; calibration needs at least 3");
+  return obs;
+}
+
 // --focal-weight is an addition to DESIGN.md's CLI contract (core/correction/projective.h J_FL).
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   flags.push_back({"corners", 1, true});
+  flags.push_back({"images", 1, true});
+  flags.push_back({"save-corners"});
+  flags.push_back({"ros-camera-info"});
   for (const char* f : {"image-size", "o", "method", "correction", "model", "cai-deg", "focal", "focal-weight", "test-corners",
                         "max-rms", "cameramodel", "report", "plots"})
     flags.push_back({f});
@@ -81,13 +103,27 @@ int run(const std::vector<std::string>& argv) {
   flags.push_back({"no-refine", 0});
   flags.push_back({"board-warp", 0});
   flags.push_back({"quiet", 0});
-  const Args a("calibrate", argv, flags);
-  a.require("corners");
-  a.require("image-size");
+  const Args a("calibrate", argv, flags, /*allow_positionals=*/true);
+  const bool from_images = a.has("images");
+  if (from_images == a.has("corners")) throw InputError("decal calibrate: give --corners FILE or --images IMAGE..., one of them");
+  if (!from_images && !a.positionals().empty())
+    throw InputError("decal calibrate: unexpected argument '" + a.positionals().front() + "' (see 'decal help calibrate')");
+  if (!from_images && a.has("save-corners")) throw InputError("--save-corners goes with --images");
+  if (!from_images) a.require("image-size");
   a.require("o");
   const Board board = board_from_args(a);
-  const auto [w, h] = parse_size(a.get("image-size"), "--image-size");
   const bool quiet = a.has("quiet");
+  std::optional<ImageSet> images;
+  if (from_images) {
+    std::vector<std::string> paths = a.all("images");
+    paths.insert(paths.end(), a.positionals().begin(), a.positionals().end());
+    images = detect_image_set(expand_image_paths(paths), board, quiet);
+  }
+  const auto [w, h] = a.has("image-size") ? parse_size(a.get("image-size"), "--image-size")
+                                          : std::make_pair(images->size.width, images->size.height);
+  if (images && images->size != cv::Size(w, h))
+    throw InputError("--image-size " + a.get("image-size") + " disagrees with the images' " +
+                     std::to_string(images->size.width) + "x" + std::to_string(images->size.height));
 
   CalibrateOptions opt;
   opt.method = a.get_or("method", "decoupled");
@@ -125,7 +161,7 @@ int run(const std::vector<std::string>& argv) {
     if (!(*max_rms > 0)) throw InputError("--max-rms: must be positive");
   }
 
-  const Observations obs = read_all_corners(a.all("corners"), board, quiet);
+  const Observations obs = images ? enough_views(images->observations) : read_all_corners(a.all("corners"), board, quiet);
   Calibration cal = calibrate(board, obs, cv::Size(w, h), opt);
   if (a.has("test-corners")) {
     CornersReadOptions topt;
@@ -138,6 +174,13 @@ int run(const std::vector<std::string>& argv) {
   const std::string out = a.get("o");
   write_calibration_yaml(out, cal);
   if (a.has("cameramodel")) write_cameramodel_opencv8(a.get("cameramodel"), cal);
+  if (a.has("ros-camera-info"))
+    write_ros_camera_info(a.get("ros-camera-info"), cal, std::filesystem::path(out).stem().string());
+  if (a.has("save-corners"))
+    write_corners_vnl(a.get("save-corners"), obs,
+                      "decal " DECAL_VERSION " calibrate --images: " + std::to_string(board.width) + "x" +
+                          std::to_string(board.height) + ", " + std::to_string(obs.views.size()) + " of " +
+                          std::to_string(obs.views.size() + obs.skipped.size()) + " images with the board");
   if (a.has("report")) write_file_atomic(a.get("report"), format_calibrate_report_json(cal));
   if (a.has("plots")) write_plots(a.get("plots"), cal, board, obs);
 

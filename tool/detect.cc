@@ -11,7 +11,7 @@ namespace decal::tool {
 namespace {
 
 const char* kUsage =
-    "usage: decal detect --board WxH (--spacing LEN | --object-points FILE [--units U])\n"
+    "usage: decal detect --board WxH [--object-points FILE [--units U]]\n"
     "                    -o corners.vnl [--quiet] IMAGE...\n"
     "\n"
     "Finds the chessboard's W x H inner corners in each image with OpenCV\n"
@@ -21,7 +21,9 @@ const char* kUsage =
     "front), then the square between the first four corners is black (decides 180 degrees\n"
     "when W+H is odd), then the row direction closest to the image's +x axis.\n"
     "An image without the board gets a 'FILE - - -' row and a warning; an image that\n"
-    "cannot be read is an error (exit 2). --quiet drops the warnings.\n";
+    "cannot be read is an error (exit 2). --quiet drops the warnings.\n"
+    "The spacing does not matter here (--spacing is accepted and ignored); --object-points\n"
+    "only for boards whose corner layout is mirrored (it decides the handedness).\n";
 
 int run(const std::vector<std::string>& argv) {
   auto spec = board_flag_specs();
@@ -29,7 +31,10 @@ int run(const std::vector<std::string>& argv) {
   spec.push_back({"quiet", 0});
   const Args a("detect", argv, spec, /*allow_positionals=*/true);
   a.require("o");
-  const Board board = board_from_args(a);
+  // Detection needs only the corner counts: a unit spacing stands in for a missing --spacing.
+  const auto [w, h] = parse_board_size(a.get("board"));
+  const bool given = a.has("spacing") || a.has("object-points") || a.has("units");
+  const Board board = given ? board_from_args(a) : make_uniform_board(w, h, 1.0, "mm");
   if (a.positionals().empty()) throw InputError("decal detect: no IMAGE given (see 'decal help detect')");
   const Observations obs = detect_images(a.positionals(), board, a.has("quiet"));
   write_corners_vnl(a.get("o"), obs,

@@ -186,13 +186,15 @@ std::optional<std::vector<cv::Point2d>> detect_chessboard(const cv::Mat& gray_in
   return orient_grid(to_double(corners), board, gray_in);
 }
 
-Observations detect_images(const std::vector<std::string>& paths, const Board& board, bool quiet) {
+Observations detect_images(const std::vector<std::string>& paths, const Board& board, bool quiet,
+                           std::vector<cv::Size>* sizes) {
   Observations obs;
   obs.width = board.width;
   obs.height = board.height;
   for (const std::string& path : paths) {
     const cv::Mat gray = read_image_gray(path);
     if (gray.empty()) throw InputError(path, 0, "cannot read image");
+    if (sizes) sizes->push_back(gray.size());
     if (auto q = detect_chessboard(gray, board)) {
       View v;
       v.name = path;

@@ -52,7 +52,9 @@ std::vector<std::vector<int>> grid_relabellings(int width, int height);
 
 // Runs detect_chessboard on each image file. Images where the board is not found go to
 // Observations::skipped with a warning on stderr (unless `quiet`). An image that cannot be
-// read throws InputError naming it. View names are the paths as given.
-Observations detect_images(const std::vector<std::string>& paths, const Board& board, bool quiet = false);
+// read throws InputError naming it. View names are the paths as given. `sizes`, when given,
+// receives each image's size, in the order of `paths`.
+Observations detect_images(const std::vector<std::string>& paths, const Board& board, bool quiet = false,
+                           std::vector<cv::Size>* sizes = nullptr);
 
 }  // namespace decal

@@ -11,10 +11,14 @@ namespace {
 
 using ReadGray = void (*)(const char*, cv::Mat*);
 using EncodePng = bool (*)(const cv::Mat*, std::vector<unsigned char>*);
+using ReadAny = void (*)(const char*, cv::Mat*);
+using Encode = bool (*)(const char*, const cv::Mat*, std::vector<unsigned char>*);
 
 struct Module {
   ReadGray read_gray = nullptr;
   EncodePng encode_png = nullptr;
+  ReadAny read_any = nullptr;
+  Encode encode = nullptr;
   std::string error;
 };
 
@@ -27,6 +31,8 @@ const Module& module() {
     if (!h) return;
     m.read_gray = reinterpret_cast<ReadGray>(decal_module_symbol(h, file, "decal_imageio_read_gray", m.error));
     m.encode_png = reinterpret_cast<EncodePng>(decal_module_symbol(h, file, "decal_imageio_encode_png", m.error));
+    m.read_any = reinterpret_cast<ReadAny>(decal_module_symbol(h, file, "decal_imageio_read_any", m.error));
+    m.encode = reinterpret_cast<Encode>(decal_module_symbol(h, file, "decal_imageio_encode", m.error));
   });
   return m;
 }
@@ -38,6 +44,22 @@ cv::Mat read_image_gray(const std::string& path) {
   if (!m.error.empty()) throw InputError(path, 0, m.error);
   cv::Mat out;
   m.read_gray(path.c_str(), &out);
+  return out;
+}
+
+cv::Mat read_image(const std::string& path) {
+  const Module& m = module();
+  if (!m.error.empty()) throw InputError(path, 0, m.error);
+  cv::Mat out;
+  m.read_any(path.c_str(), &out);
+  return out;
+}
+
+std::vector<unsigned char> encode_image(const cv::Mat& img, const std::string& ext, const std::string& what) {
+  const Module& m = module();
+  if (!m.error.empty()) throw InputError(what, 0, m.error);
+  std::vector<unsigned char> out;
+  if (!m.encode(ext.c_str(), &img, &out)) throw InputError(what, 0, "cannot encode the image as '" + ext + "'");
   return out;
 }
 

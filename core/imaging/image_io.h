@@ -14,6 +14,13 @@ namespace decal {
 // Throws InputError when the image module itself cannot be loaded.
 cv::Mat read_image_gray(const std::string& path);
 
+// The image at `path` in its own channels and depth; empty when it cannot be read.
+cv::Mat read_image(const std::string& path);
+
+// Bytes of `img` in the format of the file extension `ext` (".jpg", ".png", ...). Throws
+// InputError naming `what` when the format is unknown or encoding fails.
+std::vector<unsigned char> encode_image(const cv::Mat& img, const std::string& ext, const std::string& what);
+
 // PNG bytes of an 8-bit 1- or 3-channel image. Throws InputError naming `what` when the
 // encoding fails or the module cannot be loaded.
 std::vector<unsigned char> encode_png(const cv::Mat& img, const std::string& what);

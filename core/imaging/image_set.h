@@ -1,0 +1,29 @@
+// One camera's calibration images: the files named on the command line (directories
+// expanded to the image files in them), their chessboard corners (detect_images) and the
+// one image size they share.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/board.h"
+#include "core/observations.h"
+
+namespace decal {
+
+// Each entry as given when it is not a directory; a directory becomes its image files
+// (extensions jpg jpeg png bmp tif tiff pgm ppm pnm webp, any case; not recursive), sorted
+// by name. Throws InputError naming a directory without image files.
+std::vector<std::string> expand_image_paths(const std::vector<std::string>& paths_or_dirs);
+
+struct ImageSet {
+  Observations observations;  // detect_images' result: views named by the paths
+  cv::Size size;              // the images' common size
+};
+
+// detect_images over `paths`. Throws InputError when there is no path, an image cannot be
+// read, or the images differ in size (naming the first that differs from the first image).
+ImageSet detect_image_set(const std::vector<std::string>& paths, const Board& board, bool quiet);
+
+}  // namespace decal

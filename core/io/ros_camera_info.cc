@@ -1,0 +1,65 @@
+#include "core/io/ros_camera_info.h"
+
+#include <cctype>
+#include <cstdio>
+#include <vector>
+
+#include "core/io/atomic_file.h"
+
+namespace decal {
+
+namespace {
+
+// %.17g with a '.' in the mantissa ("1e-05" is a string to YAML 1.1, "1.0e-05" a float).
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v == 0 ? 0.0 : v);  // no "-0"
+  std::string s = buf;
+  const auto e = s.find('e');
+  if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
+  return s;
+}
+
+std::string matrix(const char* key, int rows, int cols, const std::vector<double>& data) {
+  std::string s = std::string(key) + ":\n  rows: " + std::to_string(rows) + "\n  cols: " + std::to_string(cols) +
+                  "\n  data: [";
+  for (size_t i = 0; i < data.size(); ++i) s += (i ? ", " : "") + number(data[i]);
+  return s + "]\n";
+}
+
+}  // namespace
+
+std::string ros_camera_name(const std::string& text) {
+  std::string s;
+  for (char c : text) s += std::isalnum(static_cast<unsigned char>(c)) || c == '_' ? c : '_';
+  if (s.empty()) return "camera";
+  if (!std::isalpha(static_cast<unsigned char>(s[0]))) s = "camera_" + s;
+  return s;
+}
+
+std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name) {
+  const cv::Matx33d& K = cal.K;
+  char fit[200];
+  std::snprintf(fit, sizeof fit,
+                "# distortion_coefficients: OpenCV's rational model fitted to decal's %s model "
+                "(fit RMS %.3g px, max %.3g px)\n",
+                cal.distortion ? cal.distortion->name().c_str() : "none", cal.opencv_fit_rms_px, cal.opencv_fit_max_px);
+  std::string s = "# ROS camera_info written by decal " DECAL_VERSION "\n";
+  s += "image_width: " + std::to_string(cal.image_width) + "\n";
+  s += "image_height: " + std::to_string(cal.image_height) + "\n";
+  s += "camera_name: " + ros_camera_name(camera_name) + "\n";
+  s += matrix("camera_matrix", 3, 3, {K(0, 0), K(0, 1), K(0, 2), K(1, 0), K(1, 1), K(1, 2), K(2, 0), K(2, 1), K(2, 2)});
+  s += "distortion_model: rational_polynomial\n";
+  s += fit;
+  s += matrix("distortion_coefficients", 1, static_cast<int>(cal.opencv8.size()), cal.opencv8);
+  s += matrix("rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
+  s += matrix("projection_matrix", 3, 4,
+              {K(0, 0), K(0, 1), K(0, 2), 0, K(1, 0), K(1, 1), K(1, 2), 0, K(2, 0), K(2, 1), K(2, 2), 0});
+  return s;
+}
+
+void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name) {
+  write_file_atomic(path, format_ros_camera_info(cal, camera_name));
+}
+
+}  // namespace decal
