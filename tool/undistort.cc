@@ -39,7 +39,8 @@ const char* kUsage =
     "      pixel of output pixel (u, v), what 'decal map --distort' gives for the ideal pixel\n"
     "      K new_camera_matrix^-1 (u, v); -1 where the model has no projection.\n"
     "Prints new_camera_matrix and the files written unless --quiet. Exit 2 on bad input\n"
-    "(unreadable image, wrong size): the images before it are written, each file whole.\n";
+    "(unreadable image, wrong size): the images before it are written, each file whole,\n"
+    "and the maps are not.\n";
 
 // cv::FileStorage's format from the maps file's extension.
 int storage_format(const std::string& path) {
@@ -105,13 +106,8 @@ int run(const std::vector<std::string>& argv) {
   }
 
   const UndistortMaps maps = undistort_maps(cal, new_K, size);
-  if (a.has("maps")) write_file_atomic(a.get("maps"), format_maps(maps, new_K, maps_format));
-  if (!images.empty()) {
-    std::error_code ec;
-    fs::create_directories(a.get("out-dir"), ec);
-    if (ec) throw InputError(a.get("out-dir"), 0, "cannot create the directory: " + ec.message());
-  }
-  // One image at a time (a set of large images need not fit in memory together).
+  // One image at a time (a set of large images need not fit in memory together); the
+  // directory is made and the maps written only once an image has been read and checked.
   for (size_t i = 0; i < images.size(); ++i) {
     const cv::Mat img = read_image(images[i]);
     if (img.empty()) throw InputError(images[i], 0, "cannot read image");
@@ -121,8 +117,14 @@ int run(const std::vector<std::string>& argv) {
                                          std::to_string(size.height));
     const std::vector<unsigned char> bytes =
         encode_image(remap_image(img, maps), fs::path(outputs[i]).extension().string(), outputs[i]);
+    if (i == 0) {
+      std::error_code ec;
+      fs::create_directories(a.get("out-dir"), ec);
+      if (ec) throw InputError(a.get("out-dir"), 0, "cannot create the directory: " + ec.message());
+    }
     write_file_atomic(outputs[i], std::string(bytes.begin(), bytes.end()));
   }
+  if (a.has("maps")) write_file_atomic(a.get("maps"), format_maps(maps, new_K, maps_format));
 
   if (!a.has("quiet")) {
     std::printf("new_camera_matrix: fx %.4f fy %.4f cx %.4f cy %.4f (%dx%d)\n", new_K(0, 0), new_K(1, 1), new_K(0, 2),
