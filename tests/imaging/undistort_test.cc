@@ -76,20 +76,20 @@ TEST_CASE("undistort: an OpenCV-8 camera gets OpenCV's maps and alpha cameras", 
     const auto ours = alpha_camera_matrix(cal, kSize, alpha);
     REQUIRE(ours);
     const cv::Matx33d cv_K = cv::getOptimalNewCameraMatrix(K, D, kSize, alpha);
-    // OpenCV 4.6 maps the border samples 0..W onto 0..W-1 (f smaller by (W-1)/W = 0.16 %)
-    // and undistorts them with 5 fixed-point iterations: agreement to 0.5 % and 2 px.
+    // OpenCV 4.6 maps 9 border samples 0..W onto 0..W-1 (f smaller by (W-1)/W = 0.16 %):
+    // measured 0.18 / 0.29 % in f, 0.6 px in c.
     INFO("alpha " << alpha << ": decal fx " << (*ours)(0, 0) << " fy " << (*ours)(1, 1) << ", OpenCV " << cv_K(0, 0)
                   << " " << cv_K(1, 1));
-    CHECK(std::abs((*ours)(0, 0) / cv_K(0, 0) - 1) < 5e-3);
-    CHECK(std::abs((*ours)(1, 1) / cv_K(1, 1) - 1) < 5e-3);
-    CHECK(std::abs((*ours)(0, 2) - cv_K(0, 2)) < 2);
-    CHECK(std::abs((*ours)(1, 2) - cv_K(1, 2)) < 2);
+    CHECK(std::abs((*ours)(0, 0) / cv_K(0, 0) - 1) < 4e-3);
+    CHECK(std::abs((*ours)(1, 1) / cv_K(1, 1) - 1) < 4e-3);
+    CHECK(std::abs((*ours)(0, 2) - cv_K(0, 2)) < 1);
+    CHECK(std::abs((*ours)(1, 2) - cv_K(1, 2)) < 1);
     // Maps to that camera: OpenCV's initUndistortRectifyMap evaluates the same forward model.
     const UndistortMaps m = undistort_maps(cal, *ours, kSize);
     cv::Mat m1, m2;
     cv::initUndistortRectifyMap(K, D, cv::Mat(), cv::Mat(*ours), kSize, CV_32FC1, m1, m2);
-    CHECK(max_abs_diff(m.map1, m1) < 2e-3);
-    CHECK(max_abs_diff(m.map2, m2) < 2e-3);
+    CHECK(max_abs_diff(m.map1, m1) < 1e-4);
+    CHECK(max_abs_diff(m.map2, m2) < 1e-4);
   }
   // alpha = 0 keeps only source pixels, alpha = 1 every one: the maps' ranges say so.
   const UndistortMaps inner = undistort_maps(cal, *alpha_camera_matrix(cal, kSize, 0), kSize);
