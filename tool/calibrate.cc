@@ -113,17 +113,11 @@ int run(const std::vector<std::string>& argv) {
   a.require("o");
   const Board board = board_from_args(a);
   const bool quiet = a.has("quiet");
-  std::optional<ImageSet> images;
-  if (from_images) {
-    std::vector<std::string> paths = a.all("images");
-    paths.insert(paths.end(), a.positionals().begin(), a.positionals().end());
-    images = detect_image_set(expand_image_paths(paths), board, quiet);
+  std::optional<cv::Size> given_size;
+  if (a.has("image-size")) {
+    const auto [gw, gh] = parse_size(a.get("image-size"), "--image-size");
+    given_size = cv::Size(gw, gh);
   }
-  const auto [w, h] = a.has("image-size") ? parse_size(a.get("image-size"), "--image-size")
-                                          : std::make_pair(images->size.width, images->size.height);
-  if (images && images->size != cv::Size(w, h))
-    throw InputError("--image-size " + a.get("image-size") + " disagrees with the images' " +
-                     std::to_string(images->size.width) + "x" + std::to_string(images->size.height));
 
   CalibrateOptions opt;
   opt.method = a.get_or("method", "decoupled");
@@ -161,8 +155,19 @@ int run(const std::vector<std::string>& argv) {
     if (!(*max_rms > 0)) throw InputError("--max-rms: must be positive");
   }
 
+  // Detection after every flag is checked (it is the slow part).
+  std::optional<ImageSet> images;
+  if (from_images) {
+    std::vector<std::string> paths = a.all("images");
+    paths.insert(paths.end(), a.positionals().begin(), a.positionals().end());
+    images = detect_image_set(expand_image_paths(paths), board, quiet);
+    if (given_size && *given_size != images->size)
+      throw InputError("--image-size " + a.get("image-size") + " disagrees with the images' " +
+                       std::to_string(images->size.width) + "x" + std::to_string(images->size.height));
+  }
+  const cv::Size image_size = images ? images->size : *given_size;
   const Observations obs = images ? enough_views(images->observations) : read_all_corners(a.all("corners"), board, quiet);
-  Calibration cal = calibrate(board, obs, cv::Size(w, h), opt);
+  Calibration cal = calibrate(board, obs, image_size, opt);
   if (a.has("test-corners")) {
     CornersReadOptions topt;
     topt.min_views = 1;
