@@ -100,8 +100,8 @@ int run(const std::vector<std::string>& argv) {
     const auto K = alpha_camera_matrix(cal, size, alpha);
     if (!K)
       throw InputError(a.get("calib"), 0,
-                       "the model does not unproject the whole image border (a lens that sees 90 degrees or more off "
-                       "axis has no pin-hole of it): give --fov-deg F");
+                       "the model does not unproject the whole image border (its valid domain ends inside the image, "
+                       "as for lenses that see 90 degrees or more off axis): give --fov-deg F");
     new_K = *K;
   }
 

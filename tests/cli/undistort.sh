@@ -2,7 +2,8 @@
 # decal undistort end to end: images of the input size in their own format; --maps loads with
 # cv::FileStorage (new_camera_matrix, map1/map2 CV_32FC1), agrees with `decal map --distort`
 # to 0.01 px, and cv::remap with it reproduces the undistorted image exactly; --alpha 1
-# keeps more of the image than the default 0; refusals exit 2 with one line and write nothing.
+# keeps more of the image than the default 0; a lens whose model folds inside the image needs
+# --fov-deg; refusals exit 2 with one line and write nothing.
 set -euo pipefail
 DECAL=$1
 SRC=$2
@@ -80,6 +81,26 @@ refused "fov range" "--fov-deg" --calib left.yaml --maps bad.yaml --fov-deg 180
 refused "maps format" "must end in" --calib left.yaml --maps bad.txt
 refused "nothing to do" "give IMAGE" --calib left.yaml
 refused "no out-dir" "--out-dir" --calib left.yaml in/left02.jpg
+# An OpenCV calibration whose radial map folds 140 px from the centre: no alpha camera, a field of view works.
+cat > wide.yml <<'YEOF'
+%YAML:1.0
+---
+image_width: 640
+image_height: 480
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 200., 0., 319.5, 0., 200., 239.5, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ -0.3, 0., 0., 0., 0. ]
+YEOF
+refused "no alpha camera" "give --fov-deg F" --calib wide.yml --out-dir bad in/left02.jpg
+"$DECAL" undistort --calib wide.yml --out-dir fov --fov-deg 60 --quiet in/left02.jpg || fail "--fov-deg on the folding lens"
+[ -s fov/left02.jpg ] || fail "no fov/left02.jpg"
 before=$(md5sum in/left02.jpg)
 refused "own directory" "overwritten" --calib left.yaml --out-dir in in/left02.jpg
 [ "$(md5sum in/left02.jpg)" = "$before" ] || fail "an input was overwritten"
