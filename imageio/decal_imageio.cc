@@ -1,8 +1,9 @@
 // decal_imageio: the only code of decal linked against OpenCV's imgcodecs. Debian's
 // libopencv_imgcodecs pulls in GDAL and ~140 shared libraries, ~0.08 s of CPU at every
 // process start; core/imaging/image_io.cc loads this module with dlopen only when an image is read
-// or a PNG written ("decal detect", "--plots", validate's plot), so "decal calibrate" and
-// every camera process of "decal batch" start without them.
+// or one written ("decal detect", "calibrate --images", "decal undistort", "--plots",
+// validate's plot), so "decal calibrate" from corner files and every camera process of
+// "decal batch" start without them.
 // C linkage so that core/imaging/image_io.cc finds the entry points by plain names.
 #include <string>
 #include <vector>
