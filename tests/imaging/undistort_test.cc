@@ -8,6 +8,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "core/camera/registry.h"
 #include "core/camera/model.h"
 #include "core/imaging/undistort.h"
 #include "core/io/calibration_yaml.h"
