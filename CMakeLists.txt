@@ -23,6 +23,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(Catch2 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
 find_path(MRCAL_INCLUDE_DIR mrcal/mrcal.h REQUIRED)
 find_library(MRCAL_LIBRARY mrcal REQUIRED)
 
@@ -46,7 +47,7 @@ file(GLOB_RECURSE DECAL_VALIDATE_SOURCES CONFIGURE_DEPENDS validate/*.cc)
 if(DECAL_VALIDATE_SOURCES)
   add_library(decal_validate SHARED ${DECAL_VALIDATE_SOURCES})
   target_include_directories(decal_validate PUBLIC ${MRCAL_INCLUDE_DIR})
-  target_link_libraries(decal_validate PUBLIC decal_core ${MRCAL_LIBRARY})
+  target_link_libraries(decal_validate PUBLIC decal_core ${MRCAL_LIBRARY} PRIVATE nlohmann_json::nlohmann_json)
 else()  # until validate/ has sources
   add_library(decal_validate INTERFACE)
   target_include_directories(decal_validate INTERFACE ${MRCAL_INCLUDE_DIR})
@@ -58,7 +59,7 @@ file(GLOB DECAL_TOOL_SOURCES CONFIGURE_DEPENDS tool/*.cc)
 add_executable(decal ${DECAL_TOOL_SOURCES})
 # Not linked with decal_validate: `decal validate` dlopen-s it (core/plugin.h), so that mrcal
 # and its ~30 libraries are not loaded by every other command (~12 ms CPU per start).
-target_link_libraries(decal PRIVATE decal_core)
+target_link_libraries(decal PRIVATE decal_core nlohmann_json::nlohmann_json)
 target_include_directories(decal PRIVATE ${MRCAL_INCLUDE_DIR})
 add_dependencies(decal decal_validate)
 

@@ -1,4 +1,4 @@
-// decal batch [--jobs N] --out-dir DIR [calibrate flags] DATASET_DIR ...
+// decal batch [--jobs N] [--timeout S] --out-dir DIR [calibrate flags] DATASET_DIR ...
 //
 // Each data set directory holds corners.vnl (and optionally test-corners.vnl); each is
 // calibrated by its own "decal calibrate" process (fork + exec of /proc/self/exe, so a
@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <set>
@@ -25,30 +27,86 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* kUsage =
-    "usage: decal batch [--jobs N] --out-dir DIR [--quiet] [calibrate flags] DATASET_DIR...\n"
+    "usage: decal batch [--jobs N] [--timeout S] --out-dir DIR [--quiet]\n"
+    "                   [--cameramodel] [--report] [--plots] [calibrate flags] DATASET_DIR...\n"
     "\n"
     "Calibrates every DATASET_DIR (holding corners.vnl and optionally test-corners.vnl) with\n"
     "the same calibrate flags, each in its own process, N at a time (default: the number of\n"
-    "CPUs). Writes DIR/<name>.yaml and DIR/<name>.log per camera (<name> = the data set\n"
-    "directory's name) and DIR/summary.csv + DIR/summary.json (name, status, exit code, rms,\n"
-    "test rms, fx fy cx cy, seconds, error). One camera's failure never stops the others.\n"
+    "CPUs). <name> is the last component of the directory's absolute path ('.' is named after\n"
+    "the current directory); a directory that gives no name ('/'), an empty path, a name with\n"
+    "'?' or a control character, two data sets of one name, or the name 'summary' are refused\n"
+    "(exit 2) before anything runs.\n"
+    "Writes per camera DIR/<name>.yaml and DIR/<name>.log, with --cameramodel DIR/<name>.cameramodel,\n"
+    "with --report DIR/<name>.json, with --plots DIR/<name>-plots/; a camera's outputs of an\n"
+    "earlier run are removed first (a camera that fails leaves none). Then DIR/summary.csv and\n"
+    "DIR/summary.json, one row per camera: name, status, exit code, rms, test rms, fx fy cx cy,\n"
+    "seconds, error, model, outliers, opencv fit rms, board_warp kx ky (board's unit); empty\n"
+    "(null) where a camera gave no value. Status: ok, gate-failed, bad-input, numerical-failure,\n"
+    "crashed, failed, timeout, interrupted. One camera's failure never stops the others.\n"
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
-    "--method --correction --refine --no-refine --model --cai-deg --focal --max-rms --board-warp.\n"
-    "Progress (done/total, failures, ETA) on stderr when it is a terminal and --quiet is not\n"
-    "given; otherwise only the failed cameras are reported.\n"
+    "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
+    "--max-rms --board-warp; calibrate's --corners and --test-corners are the data set's\n"
+    "corners.vnl and test-corners.vnl, its -o is DIR/<name>.yaml, its --quiet is always given.\n"
+    "--timeout S: a camera still running after S seconds is stopped (its process group gets\n"
+    "SIGTERM, SIGKILL 3 s later); status timeout.\n"
+    "SIGTERM, SIGINT, SIGHUP: no camera is started any more, the signal is forwarded to the\n"
+    "running ones (a second signal kills them), they are waited for, the summary is written of\n"
+    "what finished (the others: status interrupted) and batch ends by that signal. The\n"
+    "calibrations never outlive batch, even when it is killed (SIGKILL).\n"
+    "Progress (done/total, failures, ETA) on stderr when it is a terminal; the failed cameras on\n"
+    "stderr; a last line on stdout with the counts by status. --quiet: only the failed cameras.\n"
     "Exit: 0 all cameras calibrated, 1 one or more failed, 2 bad usage.\n";
 
 // calibrate flags that batch forwards unchanged, with their number of values.
 const std::vector<FlagSpec> kForwarded = {
-    {"board"},  {"spacing"}, {"object-points"}, {"units"},   {"image-size"}, {"method"},
-    {"correction"}, {"refine", 0}, {"no-refine", 0}, {"model"}, {"cai-deg"}, {"focal"}, {"max-rms"},
-    {"board-warp", 0}};
+    {"board"},      {"spacing"},    {"object-points"}, {"units"}, {"image-size"}, {"method"},
+    {"correction"}, {"refine", 0},  {"no-refine", 0},  {"model"}, {"cai-deg"},    {"focal"},
+    {"focal-weight"}, {"max-rms"},  {"board-warp", 0}};
 
+// calibrate's extra outputs: a switch of batch, a file (or folder) per camera in the output directory.
+struct PerCameraOutput {
+  const char* flag;
+  const char* suffix;  // OUT/<name><suffix>
+};
+const PerCameraOutput kOutputs[] = {{"cameramodel", ".cameramodel"}, {"report", ".json"}, {"plots", "-plots"}};
+// What batch writes per camera, the earlier run's copies of which it removes first.
+const char* kAllSuffixes[] = {".yaml", ".log", ".cameramodel", ".json", "-plots"};
+
+// A name as it can be shown on one line (control characters as \n, \xHH).
+std::string printable(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+// The camera's name: the last component of the directory's absolute, lexically normal
+// path, so that "." and "a/.." are named after the directory they are. Refused (exit 2):
+// paths that name nothing ("", "/"), and names an output file cannot carry: control
+// characters, and '?' (cv::FileStorage reads what follows it in a file name as options).
 std::string name_of(const std::string& dir) {
-  fs::path p(dir);
-  while (!p.empty() && p.filename().empty()) p = p.parent_path();  // "cams/a/" -> "cams/a"
+  if (dir.empty()) throw InputError("batch: an empty DATASET_DIR was given (a camera's directory is needed)");
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec).lexically_normal();
+  if (ec) throw InputError(printable(dir), 0, "cannot resolve the path: " + ec.message());
+  if (!p.has_filename()) p = p.parent_path();  // "/x/cams/a/" -> "/x/cams/a"
   const std::string n = p.filename().string();
-  return n.empty() || n == "." || n == ".." ? fs::absolute(p).lexically_normal().filename().string() : n;
+  if (n.empty() || n == "." || n == "..")
+    throw InputError(printable(dir), 0, "gives no camera name (give the camera's own directory)");
+  for (unsigned char c : n)
+    if (c < 0x20 || c == 0x7f || c == '?')
+      throw InputError(printable(dir), 0,
+                       "camera name '" + printable(n) + "' has a character an output file name cannot carry "
+                       "(a control character or '?'): rename the directory");
+  return n;
 }
 
 std::string clock_text(double seconds) {
@@ -59,28 +117,52 @@ std::string clock_text(double seconds) {
   return buf;
 }
 
+std::string signal_name(int sig) {
+  switch (sig) {
+    case SIGTERM: return "SIGTERM";
+    case SIGINT: return "SIGINT";
+    case SIGHUP: return "SIGHUP";
+    case SIGKILL: return "SIGKILL";
+    default: return "signal " + std::to_string(sig);
+  }
+}
+
+// Removes a camera's outputs (all kinds batch writes; its log too unless `keep_log`).
+// Throws InputError when one stays.
+void remove_outputs(const fs::path& out, const std::string& name, bool keep_log = false) {
+  for (const char* suffix : kAllSuffixes) {
+    if (keep_log && std::strcmp(suffix, ".log") == 0) continue;
+    const fs::path p = out / (name + suffix);
+    std::error_code ec;
+    fs::remove_all(p, ec);
+    if (ec) throw InputError(p.string(), 0, "cannot remove the earlier run's output: " + ec.message());
+  }
+}
+
 int run(const std::vector<std::string>& argv) {
   // The cameras run as parallel processes: each one single-threaded. OpenBLAS (loaded with
   // OpenCV) otherwise starts a thread per core in every child, ~0.1 s CPU each for nothing.
   ::setenv("OPENBLAS_NUM_THREADS", "1", 0);
   ::setenv("OMP_NUM_THREADS", "1", 0);
-  std::vector<FlagSpec> spec = {{"jobs"}, {"out-dir"}, {"quiet", 0}};
+  std::vector<FlagSpec> spec = {{"jobs"}, {"out-dir"}, {"quiet", 0}, {"timeout"}};
+  for (const auto& o : kOutputs) spec.push_back({o.flag, 0});
   spec.insert(spec.end(), kForwarded.begin(), kForwarded.end());
   const Args a("batch", argv, spec, /*allow_positionals=*/true);
   a.require("out-dir");
   a.require("board");
   a.require("image-size");
   const int jobs = static_cast<int>(a.get_int_or("jobs", available_cpus()));
-  if (jobs < 1 || jobs > 1024) throw InputError("decal batch: --jobs must be 1..1024");
+  if (jobs < 1 || jobs > 1024) throw InputError("--jobs: must be 1..1024");
+  PoolOptions pool;
+  pool.max_parallel = jobs;
+  if (a.has("timeout")) {
+    pool.timeout_seconds = a.get_double("timeout");
+    if (!(pool.timeout_seconds > 0)) throw InputError("--timeout: must be a positive number of seconds");
+  }
   const std::vector<std::string>& dirs = a.positionals();
-  if (dirs.empty()) throw InputError("decal batch: no DATASET_DIR given (see 'decal help batch')");
+  if (dirs.empty()) throw InputError("batch: no DATASET_DIR given (see 'decal help batch')");
   for (const auto& d : dirs)
-    if (d.size() > 1 && d[0] == '-') throw InputError("decal batch: unknown flag " + d + " (see 'decal help batch')");
-
-  const std::string out = a.get("out-dir");
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (!fs::is_directory(out)) throw InputError(out, 0, "cannot create the output directory");
+    if (d.size() > 1 && d[0] == '-') throw InputError("batch: unknown flag " + d + " (see 'decal help batch')");
 
   std::vector<std::string> names;
   std::set<std::string> seen;
@@ -88,8 +170,20 @@ int run(const std::vector<std::string>& argv) {
     names.push_back(name_of(d));
     if (names.back() == "summary") throw InputError(d, 0, "a data set may not be called 'summary' (it would overwrite the summary)");
     if (!seen.insert(names.back()).second)
-      throw InputError(d, 0, "two data sets named '" + names.back() + "': their outputs would collide");
+      throw InputError(printable(d), 0, "two data sets named '" + names.back() + "': their outputs would collide");
   }
+
+  const fs::path out = a.get("out-dir");
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (!fs::is_directory(out)) throw InputError(out.string(), 0, "cannot create the output directory");
+
+  // From here on a termination signal is handled (forwarded, summary written), not fatal at once.
+  const TerminationSignalsHeld held;
+  // The output directory shows this run only: no camera keeps an earlier run's outputs, and
+  // no summary of an earlier run stays if this one is killed.
+  for (const auto& n : names) remove_outputs(out, n);
+  for (const char* s : {"summary.csv", "summary.json"}) fs::remove(out / s, ec);
 
   // Flags passed to every camera's calibrate, in the order given.
   std::vector<std::string> forwarded;
@@ -103,38 +197,49 @@ int run(const std::vector<std::string>& argv) {
   std::vector<CameraSummary> cams(dirs.size());
   std::vector<ChildJob> child_jobs;
   std::vector<size_t> job_camera;  // child job -> camera index
+  // An input file is anything but a directory (calibrate reports what it cannot read).
+  auto is_input = [](const fs::path& p) { return fs::exists(p) && !fs::is_directory(p); };
   for (size_t i = 0; i < dirs.size(); ++i) {
     cams[i].name = names[i];
     const std::string corners = (fs::path(dirs[i]) / "corners.vnl").string();
-    if (!fs::is_directory(dirs[i]) || !fs::is_regular_file(corners)) {
+    if (!fs::is_directory(dirs[i]) || !is_input(corners)) {
       cams[i].status = "bad-input";
       cams[i].exit_code = kExitInput;
-      cams[i].error = fs::is_directory(dirs[i]) ? corners + ": no such file" : dirs[i] + ": not a directory";
+      cams[i].error = !fs::is_directory(dirs[i]) ? dirs[i] + ": not a directory"
+                      : fs::exists(corners)     ? corners + ": is a directory"
+                                                : corners + ": no such file";
       continue;
     }
     ChildJob j;
     j.argv = {"/proc/self/exe", "calibrate", "--corners", corners};
     const fs::path test = fs::path(dirs[i]) / "test-corners.vnl";
-    if (fs::is_regular_file(test)) {
+    if (is_input(test)) {
       j.argv.push_back("--test-corners");
       j.argv.push_back(test.string());
     }
     j.argv.insert(j.argv.end(), forwarded.begin(), forwarded.end());
     j.argv.push_back("-o");
-    j.argv.push_back((fs::path(out) / (names[i] + ".yaml")).string());
+    j.argv.push_back((out / (names[i] + ".yaml")).string());
+    for (const auto& o : kOutputs)
+      if (a.has(o.flag)) {
+        j.argv.push_back(std::string("--") + o.flag);
+        j.argv.push_back((out / (names[i] + o.suffix)).string());
+      }
     j.argv.push_back("--quiet");
-    j.log_path = (fs::path(out) / (names[i] + ".log")).string();
+    j.log_path = (out / (names[i] + ".log")).string();
     child_jobs.push_back(std::move(j));
     job_camera.push_back(i);
   }
 
-  const bool progress = !a.has("quiet") && ::isatty(STDERR_FILENO);
+  const bool quiet = a.has("quiet");
+  const bool progress = !quiet && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
   size_t done = 0, failed = 0;
   const size_t total = dirs.size();
   auto report_failure = [&](const CameraSummary& c) {
     if (progress) std::cerr << "\r\033[K";
-    std::cerr << "decal batch: " << c.name << ": " << c.status << " (exit " << c.exit_code << ")"
+    std::cerr << "decal batch: " << c.name << ": " << c.status
+              << (c.exit_code ? " (exit " + std::to_string(*c.exit_code) + ")" : std::string())
               << (c.error.empty() ? "" : ": " + c.error) << "\n";
   };
   auto show_progress = [&]() {
@@ -152,20 +257,27 @@ int run(const std::vector<std::string>& argv) {
     }
   show_progress();
 
-  run_processes(child_jobs, jobs, [&](size_t j, const ChildResult& r) {
+  const PoolRun ran = run_processes(child_jobs, pool, [&](size_t j, const ChildResult& r) {
     CameraSummary& c = cams[job_camera[j]];
     c.exit_code = r.exit_code;
     c.seconds = r.seconds;
-    c.status = r.spawn_error.empty() ? status_of_exit(r.exit_code) : "failed";
-    read_numbers_from_yaml((fs::path(out) / (c.name + ".yaml")).string(), &c);
+    if (r.timed_out) c.status = "timeout";
+    else if (r.interrupted) c.status = "interrupted";
+    else c.status = r.spawn_error.empty() ? status_of_exit(r.exit_code) : "failed";
+    if (c.status == "ok" || c.status == "gate-failed") read_numbers_from_yaml((out / (c.name + ".yaml")).string(), &c);
+    // A camera stopped half-way keeps none of what it wrote: all of its outputs or none.
+    else if (c.status == "timeout" || c.status == "interrupted") remove_outputs(out, c.name, /*keep_log=*/true);
+    const std::string last = error_line_of_log(r.log);
     if (!r.spawn_error.empty()) {
       c.error = r.spawn_error;
+    } else if (r.timed_out) {
+      c.error = "still running after --timeout " + a.get("timeout") + " s: stopped";
+    } else if (r.interrupted) {
+      c.error = "stopped by " + signal_name(r.signal) + " (batch interrupted)";
     } else if (r.signal != 0) {
-      c.error = "killed by signal " + std::to_string(r.signal);
-      const std::string last = error_line_of_log(r.log);
-      if (!last.empty()) c.error += ": " + last;
+      c.error = "killed by signal " + std::to_string(r.signal) + (last.empty() ? "" : ": " + last);
     } else if (r.exit_code != 0) {
-      c.error = error_line_of_log(r.log);
+      c.error = last;
     }
     ++done;
     if (c.status != "ok") {
@@ -174,11 +286,31 @@ int run(const std::vector<std::string>& argv) {
     }
     show_progress();
   });
+  if (ran.signal != 0)
+    for (size_t j = 0; j < child_jobs.size(); ++j)
+      if (!ran.results[j].started) {
+        CameraSummary& c = cams[job_camera[j]];
+        c.status = "interrupted";
+        c.error = "not started: batch stopped by " + signal_name(ran.signal);
+        ++failed;
+      }
   if (progress) std::cerr << "\n";
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_file_atomic((fs::path(out) / "summary.csv").string(), format_summary_csv(cams));
-  write_file_atomic((fs::path(out) / "summary.json").string(), format_summary_json(cams, jobs, seconds));
+  write_file_atomic((out / "summary.csv").string(), format_summary_csv(cams));
+  write_file_atomic((out / "summary.json").string(), format_summary_json(cams, jobs, seconds));
+  if (!quiet) {
+    std::cout << "decal batch: " << (ran.signal ? "stopped by " + signal_name(ran.signal) + "; " : std::string())
+              << status_counts(cams) << " in " << clock_text(seconds) << "; " << (out / "summary.csv").string()
+              << std::endl;
+  }
+  // Ends by the signal that stopped it (delivered when `held` restores the mask), as a
+  // program killed by it would: the caller's shell then stops too.
+  if (ran.signal != 0) {
+    std::fflush(nullptr);
+    ::signal(ran.signal, SIG_DFL);
+    ::raise(ran.signal);
+  }
   return failed > 0 ? kExitGate : kExitOk;
 }
 

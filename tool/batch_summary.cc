@@ -1,20 +1,30 @@
 #include "tool/batch_summary.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
-#include <opencv2/core.hpp>
-
-#include "core/io/json.h"
+#include <nlohmann/json.hpp>
 
 namespace decal::tool {
 
 namespace {
 
+using Json = nlohmann::ordered_json;  // keys in the order written
+
+// The summary's numbers carry 10 significant digits and the seconds 3 decimals, in the CSV
+// and the JSON alike.
 std::string number(double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.10g", v);
+  return buf;
+}
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", s);
   return buf;
 }
 
@@ -25,7 +35,16 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
-std::string opt(const std::optional<double>& v, const char* absent) { return v ? number(*v) : absent; }
+std::string csv(const std::optional<double>& v) { return v ? number(*v) : ""; }
+std::string csv(const std::optional<int>& v) { return v ? std::to_string(*v) : ""; }
+std::string csv(const std::optional<std::string>& v) { return v ? csv_field(*v) : ""; }
+
+// A JSON number that prints as the CSV's text (nlohmann writes the shortest text that reads
+// back the same double, which for a %.10g value is that text); non-finite -> null.
+Json json_number_of(const std::string& text) { return std::strtod(text.c_str(), nullptr); }
+Json json_of(const std::optional<double>& v) { return v && std::isfinite(*v) ? json_number_of(number(*v)) : Json(nullptr); }
+Json json_of(const std::optional<int>& v) { return v ? Json(*v) : Json(nullptr); }
+Json json_of(const std::optional<std::string>& v) { return v ? Json(*v) : Json(nullptr); }
 
 }  // namespace
 
@@ -51,6 +70,7 @@ void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
     };
     s->rms_px = real("avg_reprojection_error");
     s->test_rms_px = real("test_reprojection_error");
+    s->opencv_fit_rms_px = real("opencv_fit_rms_px");
     cv::Mat K;
     fs["camera_matrix"] >> K;
     if (K.rows == 3 && K.cols == 3 && K.type() == CV_64F) {
@@ -59,6 +79,14 @@ void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
       s->cx = K.at<double>(0, 2);
       s->cy = K.at<double>(1, 2);
     }
+    if (fs["distortion_model"].isString()) s->model = static_cast<std::string>(fs["distortion_model"]);
+    // per_view_outliers is written only when some corner was rejected.
+    cv::Mat outliers;
+    fs["per_view_outliers"] >> outliers;
+    s->outliers = outliers.empty() ? 0 : static_cast<int>(std::lround(cv::sum(outliers)[0]));
+    cv::Mat warp;
+    fs["board_warp"] >> warp;
+    if (warp.total() == 2 && warp.depth() == CV_64F) s->board_warp = cv::Vec2d(warp.at<double>(0), warp.at<double>(1));
   } catch (const cv::Exception&) {
     // an unreadable YAML leaves the numbers absent; the status says what happened
   }
@@ -77,37 +105,67 @@ std::string error_line_of_log(const std::string& log) {
 }
 
 std::string format_summary_csv(const std::vector<CameraSummary>& cams) {
-  std::string out = "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error\n";
+  std::string out =
+      "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error,"
+      "model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky\n";
   for (const auto& c : cams) {
-    char secs[32];
-    std::snprintf(secs, sizeof(secs), "%.3f", c.seconds);
-    out += csv_field(c.name) + "," + c.status + "," + std::to_string(c.exit_code) + "," + opt(c.rms_px, "") + "," +
-           opt(c.test_rms_px, "") + "," + opt(c.fx, "") + "," + opt(c.fy, "") + "," + opt(c.cx, "") + "," +
-           opt(c.cy, "") + "," + secs + "," + csv_field(c.error) + "\n";
+    const std::optional<double> kx = c.board_warp ? std::optional<double>((*c.board_warp)[0]) : std::nullopt;
+    const std::optional<double> ky = c.board_warp ? std::optional<double>((*c.board_warp)[1]) : std::nullopt;
+    out += csv_field(c.name) + "," + c.status + "," + csv(c.exit_code) + "," + csv(c.rms_px) + "," +
+           csv(c.test_rms_px) + "," + csv(c.fx) + "," + csv(c.fy) + "," + csv(c.cx) + "," + csv(c.cy) + "," +
+           seconds_text(c.seconds) + "," + csv_field(c.error) + "," + csv(c.model) + "," + csv(c.outliers) + "," +
+           csv(c.opencv_fit_rms_px) + "," + csv(kx) + "," + csv(ky) + "\n";
   }
   return out;
 }
 
 std::string format_summary_json(const std::vector<CameraSummary>& cams, int jobs, double seconds) {
   int failed = 0;
-  std::string out = "{\n  \"cameras\": [";
-  for (size_t i = 0; i < cams.size(); ++i) {
-    const auto& c = cams[i];
+  Json list = Json::array();
+  for (const auto& c : cams) {
     failed += c.status != "ok";
-    char secs[32];
-    std::snprintf(secs, sizeof(secs), "%.3f", c.seconds);
-    out += std::string(i ? "," : "") + "\n    {\"name\": " + json_string(c.name) + ", \"status\": " +
-           json_string(c.status) + ", \"exit_code\": " + std::to_string(c.exit_code) +
-           ", \"rms_px\": " + opt(c.rms_px, "null") + ", \"test_rms_px\": " + opt(c.test_rms_px, "null") +
-           ", \"fx\": " + opt(c.fx, "null") + ", \"fy\": " + opt(c.fy, "null") + ", \"cx\": " + opt(c.cx, "null") +
-           ", \"cy\": " + opt(c.cy, "null") + ", \"seconds\": " + secs + ", \"error\": " + json_string(c.error) + "}";
+    Json j;
+    j["name"] = c.name;
+    j["status"] = c.status;
+    j["exit_code"] = json_of(c.exit_code);
+    j["rms_px"] = json_of(c.rms_px);
+    j["test_rms_px"] = json_of(c.test_rms_px);
+    j["fx"] = json_of(c.fx);
+    j["fy"] = json_of(c.fy);
+    j["cx"] = json_of(c.cx);
+    j["cy"] = json_of(c.cy);
+    j["seconds"] = json_number_of(seconds_text(c.seconds));
+    j["error"] = c.error;
+    j["model"] = json_of(c.model);
+    j["outliers"] = json_of(c.outliers);
+    j["opencv_fit_rms_px"] = json_of(c.opencv_fit_rms_px);
+    j["board_warp"] = c.board_warp ? Json::array({json_of(std::optional<double>((*c.board_warp)[0])),
+                                                  json_of(std::optional<double>((*c.board_warp)[1]))})
+                                   : Json(nullptr);
+    list.push_back(std::move(j));
   }
-  char secs[32];
-  std::snprintf(secs, sizeof(secs), "%.3f", seconds);
-  out += std::string(cams.empty() ? "" : "\n  ") + "],\n  \"cameras_total\": " + std::to_string(cams.size()) +
-         ",\n  \"cameras_failed\": " + std::to_string(failed) + ",\n  \"jobs\": " + std::to_string(jobs) +
-         ",\n  \"seconds\": " + secs + "\n}\n";
-  return out;
+  Json out;
+  out["cameras"] = std::move(list);
+  out["cameras_total"] = cams.size();
+  out["cameras_failed"] = failed;
+  out["jobs"] = jobs;
+  out["seconds"] = json_number_of(seconds_text(seconds));
+  // Names are file names, any bytes: invalid UTF-8 becomes U+FFFD instead of an exception.
+  return out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+std::string status_counts(const std::vector<CameraSummary>& cams) {
+  std::vector<std::string> order;
+  std::map<std::string, int> count;
+  for (const auto& c : cams)
+    if (count[c.status]++ == 0) order.push_back(c.status);
+  const int ok = count.count("ok") ? count["ok"] : 0;
+  std::string out = std::to_string(cams.size()) + (cams.size() == 1 ? " camera: " : " cameras: ") +
+                    std::to_string(ok) + " ok, " + std::to_string(static_cast<int>(cams.size()) - ok) + " failed";
+  std::string detail;
+  for (const auto& s : order)
+    if (s != "ok") detail += (detail.empty() ? "" : ", ") + s + " " + std::to_string(count[s]);
+  return detail.empty() ? out : out + " (" + detail + ")";
 }
 
 }  // namespace decal::tool
