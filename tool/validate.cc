@@ -13,7 +13,8 @@ namespace {
 const char* kUsage =
     "usage: decal validate --calib CAL.yaml|MODEL.cameramodel --corners FILE [--corners FILE ...] BOARD\n"
     "                      --image-size WxH [--mrcal-model FIT.cameramodel | --lensmodel MRCAL_LENSMODEL]\n"
-    "                      [--tolerance-px 0.5] [--mrcal-flat-board] [--report OUT.json] [--plots DIR]\n"
+    "                      [--tolerance-px 0.5] [--mrcal-flat-board] [--mrcal-timeout 600]\n"
+    "                      [--report OUT.json] [--plots DIR]\n"
     "\n"
     "Compares the model in --calib (decal's YAML: its native model; or any mrcal .cameramodel) with\n"
     "mrcal's fit of the same corners: --mrcal-model FILE, or else mrcal-calibrate-cameras is run\n"
@@ -26,6 +27,11 @@ const char* kUsage =
     "mrcal solves for the board's bow (calobject_warp) by default; decal only with calibrate\n"
     "--board-warp, so a bowed board shows as a difference (the report and summary give mrcal's bow).\n"
     "--mrcal-flat-board runs mrcal with --skip-calobject-warp-solve: the lens models alone.\n"
+    "The bow is reported in mm whatever unit mrcal solved in: a --mrcal-model's unit is that of\n"
+    "its object spacing (read from the model) against --spacing; when it cannot be told, no bow.\n"
+    "--mrcal-timeout S (default 600, 0 = none): mrcal's tools still running after S seconds are\n"
+    "stopped (their process group), exit 2. SIGTERM, SIGINT, SIGHUP stop mrcal the same way;\n"
+    "the temporary directory is removed before validate ends by the signal.\n"
     "\n"
     "BOARD: --board WxH and --spacing LEN (mm|cm|m|in), or --object-points FILE [--units U]\n"
     "       (a board from --object-points needs --mrcal-model: mrcal takes only uniform boards)\n"
@@ -46,7 +52,8 @@ int run(const std::vector<std::string>& argv) {
                                                  {"tolerance-px"},
                                                  {"report"},
                                                  {"plots"},
-                                                 {"mrcal-flat-board", 0}})
+                                                 {"mrcal-flat-board", 0},
+                                                 {"mrcal-timeout"}})
     spec.push_back(f);
   const Args args("validate", argv, spec);
   validate::ValidateOptions o;
@@ -65,6 +72,8 @@ int run(const std::vector<std::string>& argv) {
   if (args.has("report")) o.report_path = args.get("report");
   if (args.has("plots")) o.plots_dir = args.get("plots");
   o.mrcal_flat_board = args.has("mrcal-flat-board");
+  o.mrcal_timeout_seconds = args.get_double_or("mrcal-timeout", o.mrcal_timeout_seconds);
+  if (!(o.mrcal_timeout_seconds >= 0)) throw InputError("--mrcal-timeout: must be a number of seconds >= 0 (0 = none)");
   if (o.mrcal_flat_board && o.mrcal_model_path)
     throw InputError("decal validate: --mrcal-flat-board applies to the mrcal run, not to --mrcal-model");
   // libdecal_validate.so (with mrcal) is loaded only here: see core/plugin.h.

@@ -1,5 +1,6 @@
 #include "validate/mrcal_fit.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,7 +16,7 @@
 namespace decal::validate {
 namespace {
 
-// Prints "RMS INLIERS OUTLIERS" of the solve stored in a .cameramodel, or "none".
+// Prints "RMS INLIERS OUTLIERS SPACING" of the solve stored in a .cameramodel, or "none".
 const char* kResidualsScript = R"PY(
 import sys
 import numpy as np
@@ -27,7 +28,8 @@ if oi is None:
     sys.exit(0)
 r = mrcal.residuals_chessboard(oi).reshape(-1, 2)
 total = int(np.prod(oi['observations_board'].shape[:-1]))
-print("%.17g %d %d" % (np.sqrt(np.sum(r * r) / len(r)), len(r), total - len(r)))
+print("%.17g %d %d %.17g" % (np.sqrt(np.sum(r * r) / len(r)), len(r), total - len(r),
+                            oi['calibration_object_spacing']))
 )PY";
 
 std::string slurp(const std::string& path) {
@@ -52,7 +54,7 @@ std::string mrcal_message(const ProcessResult& r) {
 }
 
 // mrcal-calibrate-cameras writes the solved board deflection as a comment of the model,
-// "# calobject_warp = [x y]" (metres); absent when the warp was not solved for.
+// "# calobject_warp = [x y]" (in the object spacing's unit); absent when the warp was not solved for.
 std::optional<cv::Vec2d> parse_calobject_warp(const std::string& model_text) {
   const std::string key = "# calobject_warp = [";
   const auto at = model_text.find(key);
@@ -63,7 +65,31 @@ std::optional<cv::Vec2d> parse_calobject_warp(const std::string& model_text) {
   return w;
 }
 
+// The object spacing of the command line mrcal-calibrate-cameras writes as the model's first
+// comment, "# generated on DATE with   /usr/bin/mrcal-calibrate-cameras ... --object-spacing X ...".
+std::optional<double> parse_object_spacing(const std::string& model_text) {
+  const std::string line = model_text.substr(0, model_text.find('\n'));
+  if (line.rfind("# generated", 0) != 0) return std::nullopt;
+  static const std::regex spacing_re("--object-spacing[ =]+([-+0-9.eE]+)");
+  std::smatch m;
+  if (!std::regex_search(line, m, spacing_re)) return std::nullopt;
+  const double v = std::strtod(m[1].str().c_str(), nullptr);
+  return std::isfinite(v) && v > 0 ? std::optional<double>(v) : std::nullopt;
+}
+
 }  // namespace
+
+std::optional<double> metres_per_model_unit(double model_spacing, const Board& board) {
+  double step = board.spacing;
+  if (!(step > 0) && board.points.size() >= 2) step = cv::norm(board.points[1] - board.points[0]);
+  if (!(step > 0) || !(model_spacing > 0) || !std::isfinite(model_spacing)) return std::nullopt;
+  const double ratio = step * metres_per_unit(board.unit) / model_spacing;
+  std::optional<double> best;
+  for (double unit : {1.0, 0.01, 0.001, 0.0254})
+    if (!best || std::abs(std::log(ratio / unit)) < std::abs(std::log(ratio / *best))) best = unit;
+  if (std::abs(std::log(ratio / *best)) > std::log(1.5)) return std::nullopt;
+  return best;
+}
 
 MrcalTools mrcal_tools_from_env() {
   MrcalTools t;
@@ -103,7 +129,8 @@ std::optional<ResidualStats> cameramodel_residuals(const std::string& path, cons
   ProcessResult r;
   try {
     // It runs in its own directory: give it an absolute path.
-    r = run_process({tools.python, "-c", kResidualsScript, std::filesystem::absolute(path).string()}, dir.path());
+    r = run_process({tools.python, "-c", kResidualsScript, std::filesystem::absolute(path).string()}, dir.path(),
+                    tools.timeout_seconds);
   } catch (const InputError& e) {
     if (why) *why = e.what();
     return std::nullopt;
@@ -121,7 +148,7 @@ std::optional<ResidualStats> cameramodel_residuals(const std::string& path, cons
   }
   ResidualStats s;
   s.rms_px = std::strtod(first.c_str(), nullptr);
-  if (!(in >> s.inliers >> s.outliers)) {
+  if (!(in >> s.inliers >> s.outliers >> s.object_spacing)) {
     if (why) *why = "cannot parse the residuals printed by mrcal's Python";
     return std::nullopt;
   }
@@ -132,9 +159,11 @@ MrcalFit read_mrcal_fit(const std::string& path, const MrcalTools& tools, std::s
   MrcalFit f;
   f.model_text = slurp(path);
   f.projector = make_mrcal_projector(f.model_text, path);
-  f.calobject_warp_m = parse_calobject_warp(f.model_text);
+  f.calobject_warp = parse_calobject_warp(f.model_text);
   f.source = path;
   f.residuals = cameramodel_residuals(path, tools, why);
+  if (f.residuals) f.object_spacing = f.residuals->object_spacing;
+  else f.object_spacing = parse_object_spacing(f.model_text);
   return f;
 }
 
@@ -180,7 +209,7 @@ MrcalFit run_mrcal_calibrate(const MrcalRunRequest& req, const MrcalTools& tools
   std::vector<std::string> args = argv;
   if (req.flat_board) args.push_back("--skip-calobject-warp-solve");
   args.push_back("frame*.png");
-  const ProcessResult r = run_process(args, dir.path());
+  const ProcessResult r = run_process(args, dir.path(), tools.timeout_seconds);
   if (r.exit_code != 0)
     throw InputError("mrcal-calibrate-cameras failed (exit " + std::to_string(r.exit_code) + "): " + mrcal_message(r));
   const std::string model_path = dir.path() + "/camera-0.cameramodel";
@@ -191,7 +220,8 @@ MrcalFit run_mrcal_calibrate(const MrcalRunRequest& req, const MrcalTools& tools
   MrcalFit f;
   f.model_text = slurp(model_path);
   f.projector = make_mrcal_projector(f.model_text, "mrcal-calibrate-cameras' camera-0.cameramodel");
-  f.calobject_warp_m = parse_calobject_warp(f.model_text);
+  f.calobject_warp = parse_calobject_warp(f.model_text);
+  f.object_spacing = spacing_m;
   f.source = "mrcal-calibrate-cameras";
   f.command = shell_quote(args);
   // mrcal prints "## RMS error: X" on stderr after every solve; the last is the final one.

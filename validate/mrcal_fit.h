@@ -19,15 +19,18 @@ namespace decal::validate {
 
 // Where mrcal is. Defaults /usr/bin/python3 and /usr/bin/mrcal-calibrate-cameras; the
 // environment variables DECAL_MRCAL_PYTHON and DECAL_MRCAL_CALIBRATE override them.
+// timeout_seconds bounds every run of them (0 = none; decal validate --mrcal-timeout).
 struct MrcalTools {
   std::string python = "/usr/bin/python3";
   std::string calibrate = "/usr/bin/mrcal-calibrate-cameras";
+  double timeout_seconds = 0;
 };
 MrcalTools mrcal_tools_from_env();
 
 struct ResidualStats {
   double rms_px = 0;  // over mrcal's inliers, per corner (2-D)
   int inliers = 0, outliers = 0;
+  double object_spacing = 0;  // the solve's calibration_object_spacing, in the model's length unit
 };
 
 struct MrcalFit {
@@ -37,10 +40,20 @@ struct MrcalFit {
   std::string command;                     // the command that ran, shell-quoted
   std::optional<ResidualStats> residuals;  // from optimization_inputs, when present
   std::optional<double> reported_rms_px;   // mrcal-calibrate-cameras' own "## RMS error"
-  // mrcal's board deflection (calobject_warp, metres: the parabolic bow along the board's x
-  // and y), when the model says it was solved for; decal's models assume a flat board.
-  std::optional<cv::Vec2d> calobject_warp_m;
+  // mrcal's board deflection (calobject_warp: the parabolic bow along the board's x and y), when
+  // the model says it was solved for; decal's models assume a flat board. In the model's length
+  // unit, which is whatever unit mrcal was given the object spacing in.
+  std::optional<cv::Vec2d> calobject_warp;
+  // That object spacing (the model's unit): from the stored solve, else from the
+  // "--object-spacing" of the command line mrcal-calibrate-cameras writes into the model.
+  std::optional<double> object_spacing;
 };
+
+// Metres per length unit of an mrcal model whose object spacing is `model_spacing`, for the
+// board given to decal: the board's spacing in metres over the model's, taken as the nearest
+// of m, cm, mm, in when within a factor 1.5 of it (else empty: the two do not describe the same
+// board). A board from --object-points is measured by its first two corners.
+std::optional<double> metres_per_model_unit(double model_spacing, const Board& board);
 
 // What mrcal-calibrate-cameras needs. The board must be equally spaced (mrcal takes only
 // --object-spacing); a board from --object-points gives InputError.

@@ -1,20 +1,23 @@
-// JSON report and one-line summary of decal validate (keys: issue 6).
+// JSON report and one-line summary of decal validate.
 #include <cmath>
-
-#include "core/io/json.h"
 #include <cstdio>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "validate/validate.h"
 
 namespace decal::validate {
 namespace {
 
-std::string num(double v) { return json_number(v); }
-std::string num(const std::optional<double>& v) { return v ? num(*v) : "null"; }
-std::string num(const std::optional<int>& v) { return v ? std::to_string(*v) : "null"; }
+using Json = nlohmann::ordered_json;  // keys in the order written
 
-std::string str(const std::string& s) { return json_string(s); }
+// nlohmann writes non-finite numbers as null, as JSON has no NaN.
+template <typename T>
+Json opt(const std::optional<T>& v) {
+  return v ? Json(*v) : Json(nullptr);
+}
+Json vec4(const cv::Vec4d& v) { return Json::array({v[0], v[1], v[2], v[3]}); }
 
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "n/a";
@@ -26,67 +29,56 @@ std::string fixed(double v, int digits) {
 }  // namespace
 
 std::string format_validation_json(const ValidationResult& r) {
-  std::ostringstream o;
   const cv::Vec4d d = r.calib_fxycxy - r.mrcal_fxycxy;
-  o << "{\n";
-  o << "  \"imager_diff_rms_px\": " << num(r.imager.rms) << ",\n";
-  o << "  \"imager_diff_max_px\": " << num(r.imager.max) << ",\n";
-  o << "  \"observed_diff_rms_px\": " << num(r.observed.rms) << ",\n";
-  o << "  \"observed_diff_max_px\": " << num(r.observed.max) << ",\n";
-  o << "  \"decal_rms_px\": " << num(r.decal_rms_px) << ",\n";
-  o << "  \"mrcal_rms_px\": " << num(r.mrcal_rms_px) << ",\n";
-  o << "  \"mrcal_lensmodel\": " << str(r.mrcal_lensmodel) << ",\n";
-  o << "  \"delta_fx\": " << num(d[0]) << ",\n";
-  o << "  \"delta_fy\": " << num(d[1]) << ",\n";
-  o << "  \"delta_cx\": " << num(d[2]) << ",\n";
-  o << "  \"delta_cy\": " << num(d[3]) << ",\n";
-  o << "  \"tolerance_px\": " << num(r.tolerance_px) << ",\n";
-  o << "  \"verdict\": " << str(r.pass ? "pass" : "fail") << ",\n";
+  Json o;
+  o["imager_diff_rms_px"] = r.imager.rms;
+  o["imager_diff_max_px"] = r.imager.max;
+  o["observed_diff_rms_px"] = r.observed.rms;
+  o["observed_diff_max_px"] = r.observed.max;
+  o["decal_rms_px"] = opt(r.decal_rms_px);
+  o["mrcal_rms_px"] = opt(r.mrcal_rms_px);
+  o["mrcal_lensmodel"] = r.mrcal_lensmodel;
+  o["delta_fx"] = d[0];
+  o["delta_fy"] = d[1];
+  o["delta_cx"] = d[2];
+  o["delta_cy"] = d[3];
+  o["tolerance_px"] = r.tolerance_px;
+  o["verdict"] = r.pass ? "pass" : "fail";
   // Details
-  o << "  \"calib\": " << str(r.calib_path) << ",\n";
-  o << "  \"calib_lensmodel\": " << str(r.calib_lensmodel) << ",\n";
-  o << "  \"calib_fxycxy\": [" << num(r.calib_fxycxy[0]) << ", " << num(r.calib_fxycxy[1]) << ", "
-    << num(r.calib_fxycxy[2]) << ", " << num(r.calib_fxycxy[3]) << "],\n";
-  o << "  \"mrcal_fxycxy\": [" << num(r.mrcal_fxycxy[0]) << ", " << num(r.mrcal_fxycxy[1]) << ", "
-    << num(r.mrcal_fxycxy[2]) << ", " << num(r.mrcal_fxycxy[3]) << "],\n";
-  o << "  \"mrcal_source\": " << str(r.mrcal_source) << ",\n";
-  o << "  \"mrcal_command\": " << str(r.mrcal_command) << ",\n";
-  o << "  \"mrcal_reported_rms_px\": " << num(r.mrcal_reported_rms_px) << ",\n";
-  o << "  \"mrcal_inliers\": " << num(r.mrcal_inliers) << ",\n";
-  o << "  \"mrcal_outliers\": " << num(r.mrcal_outliers) << ",\n";
-  if (r.mrcal_calobject_warp_m)
-    o << "  \"mrcal_calobject_warp_mm\": [" << num(1e3 * (*r.mrcal_calobject_warp_m)[0]) << ", "
-      << num(1e3 * (*r.mrcal_calobject_warp_m)[1]) << "],\n";
-  else
-    o << "  \"mrcal_calobject_warp_mm\": null,\n";
-  o << "  \"mrcal_flat_board\": " << (r.mrcal_flat_board ? "true" : "false") << ",\n";
-  o << "  \"rms_definition\": \"sqrt(sum |e|^2 / N) over the N corners each fit used, e the 2-D pixel error\",\n";
-  o << "  \"image_width\": " << r.image_size.width << ",\n";
-  o << "  \"image_height\": " << r.image_size.height << ",\n";
-  o << "  \"views\": " << r.views << ",\n";
-  o << "  \"corners\": " << r.corners << ",\n";
-  o << "  \"grid\": [" << r.imager_diff.grid.nw << ", " << r.imager_diff.grid.nh << "],\n";
-  o << "  \"focus_center\": [" << num(r.imager_diff.focus_center.x) << ", " << num(r.imager_diff.focus_center.y)
-    << "],\n";
-  o << "  \"focus_radius_px\": " << num(r.imager_diff.focus_radius) << ",\n";
-  o << "  \"imager_fit_cells\": " << r.imager_diff.fit_cells << ",\n";
-  o << "  \"imager_cells\": " << r.imager.cells << ",\n";
-  o << "  \"imager_missing_cells\": " << r.imager.missing << ",\n";
-  o << "  \"imager_implied_rotation_deg\": " << num(r.imager_diff.rotation_deg()) << ",\n";
-  o << "  \"observed_fit_cells\": " << r.observed_diff.fit_cells << ",\n";
-  o << "  \"observed_cells\": " << r.observed.cells << ",\n";
-  o << "  \"observed_missing_cells\": " << r.observed.missing << ",\n";
-  o << "  \"observed_area_fraction\": "
-    << num(r.region.area_px2() / (static_cast<double>(r.image_size.width) * r.image_size.height)) << ",\n";
-  o << "  \"observed_implied_rotation_deg\": " << num(r.observed_diff.rotation_deg()) << ",\n";
-  o << "  \"plots\": [";
-  for (size_t i = 0; i < r.plots.size(); ++i) o << (i ? ", " : "") << str(r.plots[i]);
-  o << "],\n";
-  o << "  \"notes\": [";
-  for (size_t i = 0; i < r.notes.size(); ++i) o << (i ? ", " : "") << str(r.notes[i]);
-  o << "]\n";
-  o << "}\n";
-  return o.str();
+  o["calib"] = r.calib_path;
+  o["calib_lensmodel"] = r.calib_lensmodel;
+  o["calib_fxycxy"] = vec4(r.calib_fxycxy);
+  o["mrcal_fxycxy"] = vec4(r.mrcal_fxycxy);
+  o["mrcal_source"] = r.mrcal_source;
+  o["mrcal_command"] = r.mrcal_command;
+  o["mrcal_reported_rms_px"] = opt(r.mrcal_reported_rms_px);
+  o["mrcal_inliers"] = opt(r.mrcal_inliers);
+  o["mrcal_outliers"] = opt(r.mrcal_outliers);
+  o["mrcal_calobject_warp_mm"] = r.mrcal_calobject_warp_mm
+                                     ? Json::array({(*r.mrcal_calobject_warp_mm)[0], (*r.mrcal_calobject_warp_mm)[1]})
+                                     : Json(nullptr);
+  o["mrcal_flat_board"] = r.mrcal_flat_board;
+  o["rms_definition"] = "sqrt(sum |e|^2 / N) over the N corners each fit used, e the 2-D pixel error";
+  o["image_width"] = r.image_size.width;
+  o["image_height"] = r.image_size.height;
+  o["views"] = r.views;
+  o["corners"] = r.corners;
+  o["grid"] = Json::array({r.imager_diff.grid.nw, r.imager_diff.grid.nh});
+  o["focus_center"] = Json::array({r.imager_diff.focus_center.x, r.imager_diff.focus_center.y});
+  o["focus_radius_px"] = r.imager_diff.focus_radius;
+  o["imager_fit_cells"] = r.imager_diff.fit_cells;
+  o["imager_cells"] = r.imager.cells;
+  o["imager_missing_cells"] = r.imager.missing;
+  o["imager_implied_rotation_deg"] = r.imager_diff.rotation_deg();
+  o["observed_fit_cells"] = r.observed_diff.fit_cells;
+  o["observed_cells"] = r.observed.cells;
+  o["observed_missing_cells"] = r.observed.missing;
+  o["observed_area_fraction"] = r.region.area_px2() / (static_cast<double>(r.image_size.width) * r.image_size.height);
+  o["observed_implied_rotation_deg"] = r.observed_diff.rotation_deg();
+  o["plots"] = r.plots;
+  o["notes"] = r.notes;
+  // Paths and notes may hold any bytes: invalid UTF-8 becomes U+FFFD instead of an exception.
+  return o.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 std::string summary_line(const ValidationResult& r) {
@@ -99,7 +91,7 @@ std::string summary_line(const ValidationResult& r) {
     << fixed(d[1], 2) << " dcx " << fixed(d[2], 2) << " dcy " << fixed(d[3], 2) << " px; fit RMS decal "
     << (r.decal_rms_px ? fixed(*r.decal_rms_px, 3) : "n/a") << " mrcal "
     << (r.mrcal_rms_px ? fixed(*r.mrcal_rms_px, 3) : "n/a") << " px";
-  if (r.mrcal_calobject_warp_m) o << "; mrcal board bow " << fixed(1e3 * cv::norm(*r.mrcal_calobject_warp_m), 2) << " mm";
+  if (r.mrcal_calobject_warp_mm) o << "; mrcal board bow " << fixed(cv::norm(*r.mrcal_calobject_warp_mm), 2) << " mm";
   return o.str();
 }
 

@@ -1,13 +1,18 @@
 #include "validate/subprocess.h"
 
 #include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
 #include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +21,9 @@
 namespace decal::validate {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+constexpr double kGraceSeconds = 2;  // from SIGTERM to SIGKILL of a stopped program
+
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
@@ -23,9 +31,42 @@ std::string slurp(const std::string& path) {
   return s.str();
 }
 
+// SIGTERM, SIGINT, SIGHUP, except those this process ignores (nohup): those stay ignored.
+sigset_t termination_signals() {
+  sigset_t s;
+  sigemptyset(&s);
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    struct sigaction current = {};
+    if (::sigaction(sig, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
+    sigaddset(&s, sig);
+  }
+  return s;
+}
+
+std::string signal_name(int sig) {
+  return sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : sig == SIGHUP ? "SIGHUP" : "signal " + std::to_string(sig);
+}
+
+std::string program_name(const std::vector<std::string>& argv) {
+  // "python3 /usr/bin/mrcal-calibrate-cameras ..." is named after the script
+  const std::string& p = argv.size() > 1 && argv[1].rfind('-', 0) != 0 ? argv[1] : argv[0];
+  return std::filesystem::path(p).filename().string();
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", s);
+  return buf;
+}
+
+timespec timespec_of(Clock::duration d) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::max(d, Clock::duration::zero())).count();
+  return timespec{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
+}
+
 }  // namespace
 
-ProcessResult run_process(const std::vector<std::string>& argv, const std::string& workdir) {
+ProcessResult run_process(const std::vector<std::string>& argv, const std::string& workdir, double timeout_seconds) {
   if (argv.empty()) throw InputError("run_process: no program");
   if (::access(argv[0].c_str(), X_OK) != 0)
     throw InputError(argv[0], 0, std::string("cannot run: ") + std::strerror(errno));
@@ -34,9 +75,41 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
   cargv.push_back(nullptr);
 
+  // Waited for with sigtimedwait: the program's end, or a termination signal of ours.
+  sigset_t waited = termination_signals();
+  sigaddset(&waited, SIGCHLD);
+  sigset_t previous_mask;
+  ::pthread_sigmask(SIG_BLOCK, &waited, &previous_mask);
+  sigset_t child_mask = previous_mask;
+  for (int s : {SIGTERM, SIGINT, SIGHUP, SIGCHLD})
+    if (sigismember(&waited, s)) sigdelset(&child_mask, s);
+  struct sigaction default_chld = {}, previous_chld = {};
+  default_chld.sa_handler = SIG_DFL;
+  ::sigaction(SIGCHLD, &default_chld, &previous_chld);
+  auto restore = [&]() {
+    ::sigaction(SIGCHLD, &previous_chld, nullptr);
+    ::pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
+  };
+  // A termination signal that came before the start: the program is not started at all.
+  const timespec zero{0, 0};
+  for (int sig; (sig = ::sigtimedwait(&waited, nullptr, &zero)) > 0;)
+    if (sig != SIGCHLD) {
+      ::raise(sig);  // pending until the signals are no longer held
+      restore();
+      throw InputError("interrupted by " + signal_name(sig) + " before " + program_name(argv) + " started");
+    }
+
+  const pid_t self = ::getpid();
   const pid_t pid = ::fork();
-  if (pid < 0) throw InputError(argv[0], 0, std::string("cannot fork: ") + std::strerror(errno));
+  if (pid < 0) {
+    restore();
+    throw InputError(argv[0], 0, std::string("cannot fork: ") + std::strerror(errno));
+  }
   if (pid == 0) {
+    ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != self) ::_exit(127);  // decal died before prctl took effect
+    ::pthread_sigmask(SIG_SETMASK, &child_mask, nullptr);
     const int fo = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
     const int fe = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
     const int fi = ::open("/dev/null", O_RDONLY);
@@ -46,30 +119,83 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
     ::execv(argv[0].c_str(), cargv.data());
     ::_exit(127);
   }
+  ::setpgid(pid, pid);
+
+  const auto start = Clock::now();
+  std::optional<Clock::time_point> timeout_at, kill_at;
+  if (timeout_seconds > 0)
+    timeout_at = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_seconds));
+  const auto grace = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kGraceSeconds));
+  bool timed_out = false;
+  int stopped_by = 0;  // our termination signal, forwarded as SIGTERM
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  for (;;) {
+    const pid_t w = ::waitpid(pid, &status, WNOHANG);
+    if (w == pid || (w < 0 && errno != EINTR)) break;
+    const auto now = Clock::now();
+    if (timeout_at && !timed_out && now >= *timeout_at) {
+      timed_out = true;
+      ::kill(-pid, SIGTERM);
+      kill_at = now + grace;
+    }
+    if (kill_at && now >= *kill_at) {
+      ::kill(-pid, SIGKILL);
+      kill_at.reset();
+    }
+    const std::optional<Clock::time_point> next = kill_at ? kill_at : timed_out ? std::nullopt : timeout_at;
+    int sig;
+    if (next) {
+      const timespec ts = timespec_of(*next - Clock::now());
+      sig = ::sigtimedwait(&waited, nullptr, &ts);
+    } else {
+      sig = ::sigwaitinfo(&waited, nullptr);
+    }
+    if (sig > 0 && sig != SIGCHLD) {
+      if (stopped_by == 0) {
+        stopped_by = sig;
+        ::kill(-pid, SIGTERM);
+        if (!kill_at) kill_at = Clock::now() + grace;
+      } else {
+        ::kill(-pid, SIGKILL);  // a second signal: no more waiting
+      }
+    }
   }
+  if (stopped_by != 0) ::raise(stopped_by);  // pending while held; see TempDir
+  restore();
+
   ProcessResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out_path);
   r.err = slurp(err_path);
   std::remove(out_path.c_str());
   std::remove(err_path.c_str());
+  if (stopped_by != 0) throw InputError(program_name(argv) + ": interrupted by " + signal_name(stopped_by));
+  if (timed_out)
+    throw InputError(program_name(argv) + ": no result after " + seconds_text(timeout_seconds) +
+                     " s (--mrcal-timeout): stopped");
   return r;
 }
 
 TempDir::TempDir(const std::string& prefix) {
+  const sigset_t held = termination_signals();
+  ::pthread_sigmask(SIG_BLOCK, &held, &previous_mask_);
   const char* base = std::getenv("TMPDIR");
   std::string templ = std::string(base && *base ? base : "/tmp") + "/" + prefix + "-XXXXXX";
   std::vector<char> buf(templ.begin(), templ.end());
   buf.push_back('\0');
-  if (!::mkdtemp(buf.data())) throw InputError(templ, 0, std::string("cannot create: ") + std::strerror(errno));
+  if (!::mkdtemp(buf.data())) {
+    const int e = errno;
+    ::pthread_sigmask(SIG_SETMASK, &previous_mask_, nullptr);
+    throw InputError(templ, 0, std::string("cannot create: ") + std::strerror(e));
+  }
   path_ = buf.data();
 }
 
 TempDir::~TempDir() {
   std::error_code ec;
   std::filesystem::remove_all(path_, ec);
+  // A termination signal held meanwhile takes effect now, with the directory gone.
+  ::pthread_sigmask(SIG_SETMASK, &previous_mask_, nullptr);
 }
 
 std::string last_line(const std::string& text) {

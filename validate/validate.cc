@@ -81,7 +81,19 @@ ValidationResult run_validation(const ValidateOptions& opt) {
   r.mrcal_lensmodel = fit.projector->lensmodel();
   r.mrcal_fxycxy = fit.projector->fxycxy();
   r.mrcal_reported_rms_px = fit.reported_rms_px;
-  r.mrcal_calobject_warp_m = fit.calobject_warp_m;
+  if (fit.calobject_warp) {
+    // mrcal's lengths are in the unit its object spacing was given in (metres when decal ran
+    // it; a model solved with --object-spacing 25 is in mm).
+    const auto unit_m = fit.object_spacing ? metres_per_model_unit(*fit.object_spacing, opt.board) : std::nullopt;
+    if (unit_m)
+      r.mrcal_calobject_warp_mm = *fit.calobject_warp * (*unit_m * 1e3);
+    else
+      r.notes.push_back("mrcal's board bow (calobject_warp) is not reported: the model's length unit is unknown (" +
+                        (fit.object_spacing ? "its object spacing " + short_number(*fit.object_spacing) +
+                                                  " matches the board's spacing in no unit"
+                                            : std::string("no object spacing in the model")) +
+                        ")");
+  }
   r.mrcal_flat_board = opt.mrcal_flat_board;
   if (fit.residuals) {
     r.mrcal_rms_px = fit.residuals->rms_px;
@@ -112,9 +124,9 @@ ValidationResult run_validation(const ValidateOptions& opt) {
   // A bowed board is one cause of a difference that no lens model explains: mrcal fits the
   // bow (by default), decal only with --board-warp. Measured on samples/fisheye-jy: mrcal
   // finds 0.47 mm; decal flat vs mrcal 1.57 px, both flat 0.27 px, both bowed 0.62 px.
-  if (r.mrcal_calobject_warp_m && cv::norm(*r.mrcal_calobject_warp_m) > 1e-4) {
+  if (r.mrcal_calobject_warp_mm && cv::norm(*r.mrcal_calobject_warp_mm) > 0.1) {
     char mm[32];
-    std::snprintf(mm, sizeof mm, "%.2f", 1e3 * cv::norm(*r.mrcal_calobject_warp_m));
+    std::snprintf(mm, sizeof mm, "%.2f", cv::norm(*r.mrcal_calobject_warp_mm));
     r.notes.push_back(std::string("mrcal estimates the board bowed by ") + mm +
                       " mm (calobject_warp): a calibration that takes the board as flat differs from it by that; "
                       "decal calibrate --board-warp estimates the bow, --mrcal-flat-board compares the lens models "
@@ -156,6 +168,7 @@ ValidationResult run_validation(const ValidateOptions& opt) {
 extern "C" void decal_validate_entry(decal::validate::ValidateOptions* options,
                                      decal::validate::ValidationResult* result, std::string* summary) {
   options->tools = decal::validate::mrcal_tools_from_env();
+  options->tools.timeout_seconds = options->mrcal_timeout_seconds;
   *result = decal::validate::run_validation(*options);
   *summary = decal::validate::summary_line(*result);
 }

@@ -35,6 +35,7 @@ struct ValidateOptions {
   std::optional<std::string> report_path;
   std::optional<std::string> plots_dir;
   bool mrcal_flat_board = false;  // run mrcal with --skip-calobject-warp-solve
+  double mrcal_timeout_seconds = 600;  // --mrcal-timeout: bound on each run of mrcal's tools (0 = none)
   MrcalTools tools;
 };
 
@@ -51,7 +52,7 @@ struct ValidationResult {
 
   std::optional<double> decal_rms_px, mrcal_rms_px, mrcal_reported_rms_px;
   std::optional<int> mrcal_inliers, mrcal_outliers;
-  std::optional<cv::Vec2d> mrcal_calobject_warp_m;  // mrcal's board bow (x, y), when solved
+  std::optional<cv::Vec2d> mrcal_calobject_warp_mm;  // mrcal's board bow (x, y), when solved and its unit known
   bool mrcal_flat_board = false;
   cv::Vec4d calib_fxycxy, mrcal_fxycxy;  // delta_* = calib - mrcal
 
