@@ -77,7 +77,8 @@ include(Catch)
 file(GLOB_RECURSE DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
 add_executable(decal_tests ${DECAL_TEST_SOURCES})
 target_include_directories(decal_tests PRIVATE tests)
-target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs Catch2::Catch2WithMain)
+target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs nlohmann_json::nlohmann_json
+                      Catch2::Catch2WithMain)
 target_compile_definitions(decal_tests PRIVATE
   DECAL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DECAL_BINARY="$<TARGET_FILE:decal>")
 add_dependencies(decal_tests decal)

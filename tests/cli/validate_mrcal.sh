@@ -139,6 +139,31 @@ PYEOF
 [ $? -eq 2 ] || fail "--mrcal-flat-board with --mrcal-model: expected exit 2"
 [ "$(wc -l < "$T/err.txt")" -eq 1 ] || fail "--mrcal-flat-board with --mrcal-model: one stderr line expected"
 
+# 4b. A model mrcal solved in millimetres (--object-spacing 30): its bow is reported in mm as
+#     the metre run's is (mrcal's lengths are in its object spacing's unit), also when the model
+#     carries only the command line ("--object-spacing 30"), not the solve; with neither, no bow.
+mkdir -p "$T/mm"
+$PY /usr/bin/mrcal-calibrate-cameras --corners-cache "$T/corners.vnl" --lensmodel LENSMODEL_OPENCV8 --focal 420 \
+  --object-spacing 30 --object-width-n 10 --object-height-n 8 --imagersize 640 480 --outdir "$T/mm" 'frame*.png' \
+  > /dev/null 2>&1 || fail "mrcal run in mm"
+grep -v "'optimization_inputs'" "$T/mm/camera-0.cameramodel" > "$T/mm/no-solve.cameramodel"
+sed 1d "$T/mm/no-solve.cameramodel" > "$T/mm/no-spacing.cameramodel"
+for m in camera-0 no-solve no-spacing; do
+  "$DECAL" validate --calib "$T/truth.cameramodel" $BOARD --mrcal-model "$T/mm/$m.cameramodel" --tolerance-px 100 \
+    --report "$T/mm/$m.json" > "$T/mm/$m.txt" 2> "$T/err.txt" || fail "validate --mrcal-model $m (mm): $(cat "$T/err.txt")"
+done
+$PY - "$T" <<'PYEOF' || exit 1
+import sys, json
+out = sys.argv[1]
+m = json.load(open(out + '/run.json'))['mrcal_calobject_warp_mm']
+for name in ('camera-0', 'no-solve'):
+    mm = json.load(open(out + '/mm/%s.json' % name))['mrcal_calobject_warp_mm']
+    print('mrcal board bow: solved in m %s mm, in mm (%s) %s mm' % (m, name, mm))
+    assert mm is not None and all(abs(a - b) < 1e-3 + 0.05 * abs(b) for a, b in zip(mm, m)), (mm, m)
+r = json.load(open(out + '/mm/no-spacing.json'))
+assert r['mrcal_calobject_warp_mm'] is None and any('unit is unknown' in n for n in r['notes']), r['notes']
+PYEOF
+
 # 5. decal calibrate --cameramodel export (when calibrate exists)
 if "$DECAL" help calibrate 2>/dev/null | grep -q -- "--cameramodel"; then
   "$DECAL" calibrate $BOARD --method zhang --model opencv8 -o "$T/cal.yaml" --cameramodel "$T/cal.cameramodel" --quiet \

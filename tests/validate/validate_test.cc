@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -269,19 +271,42 @@ TEST_CASE("the report carries every key of the issue", "[validate]") {
   ValidationResult r;
   r.mrcal_lensmodel = "LENSMODEL_OPENCV8";
   r.imager.rms = 0.25;
+  r.imager.max = std::numeric_limits<double>::quiet_NaN();
   r.observed.rms = 0.125;
   r.calib_fxycxy = {500, 501, 320, 240};
   r.mrcal_fxycxy = {499, 500.5, 321, 239};
+  r.mrcal_calobject_warp_mm = cv::Vec2d(0.02, -0.175);
+  r.notes = {"a \"quoted\"\nnote"};
   r.pass = true;
-  const std::string json = format_validation_json(r);
+  const nlohmann::json json = nlohmann::json::parse(format_validation_json(r));
   for (const char* key : {"imager_diff_rms_px", "imager_diff_max_px", "observed_diff_rms_px", "observed_diff_max_px",
                           "decal_rms_px", "mrcal_rms_px", "mrcal_lensmodel", "delta_fx", "delta_fy", "delta_cx",
                           "delta_cy", "tolerance_px", "verdict"})
-    CHECK(json.find(std::string("\"") + key + "\": ") != std::string::npos);
-  CHECK(json.find("\"delta_cx\": -1,") != std::string::npos);
-  CHECK(json.find("\"verdict\": \"pass\"") != std::string::npos);
-  CHECK(json.find("\"decal_rms_px\": null") != std::string::npos);
+    CHECK(json.contains(key));
+  CHECK(json["delta_cx"] == -1.0);
+  CHECK(json["delta_fy"] == 0.5);
+  CHECK(json["verdict"] == "pass");
+  CHECK(json["decal_rms_px"].is_null());
+  CHECK(json["imager_diff_max_px"].is_null());  // not finite: null, as JSON has no NaN
+  CHECK(json["mrcal_calobject_warp_mm"] == nlohmann::json::array({0.02, -0.175}));
+  CHECK(json["notes"][0] == "a \"quoted\"\nnote");
   CHECK(summary_line(r).find("PASS") != std::string::npos);
+  CHECK(summary_line(r).find("mrcal board bow 0.18 mm") != std::string::npos);
+}
+
+TEST_CASE("mrcal's length unit is told from its object spacing against the board's", "[validate]") {
+  const Board mm = make_uniform_board(9, 6, 25, "mm");
+  REQUIRE(metres_per_model_unit(25, mm));
+  CHECK(*metres_per_model_unit(25, mm) == 0.001);      // solved with --object-spacing 25: mm
+  CHECK(*metres_per_model_unit(0.025, mm) == 1.0);     // metres, as decal runs mrcal
+  CHECK(*metres_per_model_unit(2.5, mm) == 0.01);      // cm
+  CHECK(*metres_per_model_unit(0.9843, mm) == 0.0254);  // inches
+  CHECK(*metres_per_model_unit(24.4, mm) == 0.001);    // a slightly different spacing given: still mm
+  CHECK_FALSE(metres_per_model_unit(250, mm));         // 0.1 mm units: matches no unit
+  CHECK_FALSE(metres_per_model_unit(0, mm));
+  Board points = make_uniform_board(9, 6, 1, "in");
+  points.spacing = 0;  // as from --object-points: measured by the first two corners
+  CHECK(*metres_per_model_unit(25.4, points) == 0.001);
 }
 
 TEST_CASE("decal's native opencv8 model from YAML equals mrcal's OPENCV8 with the same numbers", "[validate]") {
