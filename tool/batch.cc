@@ -34,8 +34,8 @@ const char* kUsage =
     "the same calibrate flags, each in its own process, N at a time (default: the number of\n"
     "CPUs). <name> is the last component of the directory's absolute path ('.' is named after\n"
     "the current directory); a directory that gives no name ('/'), an empty path, a name with\n"
-    "'?' or a control character, two data sets of one name, or the name 'summary' are refused\n"
-    "(exit 2) before anything runs.\n"
+    "a control character (newline, tab, ...), two data sets of one name, or the name 'summary'\n"
+    "are refused (exit 2) before anything runs.\n"
     "Writes per camera DIR/<name>.yaml and DIR/<name>.log, with --cameramodel DIR/<name>.cameramodel,\n"
     "with --report DIR/<name>.json, with --plots DIR/<name>-plots/; a camera's outputs of an\n"
     "earlier run are removed first (a camera that fails leaves none). Then DIR/summary.csv and\n"
@@ -90,8 +90,8 @@ std::string printable(const std::string& s) {
 
 // The camera's name: the last component of the directory's absolute, lexically normal
 // path, so that "." and "a/.." are named after the directory they are. Refused (exit 2):
-// paths that name nothing ("", "/"), and names an output file cannot carry: control
-// characters, and '?' (cv::FileStorage reads what follows it in a file name as options).
+// paths that name nothing ("", "/"), and names with control characters (a newline would
+// split the one-line reports and the summary's rows).
 std::string name_of(const std::string& dir) {
   if (dir.empty()) throw InputError("batch: an empty DATASET_DIR was given (a camera's directory is needed)");
   std::error_code ec;
@@ -102,10 +102,9 @@ std::string name_of(const std::string& dir) {
   if (n.empty() || n == "." || n == "..")
     throw InputError(printable(dir), 0, "gives no camera name (give the camera's own directory)");
   for (unsigned char c : n)
-    if (c < 0x20 || c == 0x7f || c == '?')
+    if (c < 0x20 || c == 0x7f)
       throw InputError(printable(dir), 0,
-                       "camera name '" + printable(n) + "' has a character an output file name cannot carry "
-                       "(a control character or '?'): rename the directory");
+                       "camera name '" + printable(n) + "' has a control character: rename the directory");
   return n;
 }
 

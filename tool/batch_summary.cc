@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -59,9 +59,13 @@ std::string status_of_exit(int exit_code) {
 }
 
 void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
-  if (!std::filesystem::exists(path)) return;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;
+  std::ostringstream text;
+  text << in.rdbuf();
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    // Parsed from memory: cv::FileStorage reads what follows a '?' in a file name as options.
+    cv::FileStorage fs(text.str(), cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return;
     auto real = [&](const char* key) -> std::optional<double> {
       const cv::FileNode n = fs[key];

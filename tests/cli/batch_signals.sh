@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # decal batch under signals, hangs and odd data set names. A hung camera is a FIFO as
 # corners.vnl: its calibrate blocks opening it until someone writes.
-#  - names: '/' and '//' (used to loop forever), '' and names with '?' or a newline are refused
-#    with exit 2 and one line; '.' and 'cam/sub/..' are named after the directory they are;
+#  - names: '/' and '//' (used to loop forever), '' and names with a newline or a tab are refused
+#    with exit 2 and one line; '.' and 'cam/sub/..' are named after the directory they are; '?' is
+#    an ordinary character;
 #  - --timeout: the hung camera is stopped (status timeout), the others are calibrated;
 #  - SIGTERM / SIGINT: forwarded to the running cameras, which are waited for; the summary holds
 #    what finished and 'interrupted' for the rest; batch ends by the signal; no temporary file;
@@ -37,10 +38,10 @@ for d in / //; do
   [ $rc -eq 2 ] || fail "data set '$d': exit $rc (124: it loops)"
   [ "$(wc -l < "$T/err.txt")" -eq 1 ] || fail "data set '$d': $(cat "$T/err.txt")"
 done
-mkdir -p "$T/sets/a?b" "$T/sets/a
-b"
-for d in "" "$T/sets/a?b" "$T/sets/a
-b"; do
+mkdir -p "$T/sets/a
+b" "$T/sets/a	b"
+for d in "" "$T/sets/a
+b" "$T/sets/a	b"; do
   "$DECAL" batch --out-dir "$T/n" "${BOARD[@]}" "$T/sets/cam1" "$d" > /dev/null 2> "$T/err.txt"
   rc=$?
   [ $rc -eq 2 ] && [ "$(wc -l < "$T/err.txt")" -eq 1 ] || fail "data set '$d': exit $rc, $(cat "$T/err.txt")"
@@ -51,6 +52,11 @@ mkdir -p "$T/sets/cam2/sub"
   fail "'.' and 'cam2/sub/..': $(cat "$T/err.txt")"
 [ -s "$T/n/cam1.yaml" ] && [ -s "$T/n/cam2.yaml" ] || fail "'.' and 'cam2/sub/..' not named cam1, cam2: $(ls -A "$T/n")"
 [ ! -e "$T/n/.yaml" ] || fail "hidden .yaml written"
+# '?' is an ordinary character of a name and of the output directory (the summary's numbers
+# used to be empty: OpenCV reads what follows '?' in a file name as options)
+cp -r "$T/sets/cam1" "$T/sets/c?m"
+"$DECAL" batch --out-dir "$T/o?t" "${BOARD[@]}" "$T/sets/c?m" > /dev/null 2> "$T/err.txt" || fail "'c?m': $(cat "$T/err.txt")"
+grep -q '^c?m,ok,0,0\.[0-9]*,' "$T/o?t/summary.csv" || fail "'c?m' has no numbers: $(cat "$T/o?t/summary.csv")"
 
 # --- --timeout: the hung camera is stopped, the other calibrated
 start=$(date +%s.%N)
