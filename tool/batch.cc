@@ -127,15 +127,16 @@ std::string signal_name(int sig) {
 }
 
 // Removes a camera's outputs (all kinds batch writes; its log too unless `keep_log`).
-// Throws InputError when one stays.
-void remove_outputs(const fs::path& out, const std::string& name, bool keep_log = false) {
+// Returns "FILE: why" for one that stays, "" when all are gone.
+std::string remove_outputs(const fs::path& out, const std::string& name, bool keep_log = false) {
   for (const char* suffix : kAllSuffixes) {
     if (keep_log && std::strcmp(suffix, ".log") == 0) continue;
     const fs::path p = out / (name + suffix);
     std::error_code ec;
     fs::remove_all(p, ec);
-    if (ec) throw InputError(p.string(), 0, "cannot remove the earlier run's output: " + ec.message());
+    if (ec) return p.string() + ": cannot remove: " + ec.message();
   }
+  return "";
 }
 
 int run(const std::vector<std::string>& argv) {
@@ -181,7 +182,8 @@ int run(const std::vector<std::string>& argv) {
   const TerminationSignalsHeld held;
   // The output directory shows this run only: no camera keeps an earlier run's outputs, and
   // no summary of an earlier run stays if this one is killed.
-  for (const auto& n : names) remove_outputs(out, n);
+  for (const auto& n : names)
+    if (const std::string why = remove_outputs(out, n); !why.empty()) throw InputError(why + " (an earlier run's output)");
   for (const char* s : {"summary.csv", "summary.json"}) fs::remove(out / s, ec);
 
   // Flags passed to every camera's calibrate, in the order given.
@@ -265,7 +267,9 @@ int run(const std::vector<std::string>& argv) {
     else c.status = r.spawn_error.empty() ? status_of_exit(r.exit_code) : "failed";
     if (c.status == "ok" || c.status == "gate-failed") read_numbers_from_yaml((out / (c.name + ".yaml")).string(), &c);
     // A camera stopped half-way keeps none of what it wrote: all of its outputs or none.
-    else if (c.status == "timeout" || c.status == "interrupted") remove_outputs(out, c.name, /*keep_log=*/true);
+    std::string not_removed;
+    if (c.status == "timeout" || c.status == "interrupted")
+      not_removed = remove_outputs(out, c.name, /*keep_log=*/true);
     const std::string last = error_line_of_log(r.log);
     if (!r.spawn_error.empty()) {
       c.error = r.spawn_error;
@@ -278,6 +282,7 @@ int run(const std::vector<std::string>& argv) {
     } else if (r.exit_code != 0) {
       c.error = last;
     }
+    if (!not_removed.empty()) c.error += "; " + not_removed;
     ++done;
     if (c.status != "ok") {
       ++failed;
