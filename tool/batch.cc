@@ -183,7 +183,8 @@ int run(const std::vector<std::string>& argv) {
   // The output directory shows this run only: no camera keeps an earlier run's outputs, and
   // no summary of an earlier run stays if this one is killed.
   for (const auto& n : names)
-    if (const std::string why = remove_outputs(out, n); !why.empty()) throw InputError(why + " (an earlier run's output)");
+    if (const std::string why = remove_outputs(out, n); !why.empty())
+      throw InputError(why + " (an earlier run's output)");
   for (const char* s : {"summary.csv", "summary.json"}) fs::remove(out / s, ec);
 
   // Flags passed to every camera's calibrate, in the order given.

@@ -42,7 +42,9 @@ std::string csv(const std::optional<std::string>& v) { return v ? csv_field(*v) 
 // A JSON number that prints as the CSV's text (nlohmann writes the shortest text that reads
 // back the same double, which for a %.10g value is that text); non-finite -> null.
 Json json_number_of(const std::string& text) { return std::strtod(text.c_str(), nullptr); }
-Json json_of(const std::optional<double>& v) { return v && std::isfinite(*v) ? json_number_of(number(*v)) : Json(nullptr); }
+Json json_of(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? json_number_of(number(*v)) : Json(nullptr);
+}
 Json json_of(const std::optional<int>& v) { return v ? Json(*v) : Json(nullptr); }
 Json json_of(const std::optional<std::string>& v) { return v ? Json(*v) : Json(nullptr); }
 

@@ -40,7 +40,9 @@ std::string fs_parent(const std::string& path) {
   return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
 }
 
-Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
 
 // The log is written to a file without a name in the log's folder (O_TMPFILE), linked
 // under its name when the child has finished: a batch killed even by SIGKILL leaves no

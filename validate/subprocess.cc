@@ -44,7 +44,10 @@ sigset_t termination_signals() {
 }
 
 std::string signal_name(int sig) {
-  return sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : sig == SIGHUP ? "SIGHUP" : "signal " + std::to_string(sig);
+  if (sig == SIGTERM) return "SIGTERM";
+  if (sig == SIGINT) return "SIGINT";
+  if (sig == SIGHUP) return "SIGHUP";
+  return "signal " + std::to_string(sig);
 }
 
 std::string program_name(const std::vector<std::string>& argv) {
