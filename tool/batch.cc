@@ -50,12 +50,13 @@ const char* kUsage =
     "--timeout S: a camera still running after S seconds is stopped (its process group gets\n"
     "SIGTERM, SIGKILL 3 s later); status timeout.\n"
     "SIGTERM, SIGINT, SIGHUP: no camera is started any more, the signal is forwarded to the\n"
-    "running ones (a second signal kills them), they are waited for, the summary is written of\n"
-    "what finished (the others: status interrupted) and batch ends by that signal. The\n"
+    "running ones (SIGKILL 3 s later or at a second signal), they are waited for, the summary of\n"
+    "what finished is written (the others: status interrupted) and batch ends by that signal. The\n"
     "calibrations never outlive batch, even when it is killed (SIGKILL).\n"
     "Progress (done/total, failures, ETA) on stderr when it is a terminal; the failed cameras on\n"
     "stderr; a last line on stdout with the counts by status. --quiet: only the failed cameras.\n"
-    "Exit: 0 all cameras calibrated, 1 one or more failed, 2 bad usage.\n";
+    "Exit: 0 all cameras calibrated, 1 one or more failed, 2 bad usage; killed by the signal that\n"
+    "stopped it.\n";
 
 // calibrate flags that batch forwards unchanged, with their number of values.
 const std::vector<FlagSpec> kForwarded = {
