@@ -5,7 +5,7 @@
 #    with exit 2 and one line; '.' and 'cam/sub/..' are named after the directory they are; '?' is
 #    an ordinary character;
 #  - --timeout: the hung camera is stopped (status timeout), the others are calibrated;
-#  - SIGTERM / SIGINT: forwarded to the running cameras, which are waited for; the summary holds
+#  - SIGTERM / SIGHUP / SIGINT: forwarded to the running cameras, which are waited for; the summary holds
 #    what finished and 'interrupted' for the rest; batch ends by the signal; no temporary file;
 #  - SIGKILL: the cameras do not outlive batch.
 set -uo pipefail
@@ -97,6 +97,10 @@ check_interrupted() {  # SIGNAL OUT RC
 run_and_signal TERM sig
 [ $rc -eq 143 ] || fail "SIGTERM: batch exit $rc, expected death by SIGTERM (143)"
 check_interrupted SIGTERM sig 143
+
+run_and_signal HUP hup
+[ $rc -eq 129 ] || fail "SIGHUP: batch exit $rc, expected death by SIGHUP (129)"
+check_interrupted SIGHUP hup 129
 
 # --- SIGINT (job control, so that the background batch does not ignore it)
 set -m
