@@ -48,7 +48,7 @@ file(GLOB_RECURSE DECAL_VALIDATE_SOURCES CONFIGURE_DEPENDS validate/*.cc)
 if(DECAL_VALIDATE_SOURCES)
   add_library(decal_validate SHARED ${DECAL_VALIDATE_SOURCES})
   target_include_directories(decal_validate PUBLIC ${MRCAL_INCLUDE_DIR})
-  target_link_libraries(decal_validate PUBLIC decal_core ${MRCAL_LIBRARY})
+  target_link_libraries(decal_validate PUBLIC decal_core ${MRCAL_LIBRARY} PRIVATE nlohmann_json::nlohmann_json)
 else()  # until validate/ has sources
   add_library(decal_validate INTERFACE)
   target_include_directories(decal_validate INTERFACE ${MRCAL_INCLUDE_DIR})
@@ -60,7 +60,7 @@ file(GLOB DECAL_TOOL_SOURCES CONFIGURE_DEPENDS tool/*.cc)
 add_executable(decal ${DECAL_TOOL_SOURCES})
 # Not linked with decal_validate: `decal validate` dlopen-s it (core/plugin.h), so that mrcal
 # and its ~30 libraries are not loaded by every other command (~12 ms CPU per start).
-target_link_libraries(decal PRIVATE decal_core)
+target_link_libraries(decal PRIVATE decal_core nlohmann_json::nlohmann_json)
 target_include_directories(decal PRIVATE ${MRCAL_INCLUDE_DIR})
 add_dependencies(decal decal_validate)
 
@@ -78,7 +78,8 @@ include(Catch)
 file(GLOB_RECURSE DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
 add_executable(decal_tests ${DECAL_TEST_SOURCES})
 target_include_directories(decal_tests PRIVATE tests)
-target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs Catch2::Catch2WithMain)
+target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs nlohmann_json::nlohmann_json
+                      Catch2::Catch2WithMain)
 target_compile_definitions(decal_tests PRIVATE
   DECAL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DECAL_BINARY="$<TARGET_FILE:decal>")
 add_dependencies(decal_tests decal)
