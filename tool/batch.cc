@@ -28,16 +28,19 @@ namespace fs = std::filesystem;
 
 const char* kUsage =
     "usage: decal batch [--jobs N] [--timeout S] --out-dir DIR [--quiet]\n"
-    "                   [--cameramodel] [--report] [--plots] [calibrate flags] DATASET_DIR...\n"
+    "                   [--cameramodel] [--report] [--plots] [--ros-camera-info] [--save-corners]\n"
+    "                   [calibrate flags] DATASET_DIR...\n"
     "\n"
-    "Calibrates every DATASET_DIR (holding corners.vnl and optionally test-corners.vnl) with\n"
+    "Calibrates every DATASET_DIR (holding corners.vnl and optionally test-corners.vnl, or else\n"
+    "the camera's images, detected as calibrate --images DIR does) with\n"
     "the same calibrate flags, each in its own process, N at a time (default: the number of\n"
     "CPUs). <name> is the last component of the directory's absolute path ('.' is named after\n"
     "the current directory); a directory that gives no name ('/'), an empty path, a name with\n"
     "a control character (newline, tab, ...), two data sets of one name, or the name 'summary'\n"
     "are refused (exit 2) before anything runs.\n"
     "Writes per camera DIR/<name>.yaml and DIR/<name>.log, with --cameramodel DIR/<name>.cameramodel,\n"
-    "with --report DIR/<name>.json, with --plots DIR/<name>-plots/; a camera's outputs of an\n"
+    "with --report DIR/<name>.json, with --plots DIR/<name>-plots/, with --ros-camera-info\n"
+    "DIR/<name>.ros.yaml, with --save-corners (image folders) DIR/<name>.corners.vnl; a camera's outputs of an\n"
     "earlier run are removed first (a camera that fails leaves none). Then DIR/summary.csv and\n"
     "DIR/summary.json, one row per camera: name, status, exit code, rms, test rms, fx fy cx cy,\n"
     "seconds, error, model, outliers, opencv fit rms, board_warp kx ky (board's unit); empty\n"
@@ -46,7 +49,8 @@ const char* kUsage =
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
     "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
     "--max-rms --board-warp; calibrate's --corners and --test-corners are the data set's\n"
-    "corners.vnl and test-corners.vnl, its -o is DIR/<name>.yaml, its --quiet is always given.\n"
+    "corners.vnl and test-corners.vnl (--images DIR for a folder of images; --image-size is then\n"
+    "optional), its -o is DIR/<name>.yaml, its --quiet is always given.\n"
     "--timeout S: a camera still running after S seconds is stopped (its process group gets\n"
     "SIGTERM, SIGKILL 3 s later); status timeout.\n"
     "SIGTERM, SIGINT, SIGHUP: no camera is started any more, the signal is forwarded to the\n"
@@ -69,9 +73,11 @@ struct PerCameraOutput {
   const char* flag;
   const char* suffix;  // OUT/<name><suffix>
 };
-const PerCameraOutput kOutputs[] = {{"cameramodel", ".cameramodel"}, {"report", ".json"}, {"plots", "-plots"}};
+const PerCameraOutput kOutputs[] = {{"cameramodel", ".cameramodel"}, {"report", ".json"},
+                                     {"plots", "-plots"},           {"ros-camera-info", ".ros.yaml"},
+                                     {"save-corners", ".corners.vnl"}};
 // What batch writes per camera, the earlier run's copies of which it removes first.
-const char* kAllSuffixes[] = {".yaml", ".log", ".cameramodel", ".json", "-plots"};
+const char* kAllSuffixes[] = {".yaml", ".log", ".cameramodel", ".json", "-plots", ".ros.yaml", ".corners.vnl"};
 
 // A name as it can be shown on one line (control characters as \n, \xHH).
 std::string printable(const std::string& s) {
@@ -151,7 +157,6 @@ int run(const std::vector<std::string>& argv) {
   const Args a("batch", argv, spec, /*allow_positionals=*/true);
   a.require("out-dir");
   a.require("board");
-  a.require("image-size");
   const int jobs = static_cast<int>(a.get_int_or("jobs", available_cpus()));
   if (jobs < 1 || jobs > 1024) throw InputError("--jobs: must be 1..1024");
   PoolOptions pool;
@@ -205,16 +210,29 @@ int run(const std::vector<std::string>& argv) {
   for (size_t i = 0; i < dirs.size(); ++i) {
     cams[i].name = names[i];
     const std::string corners = (fs::path(dirs[i]) / "corners.vnl").string();
-    if (!fs::is_directory(dirs[i]) || !is_input(corners)) {
+    // A data set without corners.vnl is calibrated from its images (calibrate --images DIR).
+    const bool from_images = fs::is_directory(dirs[i]) && !fs::exists(corners);
+    if (!fs::is_directory(dirs[i]) || (!from_images && !is_input(corners))) {
       cams[i].status = "bad-input";
       cams[i].exit_code = kExitInput;
-      cams[i].error = !fs::is_directory(dirs[i]) ? dirs[i] + ": not a directory"
-                      : fs::exists(corners)     ? corners + ": is a directory"
-                                                : corners + ": no such file";
+      cams[i].error = !fs::is_directory(dirs[i]) ? dirs[i] + ": not a directory" : corners + ": is a directory";
+      continue;
+    }
+    if (!from_images && !a.has("image-size")) {
+      cams[i].status = "bad-input";
+      cams[i].exit_code = kExitInput;
+      cams[i].error = corners + ": --image-size is needed with corner files";
       continue;
     }
     ChildJob j;
-    j.argv = {"/proc/self/exe", "calibrate", "--corners", corners};
+    j.argv = {"/proc/self/exe", "calibrate"};
+    if (from_images) {
+      j.argv.push_back("--images");
+      j.argv.push_back(dirs[i]);
+    } else {
+      j.argv.push_back("--corners");
+      j.argv.push_back(corners);
+    }
     const fs::path test = fs::path(dirs[i]) / "test-corners.vnl";
     if (is_input(test)) {
       j.argv.push_back("--test-corners");
@@ -224,7 +242,7 @@ int run(const std::vector<std::string>& argv) {
     j.argv.push_back("-o");
     j.argv.push_back((out / (names[i] + ".yaml")).string());
     for (const auto& o : kOutputs)
-      if (a.has(o.flag)) {
+      if (a.has(o.flag) && (from_images || std::string(o.flag) != "save-corners")) {
         j.argv.push_back(std::string("--") + o.flag);
         j.argv.push_back((out / (names[i] + o.suffix)).string());
       }

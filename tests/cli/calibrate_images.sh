@@ -50,6 +50,13 @@ mkdir few && cp imgs/left0[1-4].jpg few/ && touch few/notes.txt
 diff <(grep -v '^##' few.vnl | sed 's|^few/||') <(grep -v '^##' saved.vnl | sed 's|^imgs/||' | head -n $((1 + 4 * 54))) \
   > /dev/null || fail "--images DIR: not left01..04 in order"
 
+# batch over a camera folder of images (no corners.vnl): the same YAML as calibrate --images DIR
+"$DECAL" batch --out-dir bout "${B[@]}" --save-corners --ros-camera-info --quiet few > /dev/null \
+  || fail "batch over an image folder: exit $?"
+diff <(grep -v calibration_time dir.yaml) <(grep -v calibration_time bout/few.yaml) > /dev/null \
+  || fail "batch over an image folder: YAML differs from calibrate --images"
+[ -s bout/few.corners.vnl ] && [ -s bout/few.ros.yaml ] || fail "batch: --save-corners/--ros-camera-info not written"
+
 refused() {  # refused NAME PATTERN ARGS...: exit 2, one line naming PATTERN, no output
   local name=$1 pattern=$2
   shift 2
