@@ -11,6 +11,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/calibrate/decoupled.h"
+#include "core/calibrate/fit_check.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/calibrate/opencv_fit.h"
@@ -88,6 +89,7 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
     solve = [&](const Observations& o) { return calibrate_decoupled(board, o, image_size, options); };
   Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
   refuse_undetermined(cal, image_size);
+  refuse_unfollowed(cal, board, obs);
   // The OpenCV 8-vector (exact copy or fitted over the observed region).
   const OpenCVFit fit = fit_opencv8(cal, obs);
   cal.opencv8 = fit.coeffs;
