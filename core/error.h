@@ -12,6 +12,15 @@ namespace decal {
 
 enum ExitCode { kExitOk = 0, kExitGate = 1, kExitInput = 2, kExitNumerical = 3 };
 
+// Input text quoted in a message, cut to `max` bytes (at a UTF-8 character boundary) so
+// that a huge token never becomes a huge stderr line: 'text' or 'text...' (N bytes).
+inline std::string quote_input(const std::string& text, size_t max = 80) {
+  if (text.size() <= max) return "'" + text + "'";
+  size_t cut = max;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return "'" + text.substr(0, cut) + "...' (" + std::to_string(text.size()) + " bytes)";
+}
+
 class InputError : public std::runtime_error {
  public:
   explicit InputError(const std::string& msg) : std::runtime_error(msg) {}

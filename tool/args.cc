@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cctype>
 #include <cstdlib>
 #include <sstream>
 
@@ -9,22 +10,36 @@
 
 namespace decal::tool {
 
+std::string flag_text(const std::string& name) { return name == "o" ? "-o" : "--" + name; }
+
 Args::Args(const std::string& command, const std::vector<std::string>& argv,
            const std::vector<FlagSpec>& spec, bool allow_positionals)
     : command_(command) {
   const std::string hint = " (see 'decal help " + command + "')";
   for (size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
-    if (a == "-o" || (a.size() > 2 && a.compare(0, 2, "--") == 0)) {
-      const std::string name = a == "-o" ? "o" : a.substr(2);  // "-o OUT" (DESIGN.md) is the flag "o"
+    const std::string& arg = argv[i];
+    if (arg == "-o" || (arg.size() > 2 && arg.compare(0, 2, "--") == 0)) {
+      // "--flag=value" is "--flag value"; "-o OUT" (DESIGN.md) is the flag "o"
+      const size_t eq = arg == "-o" ? std::string::npos : arg.find('=');
+      const std::string a = arg.substr(0, eq);
+      const std::string name = a == "-o" ? "o" : a.substr(2);
       const FlagSpec* s = nullptr;
       for (const auto& f : spec)
         if (f.name == name) s = &f;
-      if (!s) throw InputError("decal " + command + ": unknown flag " + a + hint);
+      if (!s) throw InputError("decal " + command + ": unknown flag " + quote_input(a) + hint);
       if (values_.count(name) && !s->repeatable)
         throw InputError("decal " + command + ": flag " + a + " given twice" + hint);
+      if (eq != std::string::npos && s->values != 1)
+        throw InputError("decal " + command + ": flag " + a +
+                         (s->values == 0 ? " takes no value" : " takes " + std::to_string(s->values) +
+                                                                   " values: give them as " + a + " A B") +
+                         hint);
       auto& vals = values_[name];
       if (s->values == 0) vals.push_back("1");
+      if (eq != std::string::npos) {
+        vals.push_back(arg.substr(eq + 1));
+        continue;
+      }
       for (int k = 0; k < s->values; ++k) {
         if (i + 1 >= argv.size() || (argv[i + 1].size() > 2 && argv[i + 1].compare(0, 2, "--") == 0))
           throw InputError("decal " + command + ": flag " + a + " needs " + std::to_string(s->values) +
@@ -32,16 +47,16 @@ Args::Args(const std::string& command, const std::vector<std::string>& argv,
         vals.push_back(argv[++i]);
       }
     } else if (allow_positionals) {
-      positionals_.push_back(a);
+      positionals_.push_back(arg);
     } else {
-      throw InputError("decal " + command + ": unexpected argument '" + a + "'" + hint);
+      throw InputError("decal " + command + ": unexpected argument " + quote_input(arg) + hint);
     }
   }
 }
 
 void Args::require(const std::string& name) const {
   if (!has(name))
-    throw InputError("decal " + command_ + ": missing --" + name + " (see 'decal help " + command_ + "')");
+    throw InputError("decal " + command_ + ": missing " + flag_text(name) + " (see 'decal help " + command_ + "')");
 }
 
 std::string Args::get(const std::string& name) const {
@@ -57,21 +72,24 @@ std::vector<std::string> Args::all(const std::string& name) const {
   return has(name) ? values_.at(name) : std::vector<std::string>{};
 }
 
-double Args::get_double(const std::string& name) const { return parse_double(get(name), "--" + name); }
+double Args::get_double(const std::string& name) const { return parse_double(get(name), flag_text(name)); }
 double Args::get_double_or(const std::string& name, double fallback) const {
   return has(name) ? get_double(name) : fallback;
 }
-long Args::get_int(const std::string& name) const { return parse_int(get(name), "--" + name); }
+long Args::get_int(const std::string& name) const { return parse_int(get(name), flag_text(name)); }
 long Args::get_int_or(const std::string& name, long fallback) const {
   return has(name) ? get_int(name) : fallback;
 }
 
+// strtod's ERANGE is not an error by itself: it is also set on underflow ('1e-320' is a
+// finite subnormal, '1e-400' rounds to 0); only an overflow to infinity is refused.
+// Decimal only (no hex, no nan/inf words: strtod would take them).
 double parse_double(const std::string& text, const std::string& what) {
-  errno = 0;
+  const bool decimal = !text.empty() && text.find_first_not_of("0123456789+-.eE") == std::string::npos;
   char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
-    throw InputError(what + ": '" + text + "' is not a finite number");
+  const double v = decimal ? std::strtod(text.c_str(), &end) : 0.0;
+  if (!decimal || end != text.c_str() + text.size() || !std::isfinite(v))
+    throw InputError(what + ": " + quote_input(text) + " is not a finite number");
   return v;
 }
 
@@ -80,17 +98,17 @@ long parse_int(const std::string& text, const std::string& what) {
   char* end = nullptr;
   const long v = std::strtol(text.c_str(), &end, 10);
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE)
-    throw InputError(what + ": '" + text + "' is not an integer");
+    throw InputError(what + ": " + quote_input(text) + " is not an integer");
   return v;
 }
 
 std::pair<int, int> parse_size(const std::string& text, const std::string& what) {
   const auto x = text.find('x');
-  if (x == std::string::npos) throw InputError(what + ": '" + text + "' is not of the form WxH");
+  if (x == std::string::npos) throw InputError(what + ": " + quote_input(text) + " is not of the form WxH");
   const long w = parse_int(text.substr(0, x), what);
   const long h = parse_int(text.substr(x + 1), what);
   if (w <= 0 || h <= 0 || w > 100000 || h > 100000)
-    throw InputError(what + ": '" + text + "' must be positive WxH");
+    throw InputError(what + ": " + quote_input(text) + " must be positive WxH");
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
@@ -100,7 +118,7 @@ std::vector<double> parse_list(const std::string& text, size_t n, const std::str
   std::string item;
   while (std::getline(ss, item, ',')) out.push_back(parse_double(item, what));
   if (out.size() != n || (!text.empty() && text.back() == ','))
-    throw InputError(what + ": '" + text + "' must be " + std::to_string(n) + " comma-separated numbers");
+    throw InputError(what + ": " + quote_input(text) + " must be " + std::to_string(n) + " comma-separated numbers");
   return out;
 }
 
@@ -117,9 +135,14 @@ Board board_from_args(const Args& args) {
   }
   if (!args.has("spacing"))
     throw InputError("decal " + args.command() + ": missing --spacing LEN or --object-points FILE");
-  if (args.has("units"))
-    throw InputError("decal " + args.command() + ": --units goes with --object-points; put the unit on --spacing");
-  const auto [s, unit] = parse_length(args.get("spacing"));
+  // "--spacing 25mm", or a bare number in the unit of --units ("--spacing 1 --units m")
+  const std::string spacing = args.get("spacing");
+  const bool has_suffix = !spacing.empty() && std::isalpha(static_cast<unsigned char>(spacing.back()));
+  if (args.has("units") && has_suffix && parse_length(spacing).second != args.get("units"))
+    throw InputError("decal " + args.command() + ": --spacing " + quote_input(spacing) + " and --units " +
+                     quote_input(args.get("units")) + " give different units");
+  if (args.has("units") && !has_suffix) metres_per_unit(args.get("units"));  // names the bad unit
+  const auto [s, unit] = parse_length(has_suffix || !args.has("units") ? spacing : spacing + args.get("units"));
   return make_uniform_board(w, h, s, unit);
 }
 

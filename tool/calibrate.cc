@@ -52,22 +52,13 @@ const char* kUsage =
     "Prints a summary on stdout unless --quiet. Exit 2 on bad input, 3 on a numerical failure\n"
     "(e.g. degenerate views, named in the message).\n";
 
-Observations read_all_corners(const std::vector<std::string>& files, const Board& board, bool quiet) {
-  Observations all;
-  all.width = board.width;
-  all.height = board.height;
+// Corners checked against the imager; the decoupled method's correction needs 8 per view.
+CornersReadOptions corner_checks(cv::Size image_size, const std::string& method, bool quiet) {
   CornersReadOptions opt;
   opt.warn_skipped = !quiet;
-  opt.min_views = files.size() > 1 ? 1 : 3;  // the total is checked below
-  for (const auto& f : files) {
-    Observations o = read_corners_vnl(f, board.width, board.height, opt);
-    for (auto& v : o.views) all.views.push_back(std::move(v));
-    for (auto& s : o.skipped) all.skipped.push_back(std::move(s));
-  }
-  if (all.views.size() < 3)
-    throw InputError(files.front() + ": " + std::to_string(all.views.size()) +
-                     " images with detections; calibration needs at least 3");
-  return all;
+  opt.image_size = image_size;
+  if (method == "decoupled") opt.min_corners_per_view = kMinCornersProjective;
+  return opt;
 }
 
 // --focal-weight is an addition to DESIGN.md's CLI contract (core/correction/projective.h J_FL).
@@ -125,12 +116,12 @@ int run(const std::vector<std::string>& argv) {
     if (!(*max_rms > 0)) throw InputError("--max-rms: must be positive");
   }
 
-  const Observations obs = read_all_corners(a.all("corners"), board, quiet);
+  const Observations obs =
+      read_corners_files(a.all("corners"), board.width, board.height, corner_checks(cv::Size(w, h), opt.method, quiet));
   Calibration cal = calibrate(board, obs, cv::Size(w, h), opt);
   if (a.has("test-corners")) {
-    CornersReadOptions topt;
+    CornersReadOptions topt = corner_checks(cv::Size(w, h), "", quiet);
     topt.min_views = 1;
-    topt.warn_skipped = !quiet;
     const Observations test = read_corners_vnl(a.get("test-corners"), board.width, board.height, topt);
     cal.test_rms = test_reprojection_rms(cal, board, test);
   }

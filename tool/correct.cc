@@ -60,6 +60,8 @@ int run(const std::vector<std::string>& argv) {
   const bool quiet = a.has("quiet");
   CornersReadOptions read_opt;
   read_opt.warn_skipped = !quiet;
+  read_opt.image_size = size;
+  read_opt.min_corners_per_view = kMinCornersProjective;
   const std::string corners_file = a.get("corners");
   const Observations obs = read_corners_vnl(corners_file, board.width, board.height, read_opt);
 

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     }
     const Command* c = find_command(args[1]);
     if (!c) {
-      std::cerr << "decal: unknown command '" << args[1] << "' (see 'decal help')\n";
+      std::cerr << "decal: unknown command " << quote_input(args[1]) << " (see 'decal help')\n";
       return kExitInput;
     }
     std::cout << c->usage;
@@ -90,9 +90,15 @@ int main(int argc, char** argv) {
   }
   const Command* c = find_command(cmd);
   if (!c) {
-    std::cerr << "decal: unknown command '" << cmd << "' (see 'decal help')\n";
+    std::cerr << "decal: unknown command " << quote_input(cmd) << " (see 'decal help')\n";
     return kExitInput;
   }
+  // "decal COMMAND ... --help" (or -h) anywhere among the flags: that command's help
+  for (size_t i = 1; i < args.size(); ++i)
+    if (args[i] == "--help" || args[i] == "-h") {
+      std::cout << c->usage;
+      return kExitOk;
+    }
   try {
     return c->run(std::vector<std::string>(args.begin() + 1, args.end()));
   } catch (const InputError& e) {

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "core/io/bounded_line.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "tool/args.h"
@@ -37,17 +38,18 @@ int run(const std::vector<std::string>& argv) {
   const bool undistort = a.has("undistort");
   const Calibration cal = read_calibration_yaml(a.get("calib"));
   std::string out, line;
+  std::vector<char> line_buf;
   long lineno = 0;
   char buf[96];
   char msg[256];
-  while (std::getline(std::cin, line)) {
+  while (read_bounded_line(std::cin, line_buf, line, kMaxLineBytes, "stdin", lineno + 1)) {
     ++lineno;
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     std::istringstream ss(line);
     std::string xs, ys, extra;
     if (!(ss >> xs >> ys) || (ss >> extra))
-      throw InputError("stdin", lineno, "expected two numbers 'x y', got '" + line + "'");
+      throw InputError("stdin", lineno, "expected two numbers 'x y', got " + quote_input(line));
     double px = 0, py = 0;
     try {
       px = parse_double(xs, "x");

@@ -7,9 +7,13 @@
 //     the first line are stripped.
 //   - an image's rows are one contiguous block of exactly width*height rows; an image with
 //     no detection is the single row "FILE - - -" (a full block with no present corner is
-//     skipped the same way); a view with 1..3 present corners is an error (no homography).
-//   - level: '-' -> weight 1, integer 0..30 -> 0.5^level, negative -> missing (mrcal).
+//     skipped the same way); a view with too few present corners (options), or with all of
+//     them on one board row or column, is an error (the pipeline cannot use it).
+//   - level: integer 0..30 -> weight 0.5^level; '-' or negative -> missing (mrcal).
+//   - limits (corners_io.h): line length, views and corner rows in all, checked as they come.
 #include "core/io/corners_io.h"
+
+#include <sys/stat.h>
 
 #include <cerrno>
 #include <cmath>
@@ -23,6 +27,7 @@
 #include <vector>
 
 #include "core/io/atomic_file.h"
+#include "core/io/bounded_line.h"
 #include "core/error.h"
 
 namespace decal {
@@ -30,7 +35,6 @@ namespace decal {
 namespace {
 
 constexpr int kMaxLevel = 30;          // 0.5^30 ~ 1e-9: beyond that a weight means nothing
-constexpr int kMinPresentPerView = 4;  // a homography needs 4 points
 
 // Tokens separated by spaces or tabs (the only whitespace a line can hold: other control
 // characters are refused before). Not an istringstream: that was 4 % of a calibration.
@@ -48,7 +52,7 @@ std::vector<std::string> split_ws(const std::string& line) {
   return tok;
 }
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+std::string quoted(const std::string& s) { return quote_input(s); }
 
 bool is_non_finite_word(std::string s) {
   if (!s.empty() && (s[0] == '+' || s[0] == '-')) s.erase(0, 1);
@@ -83,6 +87,13 @@ long parse_level(const std::string& tok, const std::string& file, long line) {
   return std::strtol(tok.c_str(), nullptr, 10);
 }
 
+// What the files of one run share: image names seen (name -> file, first line of its
+// block) and the counts the limits apply to.
+struct Totals {
+  std::map<std::string, std::pair<std::string, long>> images;
+  long rows = 0;
+};
+
 // One image's block as it is being read.
 struct Block {
   std::string name;
@@ -95,8 +106,8 @@ struct Block {
 
 class Reader {
  public:
-  Reader(const std::string& file, int width, int height, const CornersReadOptions& options)
-      : file_(file), width_(width), height_(height), n_(width * height), options_(options) {
+  Reader(const std::string& file, int width, int height, const CornersReadOptions& options, Totals& totals)
+      : file_(file), width_(width), height_(height), n_(width * height), options_(options), totals_(totals) {
     obs_.width = width;
     obs_.height = height;
   }
@@ -117,14 +128,15 @@ class Reader {
     data_line(split_ws(text), lineno);
   }
 
-  Observations finish() {
+  // Observations so far, without the minimum-views check (read_corners_files checks the total).
+  Observations finish(bool check_min_views = true) {
     if (!have_legend_) {
       if (last_line_ == 0) throw InputError(file_, 1, "empty file (expected the legend '# filename x y level')");
       throw InputError(file_, last_line_, "no legend line '# filename x y level'");
     }
     if (!block_.name.empty()) close_block(last_line_, true);
     const int usable = static_cast<int>(obs_.views.size());
-    if (usable < options_.min_views)
+    if (check_min_views && usable < options_.min_views)
       throw InputError(file_, std::max(1L, last_line_),
                        "only " + std::to_string(usable) + " usable image" + (usable == 1 ? "" : "s") +
                            " (with detected corners), at least " + std::to_string(options_.min_views) +
@@ -147,7 +159,7 @@ class Reader {
     if (!is_legend) {
       std::string got;
       for (const auto& t : tok) got += (got.empty() ? "" : " ") + t;
-      throw InputError(file_, lineno, "legend is '# " + got + "', expected '# filename x y level'");
+      throw InputError(file_, lineno, "legend is " + quoted("# " + got) + ", expected '# filename x y level'");
     }
     have_legend_ = true;
     legend_line_ = lineno;
@@ -159,13 +171,23 @@ class Reader {
     const std::string& name = tok[0];
     if (name == "-") throw InputError(file_, lineno, "filename is '-'");
 
+    if (++totals_.rows > kMaxCornerRows)
+      throw InputError(file_, lineno, "more than " + std::to_string(kMaxCornerRows) +
+                                          " corner rows in all (decal's limit)");
     if (name != block_.name) {
       if (!block_.name.empty()) close_block(lineno, false);
-      auto seen = seen_.find(name);
-      if (seen != seen_.end())
-        throw InputError(file_, lineno, "image " + quoted(name) + " appears again (its block started at line " +
-                                            std::to_string(seen->second) + ")");
-      seen_[name] = lineno;
+      auto seen = totals_.images.find(name);
+      if (seen != totals_.images.end()) {
+        const auto& [file, first] = seen->second;
+        if (file == file_)
+          throw InputError(file_, lineno, "image " + quoted(name) + " appears again (its block started at line " +
+                                              std::to_string(first) + ")");
+        throw InputError(file_, lineno, "image " + quoted(name) + " is also in " + file + " (line " +
+                                            std::to_string(first) + ")");
+      }
+      if (static_cast<long>(totals_.images.size()) >= kMaxViews)
+        throw InputError(file_, lineno, "more than " + std::to_string(kMaxViews) + " images in all (decal's limit)");
+      totals_.images[name] = {file_, lineno};
       block_ = Block{};
       block_.name = name;
       block_.first_line = lineno;
@@ -183,11 +205,11 @@ class Reader {
     if (x_dash != y_dash)
       throw InputError(file_, lineno, std::string(x_dash ? "x is '-' but y is given" : "x is given but y is '-'") +
                                           " (a missing corner is '- -')");
-    double weight = 1.0;
+    double weight = 0.0;  // level '-': a corner to ignore (mrcal)
     if (!level_dash) {
       const long level = parse_level(tok[3], file_, lineno);
       if (level > kMaxLevel)
-        throw InputError(file_, lineno, "level " + tok[3] + " is out of range (0.." + std::to_string(kMaxLevel) +
+        throw InputError(file_, lineno, "level " + tok[3].substr(0, 80) + " is out of range (0.." + std::to_string(kMaxLevel) +
                                             ", or negative for a missing corner)");
       weight = level < 0 ? 0.0 : std::ldexp(1.0, -static_cast<int>(level));
     }
@@ -195,6 +217,7 @@ class Reader {
     if (!x_dash) {
       q.x = parse_coordinate(tok[1], file_, lineno, "x");
       q.y = parse_coordinate(tok[2], file_, lineno, "y");
+      if (weight > 0) check_on_imager(q, name, lineno);
     } else {
       weight = 0.0;
     }
@@ -220,11 +243,34 @@ class Reader {
     }
     const int present = b.view.count_present();
     if (present == 0) return skip(b.name);
-    if (present < kMinPresentPerView)
+    if (present < options_.min_corners_per_view)
       throw InputError(file_, b.first_line, "image " + quoted(b.name) + " has only " + std::to_string(present) +
                                                 " detected corner" + (present == 1 ? "" : "s") + ", at least " +
-                                                std::to_string(kMinPresentPerView) + " needed");
+                                                std::to_string(options_.min_corners_per_view) + " needed" +
+                                                (options_.min_corners_per_view > kMinCornersHomography
+                                                     ? " by the projective correction"
+                                                     : ""));
+    std::vector<char> row_seen(height_, 0), col_seen(width_, 0);
+    for (int i = 0; i < n_; ++i)
+      if (b.view.present(i)) row_seen[i / width_] = col_seen[i % width_] = 1;
+    if (std::count(row_seen.begin(), row_seen.end(), 1) < 2 || std::count(col_seen.begin(), col_seen.end(), 1) < 2)
+      throw InputError(file_, b.first_line, "image " + quoted(b.name) + ": its detected corners lie on one board " +
+                                                "row or column (a view needs corners on 2 rows and 2 columns)");
     obs_.views.push_back(std::move(b.view));
+  }
+
+  // A corner off the imager means the image size (or the file) is wrong: wrong size,
+  // width and height swapped, or corners of another camera.
+  void check_on_imager(const cv::Point2d& q, const std::string& name, long lineno) const {
+    const cv::Size& s = options_.image_size;
+    if (s.width <= 0 || s.height <= 0) return;
+    const double m = 0.5 + kImageMarginPx;
+    if (q.x >= -m && q.y >= -m && q.x <= s.width - 1 + m && q.y <= s.height - 1 + m) return;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "(%.6g, %.6g)", q.x, q.y);
+    throw InputError(file_, lineno, "corner " + std::string(buf) + " of image " + quoted(name) + " is outside the " +
+                                        std::to_string(s.width) + "x" + std::to_string(s.height) +
+                                        " image (--image-size wrong, or width and height swapped?)");
   }
 
   void skip(const std::string& name) {
@@ -243,29 +289,72 @@ class Reader {
   long legend_line_ = 0;
   long last_line_ = 0;
   Block block_;
-  std::map<std::string, long> seen_;  // image -> first line of its block
+  Totals& totals_;
 };
+
+Observations parse_with(std::istream& in, const std::string& name, int width, int height,
+                        const CornersReadOptions& options, Totals& totals, bool check_min_views) {
+  if (width < 2 || height < 2)
+    throw InputError("corners: board must have at least 2x2 corners, got " + std::to_string(width) + "x" +
+                     std::to_string(height));
+  Reader reader(name, width, height, options, totals);
+  std::vector<char> buf;
+  std::string text;
+  long lineno = 0;
+  while (read_bounded_line(in, buf, text, kMaxLineBytes, name, lineno + 1)) reader.line(text, ++lineno);
+  return reader.finish(check_min_views);
+}
+
+void open_corners(std::ifstream& in, const std::string& path) {
+  in.open(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "cannot open corners file");
+}
 
 }  // namespace
 
 Observations parse_corners_vnl(std::istream& in, const std::string& name, int width, int height,
                                const CornersReadOptions& options) {
-  if (width < 2 || height < 2)
-    throw InputError("corners: board must have at least 2x2 corners, got " + std::to_string(width) + "x" +
-                     std::to_string(height));
-  Reader reader(name, width, height, options);
-  std::string text;
-  long lineno = 0;
-  while (std::getline(in, text)) reader.line(text, ++lineno);
-  if (in.bad()) throw InputError(name, lineno, "read error");
-  return reader.finish();
+  Totals totals;
+  return parse_with(in, name, width, height, options, totals, true);
 }
 
 Observations read_corners_vnl(const std::string& path, int width, int height,
                               const CornersReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open corners file");
+  std::ifstream in;
+  open_corners(in, path);
   return parse_corners_vnl(in, path, width, height, options);
+}
+
+Observations read_corners_files(const std::vector<std::string>& paths, int width, int height,
+                                const CornersReadOptions& options) {
+  if (paths.empty()) throw InputError("corners: no corner file given");
+  Observations all;
+  all.width = width;
+  all.height = height;
+  Totals totals;
+  std::vector<std::pair<size_t, std::pair<dev_t, ino_t>>> ids;  // path index -> its file's identity
+  for (size_t k = 0; k < paths.size(); ++k) {
+    const std::string& path = paths[k];
+    for (size_t j = 0; j < k; ++j)
+      if (paths[j] == path) throw InputError(path, 0, "corner file given twice");
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0) {
+      for (const auto& [j, id] : ids)
+        if (id == std::make_pair(st.st_dev, st.st_ino))
+          throw InputError(path, 0, "is the same file as " + paths[j] + " (corner file given twice)");
+      ids.push_back({k, {st.st_dev, st.st_ino}});
+    }
+    std::ifstream in;
+    open_corners(in, path);
+    Observations o = parse_with(in, path, width, height, options, totals, paths.size() == 1);
+    for (auto& v : o.views) all.views.push_back(std::move(v));
+    for (auto& s : o.skipped) all.skipped.push_back(std::move(s));
+  }
+  if (paths.size() > 1 && static_cast<int>(all.views.size()) < options.min_views)
+    throw InputError(paths.back() + ": " + std::to_string(all.views.size()) + " images with detections in the " +
+                     std::to_string(paths.size()) + " corner files, at least " + std::to_string(options.min_views) +
+                     " needed");
+  return all;
 }
 
 std::string format_corners_vnl(const Observations& obs, const std::string& comment) {
