@@ -167,9 +167,12 @@ std::string format_calibration_yaml(const Calibration& cal) {
                      std::to_string(cal.image_names.size()) + ")");
   if (cal.opencv8.size() != 8)
     throw InputError("calibration YAML: opencv8 has " + std::to_string(cal.opencv8.size()) + " coefficients, not 8");
+  // FileStorage's emitter writes a text that starts and ends with the same quote as it is
+  // (it takes it for quoted already): the reader would drop those quotes.
   for (const auto& name : cal.image_names)
-    if (!name.empty() && (name[0] == '\'' || name[0] == '"'))  // FileStorage would drop the quotes
-      throw InputError("calibration YAML: image name " + name + " starts with a quote and cannot be stored");
+    if (name.size() >= 2 && (name[0] == '\'' || name[0] == '"') && name.back() == name[0])
+      throw InputError("calibration YAML: image name " + quote_input(name) +
+                       " starts and ends with a quote and cannot be stored");
 
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   // --- keys of OpenCV's calibration sample
@@ -221,7 +224,9 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs << "board_warp" << row_matrix({cal.board_warp.kx, cal.board_warp.ky});
   }
   fs << "image_names" << "[";
-  for (const auto& name : cal.image_names) fs << name;
+  // cv::write, not fs << name: operator<< takes a text starting with '[' or '{' for the
+  // start of a structure. cv::write quotes every name that YAML would read otherwise.
+  for (const auto& name : cal.image_names) cv::write(fs, cv::String(), name);
   fs << "]";
   if (!cal.per_view_outliers.empty()) {
     cv::Mat out(static_cast<int>(n), 1, CV_32S);
@@ -348,9 +353,8 @@ Calibration read_calibration_yaml(const std::string& path) {
   };
   const auto model = y.text("distortion_model", decal);
   if (model && *model != "none") {
-    const auto params = y.matrix("distortion_params", false, 1, -1);
-    const std::vector<double> p =
-        params ? elements(*params) : std::vector<double>{};
+    // A named model without its parameters is not "no distortion": refuse it.
+    const std::vector<double> p = elements(*y.matrix("distortion_params", true, 1, -1));
     const std::string domain = y.text("distortion_domain", decal).value_or("normalized");
     cv::Point2d centre(0, 0);
     if (auto c = y.matrix("distortion_center", false, 1, 2)) centre = {c->at<double>(0), c->at<double>(1)};
