@@ -1,5 +1,6 @@
 // decal locate-line: one observed ground segment with known endpoints -> the robot's yaw and
 // X, Y correction (paper 2 section IV; core/pinhole/line_locate.h). JSON on stdout.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -30,8 +31,30 @@ const char* kUsage =
     "(rvec, tvec), ground_transform {yaw_deg, tx, ty} (world_from_camera_true = G *\n"
     "world_from_camera_believed), mapped_a, mapped_b (the pixels' ground points with the\n"
     "believed pose).\n"
-    "Exit 2 on malformed numbers or a zero-length segment, 3 when a ray does not meet the\n"
-    "ground in front of the camera.\n";
+    "The correction is a planar motion, which keeps lengths: when the pixels' segment on the\n"
+    "ground (believed pose) is more than 1.5 times longer or shorter than A-B, the inputs\n"
+    "contradict each other (wrong --world unit, pixels of another segment, a wrong camera\n"
+    "height or tilt) and nothing is printed.\n"
+    "Exit 2 on malformed numbers, a zero-length segment or such a length mismatch, 3 when a\n"
+    "ray does not meet the ground in front of the camera.\n";
+
+// Largest ratio between the world segment's length and that of the pixels' ground segment
+// (either way) that is still read as noise or a small height/tilt error rather than
+// inputs that do not belong together.
+constexpr double kMaxLengthRatio = 1.5;
+
+void check_lengths_agree(const LineObservation& o, const LineCorrection& r) {
+  const double world = cv::norm(o.world_b - o.world_a), mapped = cv::norm(r.mapped_b - r.mapped_a);
+  const double ratio = std::max(world / mapped, mapped / world);
+  if (ratio <= kMaxLengthRatio) return;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "--world: the segment A-B is %.6g long, but its --pixels meet the ground %.6g apart with the "
+                "believed pose (%.3gx; a planar correction keeps lengths, at most %.1fx is accepted): wrong "
+                "--world unit, pixels or camera pose?",
+                world, mapped, ratio, kMaxLengthRatio);
+  throw InputError(buf);
+}
 
 cv::Point2d pair_of(const std::string& text, const std::string& what) {
   const auto v = parse_list(text, 2, what);
@@ -54,6 +77,7 @@ int run(const std::vector<std::string>& argv) {
   o.pixel_b = pair_of(pixels[1], "--pixels");
   const Calibration cal = read_calibration_yaml(a.get("calib"));
   const LineCorrection r = locate_line(cal, o);
+  check_lengths_agree(o, r);
   const Pose& p = r.corrected_camera_from_world;
   const double deg = 180.0 / M_PI;
   std::string out = "{\n";
