@@ -103,6 +103,7 @@ Board read_object_points(const std::string& path, int width, int height, const s
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 byte-order mark
     const auto first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
     std::istringstream ss(line);
@@ -113,7 +114,7 @@ Board read_object_points(const std::string& path, int width, int height, const s
     double v[3] = {0, 0, 0};
     for (size_t k = 0; k < tok.size(); ++k)
       if (!parse_number(tok[k], &v[k]))
-        throw InputError(path, lineno, "'" + tok[k] + "' is not a finite number");
+        throw InputError(path, lineno, quote_input(tok[k]) + " is not a finite number");
     if (tok.size() == 3 && v[2] != 0.0) throw InputError(path, lineno, "Z must be 0 (planar board)");
     if (static_cast<int>(b.points.size()) >= width * height)
       throw InputError(path, lineno, "more than " + std::to_string(width * height) + " points for a " +

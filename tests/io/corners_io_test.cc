@@ -162,7 +162,7 @@ TEST_CASE("malformed corner files give FILE:LINE and the problem", "[corners]") 
 
 TEST_CASE("levels map to weights 0.5^level and dashes to missing", "[corners]") {
   const std::string text = kLegend +
-                           "A 1 2 -\n"      // weight 1
+                           "A 1 2 0\n"      // weight 1
                            "A 3 4 0\n"      // 1
                            "A 5 6 1\n"      // 0.5
                            "A 7 8 3\n"      // 0.125
@@ -182,6 +182,98 @@ TEST_CASE("levels map to weights 0.5^level and dashes to missing", "[corners]") 
   CHECK(o2.views[0].weights[0] == 0.0);
   CHECK(o2.views[0].count_present() == 5);
 }
+
+TEST_CASE("a '-' level is a corner to ignore, as mrcal reads it (mrcal-cull-corners)", "[corners]") {
+  const Observations o = parse(with_line(good_file(), 3, "A 11.5 21.25 -"));
+  CHECK(o.views[0].weights == std::vector<double>{1.0, 0.0, 1.0, 1.0, 1.0, 1.0});
+  CHECK(o.views[0].count_present() == 5);
+  // a view whose every level is '-' has no detection: skipped
+  std::string culled;
+  for (int i = 0; i < kW * kH; ++i) culled += "Z " + std::to_string(i) + " 1 -\n";
+  const Observations o2 = parse(kLegend + culled + block("A") + block("B") + block("C"));
+  CHECK(o2.views.size() == 3);
+  CHECK(o2.skipped == std::vector<std::string>{"Z"});
+  // the writer never writes '-' for a present corner: weight 1 is level 0
+  const std::string text = format_corners_vnl(o);
+  CHECK(text.find("A 10.5 20.25 0\n") != std::string::npos);
+  CHECK(text.find("A - - -\n") != std::string::npos);
+}
+
+TEST_CASE("corners off the --image-size imager are an error naming the line and the size", "[corners]") {
+  // block() corners: x 10.5 .. 15.5, y 20.25 .. 25.25
+  const auto read_with = [](const std::string& text, cv::Size size) {
+    std::istringstream in(text);
+    CornersReadOptions o;
+    o.warn_skipped = false;
+    o.image_size = size;
+    return parse_corners_vnl(in, "c.vnl", kW, kH, o);
+  };
+  CHECK(read_with(good_file(), {640, 480}).views.size() == 3);
+  CHECK(read_with(good_file(), {16, 26}).views.size() == 3);  // x <= 15.5 = W - 0.5
+  CHECK(read_with(good_file(), {14, 24}).views.size() == 3);  // 1.5 px over: inside the margin
+  CHECK_THROWS_WITH(read_with(good_file(), {13, 480}),
+                    "c.vnl:7: corner (15.5, 25.25) of image 'A' is outside the 13x480 image (--image-size wrong, or "
+                    "width and height swapped?)");
+  CHECK_THROWS_WITH(read_with(good_file(), {1, 1}), Catch::StartsWith("c.vnl:2: corner (10.5, 20.25)"));
+  CHECK_THROWS_WITH(read_with(with_line(good_file(), 9, "B -3.1 22 0"), {640, 480}),
+                    Catch::StartsWith("c.vnl:9: corner (-3.1, 22)"));
+  // a corner to ignore is not checked
+  CHECK(read_with(with_line(good_file(), 9, "B -3.1 22 -"), {640, 480}).views[1].count_present() == 5);
+}
+
+TEST_CASE("views the pipeline cannot use are refused with their line", "[corners]") {
+  // 4x3 board: 12 rows per image; lines 1 legend, 2-13 A, 14-25 B, 26-37 C
+  const auto blk = [](const std::string& name, int missing_from) {
+    std::string t;
+    for (int i = 0; i < 12; ++i)
+      t += i >= missing_from ? name + " - - -\n" : name + " " + std::to_string(10 * (i % 4)) + " " + std::to_string(10 * (i / 4)) + " 0\n";
+    return t;
+  };
+  const std::string text = kLegend + blk("A", 12) + blk("B", 7) + blk("C", 12);
+  std::istringstream in(text);
+  CornersReadOptions o;
+  o.min_corners_per_view = kMinCornersProjective;
+  CHECK_THROWS_WITH(parse_corners_vnl(in, "p.vnl", 4, 3, o),
+                    "p.vnl:14: image 'B' has only 7 detected corners, at least 8 needed by the projective correction");
+  std::istringstream in2(text);
+  CHECK(parse_corners_vnl(in2, "p.vnl", 4, 3).views.size() == 3);  // 7 corners make a homography
+  // all corners on one board row
+  std::istringstream in3(kLegend + blk("A", 12) + blk("B", 4) + blk("C", 12));
+  CHECK_THROWS_WITH(parse_corners_vnl(in3, "p.vnl", 4, 3), Catch::StartsWith("p.vnl:14: image 'B': its detected corners lie on one board row or column"));
+}
+
+TEST_CASE("limits: long lines and too many images are refused before they are held", "[corners]") {
+  const std::string long_line = "A " + std::string(kMaxLineBytes, '1') + " 2 0\n";
+  CHECK_THROWS_WITH(parse(kLegend + block("A") + long_line), Catch::StartsWith("bad.vnl:8: line longer than 8192 bytes"));
+  CHECK(parse(kLegend + "Z" + std::string(kMaxLineBytes - 8, 'z') + " - - -\n" + good_file().substr(kLegend.size()))
+            .views.size() == 3);  // a line of exactly the limit is fine
+  std::string many = kLegend;
+  for (long i = 0; i <= kMaxViews; ++i) many += "i" + std::to_string(i) + " - - -\n";
+  CHECK_THROWS_WITH(parse(many), "bad.vnl:" + std::to_string(kMaxViews + 2) + ": more than 100000 images in all (decal's limit)");
+}
+
+TEST_CASE("several corner files: the same file twice and an image in two files are refused", "[corners]") {
+  const std::string a = tmp_path("a.vnl"), b = tmp_path("b.vnl"), link = tmp_path("link.vnl");
+  std::ofstream(a) << good_file();
+  std::ofstream(b) << kLegend + block("D") + block("B");
+  std::remove(link.c_str());
+  REQUIRE(::symlink(a.c_str(), link.c_str()) == 0);
+  CornersReadOptions o;
+  o.warn_skipped = false;
+  CHECK_THROWS_WITH(read_corners_files({a, a}, kW, kH, o), a + ": corner file given twice");
+  CHECK_THROWS_WITH(read_corners_files({a, link}, kW, kH, o),
+                    link + ": is the same file as " + a + " (corner file given twice)");
+  CHECK_THROWS_WITH(read_corners_files({a, b}, kW, kH, o), b + ":8: image 'B' is also in " + a + " (line 8)");
+  std::ofstream(b) << kLegend + block("D") + block("E");
+  const Observations five = read_corners_files({a, b}, kW, kH, o);
+  REQUIRE(five.views.size() == 5);
+  CHECK(five.views[3].name == "D");
+  std::ofstream(a) << kLegend + block("A");
+  std::ofstream(b) << kLegend + block("B");
+  CHECK_THROWS_WITH(read_corners_files({a, b}, kW, kH, o), Catch::Contains("2 images with detections in the 2 corner files, at least 3"));
+  for (const auto& p : {a, b, link}) std::remove(p.c_str());
+}
+
 
 TEST_CASE("comments, blank lines, CRLF and a BOM are accepted", "[corners]") {
   const std::string base = good_file();

@@ -26,7 +26,9 @@ const std::string kGood = "# X Y\n0 0\n1 0\n0 1\n1 1\n";
 
 TEST_CASE("object-points files: a good file and its variants", "[objpoints]") {
   for (const std::string& text : {kGood, std::string("# X Y Z\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n"),
-                                  std::string("# X Y\r\n0 0\r\n1 0\r\n\r\n0 1\r\n1 1\r\n")}) {
+                                  std::string("# X Y\r\n0 0\r\n1 0\r\n\r\n0 1\r\n1 1\r\n"),
+                                  "\xEF\xBB\xBF" + kGood,                      // UTF-8 BOM before a comment
+                                  std::string("\xEF\xBB\xBF") + "0 0\n1 0\n0 1\n1 1\n"}) {  // and before a point
     const std::string path = write_tmp(text);
     const Board b = read_object_points(path, 2, 2, "cm");
     std::remove(path.c_str());
