@@ -38,6 +38,9 @@ printf '' | make_case empty 1
 { echo "$legend"; block a.png; block b.png; } | make_case too_few_images 109
 { echo "$legend"; block a.png; block b.png | awk 'NR>3{$2="-";$3="-";$4="-"}1'; block c.png; } | make_case three_corners 56
 { echo "$legend"; block a.png; block b.png; block c.png; } | sed 's/$/\r/; 100s/ 0\r$/ x\r/' | make_case crlf_level 100
+{ echo "$legend"; block a.png; block b.png | sed '8s/^b.png [^ ]*/b.png 700.5/'; block c.png; } | make_case off_image 63
+{ echo "$legend"; block a.png; block b.png | awk 'NR>9{$2="-";$3="-";$4="-"}1'; block c.png; } | make_case one_row 56
+{ echo "$legend"; block a.png; block b.png | sed "5s/ 0\$/ $(head -c 9000 /dev/zero | tr '\0' 1)/"; block c.png; } | make_case long_line 60
 
 fail=0
 ran=0
