@@ -62,9 +62,9 @@ std::pair<int, int> parse_board_size(const std::string& text, const std::string&
   if (x == std::string::npos || !parse_number(text.substr(0, x), &w) ||
       !parse_number(text.substr(x + 1), &h) || w != std::floor(w) || h != std::floor(h) ||
       text.find_first_not_of("0123456789x") != std::string::npos)
-    throw InputError(flag + ": '" + text + "' is not of the form WxH (corners per row x rows)");
+    throw InputError(flag + ": " + quote_input(text) + " is not of the form WxH (corners per row x rows)");
   if (w < 2 || h < 2 || w > 10000 || h > 10000 || w * h > 1e6)
-    throw InputError(flag + ": '" + text + "' must have 2..10000 corners per side");
+    throw InputError(flag + ": " + quote_input(text) + " must have 2..10000 corners per side");
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
@@ -82,11 +82,11 @@ std::pair<double, std::string> parse_length(const std::string& text, const std::
     if (text.size() > u.size() && text.compare(text.size() - u.size(), u.size(), u) == 0) {
       double v = 0;
       if (!parse_number(text.substr(0, text.size() - u.size()), &v) || !(v > 0))
-        throw InputError(flag + ": '" + text + "' is not a positive length");
+        throw InputError(flag + ": " + quote_input(text) + " is not a positive length");
       return {v, u};
     }
   }
-  throw InputError(flag + ": '" + text + "' needs a unit suffix mm, cm, m or in (e.g. 19.8mm)");
+  throw InputError(flag + ": " + quote_input(text) + " needs a unit suffix mm, cm, m or in (e.g. 19.8mm)");
 }
 
 Board read_object_points(const std::string& path, int width, int height, const std::string& unit) {

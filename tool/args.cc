@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/imaging/image_io.h"
 
 namespace decal::tool {
 
@@ -109,6 +110,9 @@ std::pair<int, int> parse_size(const std::string& text, const std::string& what)
   const long h = parse_int(text.substr(x + 1), what);
   if (w <= 0 || h <= 0 || w > 100000 || h > 100000)
     throw InputError(what + ": " + quote_input(text) + " must be positive WxH");
+  if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(kMaxImagePixels))
+    throw InputError(what + ": " + quote_input(text) + " is more than decal's limit of " +
+                     std::to_string(kMaxImagePixels / 1000000) + " Mpixel");
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 

@@ -24,7 +24,8 @@ void print_overview(std::ostream& out) {
     std::string pad(c->name.size() < 12 ? 12 - c->name.size() : 1, ' ');
     out << "  " << c->name << pad << c->summary << "\n";
   }
-  out << "\n'decal help COMMAND' lists the flags of a command. Exit codes: 0 success, "
+  out << "\n'decal help COMMAND' (or 'decal COMMAND --help') lists the flags of a command; --flag=value\n"
+         "is --flag value. Exit codes: 0 success, "
          "1 quality gate failed, 2 bad usage or input, 3 numerical failure.\n";
 }
 // OpenBLAS (loaded through OpenCV's liblapack) starts one worker thread per core when it
@@ -39,6 +40,15 @@ void single_threaded_blas() {
   using Shutdown = int (*)();
   if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
   if (auto* stop = reinterpret_cast<Shutdown>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"))) stop();
+}
+// The promised single line, whatever a message holds: line breaks become spaces, and a
+// message that quotes input without cutting it (quote_input) is cut at 1000 bytes.
+std::string one_line(std::string msg) {
+  for (char& c : msg)
+    if (c == '\n' || c == '\r') c = ' ';
+  constexpr size_t kMax = 1000;
+  if (msg.size() > kMax) msg = msg.substr(0, kMax) + "... (" + std::to_string(msg.size()) + " bytes)";
+  return msg;
 }
 }  // namespace
 
@@ -102,19 +112,19 @@ int main(int argc, char** argv) {
   try {
     return c->run(std::vector<std::string>(args.begin() + 1, args.end()));
   } catch (const InputError& e) {
-    std::cerr << "decal: " << e.what() << "\n";
+    std::cerr << "decal: " << one_line(e.what()) << "\n";
     return kExitInput;
   } catch (const NumericalError& e) {
-    std::cerr << "decal: numerical failure: " << e.what() << "\n";
+    std::cerr << "decal: numerical failure: " << one_line(e.what()) << "\n";
     return kExitNumerical;
   } catch (const GateFailure& e) {
-    std::cerr << "decal: " << e.what() << "\n";
+    std::cerr << "decal: " << one_line(e.what()) << "\n";
     return kExitGate;
   } catch (const cv::Exception& e) {
-    std::cerr << "decal: numerical failure in OpenCV: " << e.err << "\n";
+    std::cerr << "decal: numerical failure in OpenCV: " << one_line(e.err) << "\n";
     return kExitNumerical;
   } catch (const std::exception& e) {
-    std::cerr << "decal: internal error: " << e.what() << "\n";
+    std::cerr << "decal: internal error: " << one_line(e.what()) << "\n";
     return kExitNumerical;
   }
 }

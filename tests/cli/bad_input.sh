@@ -82,6 +82,10 @@ sed "5s/ 0\$/ $long/" $C >long.vnl
 expect_input_error long_line "^decal: long.vnl:5: line longer than 8192 bytes" cal --corners long.vnl "${B[@]}" --image-size 640x480 -o a.yaml
 expect_input_error long_token "is not an integer" cal --corners $C "${B[@]}" --image-size "${long}x480" -o a.yaml
 [ "$(wc -c <err.txt)" -lt 300 ] || fail "long_token: a $(wc -c <err.txt)-byte message"
+expect_input_error long_method "^decal: --method: '7+\\.\\.\\. \\([0-9]+ bytes\\)" cal --corners $C "${B[@]}" --image-size 640x480 --method "$long" -o a.yaml
+[ "$(wc -c <err.txt)" -lt 1100 ] || fail "long_method: a $(wc -c <err.txt)-byte message"
+expect_input_error image_pixels "^decal: --image-size: '20000x20000' is more than decal's limit of 100 Mpixel" \
+  cal --corners $C "${B[@]}" --image-size 20000x20000 -o a.yaml
 { echo '# filename x y level'; awk 'BEGIN { for (i = 0; i <= 100000; i++) print "i" i, "- - -" }'; } >many.vnl
 expect_input_error many_views "^decal: many.vnl:100002: more than 100000 images in all" cal --corners many.vnl "${B[@]}" --image-size 640x480 -o a.yaml
 
