@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "core/imaging/image_io.h"
+#include "core/imaging/image_check.h"
 
 namespace decal::tool {
 

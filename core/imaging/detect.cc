@@ -192,9 +192,7 @@ Observations detect_images(const std::vector<std::string>& paths, const Board& b
   obs.height = board.height;
   for (const std::string& path : paths) {
     const cv::Mat gray = read_image_gray(path);
-    if (gray.empty())
-      throw InputError(path, 0, "cannot decode image (not a format OpenCV reads, corrupt, or more than " +
-                                    std::to_string(kMaxImagePixels / 1000000) + " Mpixel)");
+    if (gray.empty()) throw InputError(path, 0, "cannot read image");
     if (auto q = detect_chessboard(gray, board)) {
       View v;
       v.name = path;

@@ -3,7 +3,6 @@
 // directory of libdecal_core.so. This keeps OpenCV's imgcodecs -- and the GDAL stack Debian
 // links it with, ~0.08 s CPU per process start -- out of every command that needs no image.
 #pragma once
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,17 +10,9 @@
 
 namespace decal {
 
-// Largest image decal reads (README "Limits"): 100 Mpixel, e.g. 12000x8000; refused before
-// it is decoded.
-constexpr long long kMaxImagePixels = 100000000;
-
-// Throws InputError("PATH: problem") when the file cannot be opened or is not a regular
-// file, and for PNG and JPEG files when the header's size exceeds kMaxImagePixels or the
-// file is truncated (ends before IEND / EOI). Other formats are left to OpenCV.
-void check_image_file(const std::string& path);
-
-// 8-bit grayscale image of the file at `path` (check_image_file first); empty when OpenCV
-// cannot decode it. Throws InputError when the image module itself cannot be loaded.
+// 8-bit grayscale image of the file at `path` (check_image_file first: InputError for a
+// missing, truncated or too large file); empty when OpenCV cannot decode it.
+// Throws InputError when the image module itself cannot be loaded.
 cv::Mat read_image_gray(const std::string& path);
 
 // PNG bytes of an 8-bit 1- or 3-channel image. Throws InputError naming `what` when the
