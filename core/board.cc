@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/bounded_line.h"
 #include "core/error.h"
 
 namespace decal {
@@ -98,9 +99,10 @@ Board read_object_points(const std::string& path, int width, int height, const s
   b.height = height;
   b.unit = unit;
   std::string line;
+  std::vector<char> buf;
   long lineno = 0;
   std::vector<long> point_line;  // line of each point, for messages
-  while (std::getline(in, line)) {
+  while (read_bounded_line(in, buf, line, kMaxLineBytes, path, lineno + 1)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 byte-order mark

@@ -70,6 +70,8 @@ TEST_CASE("object-points files: malformed lines give FILE:LINE", "[objpoints]") 
     CHECK(msg.rfind(path + ":" + std::to_string(c.line) + ": ", 0) == 0);
     CHECK(msg.find(c.message) != std::string::npos);
   }
+  const std::string long_line = write_tmp("# X Y\n0 0\n1 " + std::string(10000, '0') + "\n0 1\n1 1\n");
+  CHECK_THROWS_WITH(read_object_points(long_line, 2, 2, "mm"), long_line + ":3: line longer than 8192 bytes (decal's limit)");
   CHECK_THROWS_AS(read_object_points("/nonexistent/points.txt", 2, 2, "mm"), InputError);
   CHECK_THROWS_AS(read_object_points(write_tmp(kGood), 2, 2, "furlong"), InputError);
 }
