@@ -22,8 +22,7 @@ const char* kUsage =
     "front), then the square between the first four corners is black (decides 180 degrees\n"
     "when W+H is odd), then the row direction closest to the image's +x axis.\n"
     "An image without the board gets a 'FILE - - -' row and a warning; an image that\n"
-    "cannot be read (missing, truncated, not decodable, more than 100 Mpixel) or is given\n"
-    "twice is an error (exit 2). --quiet drops the warnings.\n";
+    "cannot be read is an error (exit 2). --quiet drops the warnings.\n";
 
 int run(const std::vector<std::string>& argv) {
   auto spec = board_flag_specs();

@@ -245,8 +245,13 @@ TEST_CASE("views the pipeline cannot use are refused with their line", "[corners
 TEST_CASE("limits: long lines and too many images are refused before they are held", "[corners]") {
   const std::string long_line = "A " + std::string(kMaxLineBytes, '1') + " 2 0\n";
   CHECK_THROWS_WITH(parse(kLegend + block("A") + long_line), Catch::StartsWith("bad.vnl:8: line longer than 8192 bytes"));
-  CHECK(parse(kLegend + "Z" + std::string(kMaxLineBytes - 8, 'z') + " - - -\n" + good_file().substr(kLegend.size()))
-            .views.size() == 3);  // a line of exactly the limit is fine
+  const auto skip_line = [](size_t bytes) { return "Z" + std::string(bytes - 7, 'z') + " - - -"; };
+  REQUIRE(skip_line(kMaxLineBytes).size() == kMaxLineBytes);
+  CHECK(parse(kLegend + skip_line(kMaxLineBytes) + "\n" + good_file().substr(kLegend.size())).views.size() == 3);
+  CHECK(parse(kLegend + skip_line(kMaxLineBytes - 1) + "\r\n" + good_file().substr(kLegend.size())).views.size() == 3);  // the CR counts
+  CHECK_THROWS_WITH(parse(kLegend + skip_line(kMaxLineBytes + 1) + "\n" + good_file().substr(kLegend.size())),
+                    Catch::StartsWith("bad.vnl:2: line longer than"));
+  CHECK(parse(good_file() + skip_line(kMaxLineBytes)).skipped.size() == 1);  // the last line, without '\n'
   std::string many = kLegend;
   for (long i = 0; i <= kMaxViews; ++i) many += "i" + std::to_string(i) + " - - -\n";
   CHECK_THROWS_WITH(parse(many), "bad.vnl:" + std::to_string(kMaxViews + 2) + ": more than 100000 images in all (decal's limit)");
