@@ -9,7 +9,7 @@ namespace decal {
 struct View {
   std::string name;                 // image file name as in corners.vnl
   std::vector<cv::Point2d> points;  // board order; undefined where weight == 0
-  std::vector<double> weights;      // 0 = missing; else 0.5^level (level '-' -> 1)
+  std::vector<double> weights;      // 0 = missing (level '-' or negative); else 0.5^level
 
   bool present(int i) const { return weights[i] > 0.0; }
   int count_present() const {
