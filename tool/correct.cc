@@ -8,6 +8,7 @@
 #include "core/correction/paper.h"
 #include "core/correction/projective.h"
 #include "core/io/corners_io.h"
+#include "core/pinhole/board_match.h"
 #include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "tool/args.h"
@@ -64,6 +65,7 @@ int run(const std::vector<std::string>& argv) {
   read_opt.min_corners_per_view = kMinCornersProjective;
   const std::string corners_file = a.get("corners");
   const Observations obs = read_corners_vnl(corners_file, board.width, board.height, read_opt);
+  refuse_board_mismatch(board, obs);
 
   CorrectReport report;
   report.correction = correction;

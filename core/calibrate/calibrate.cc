@@ -15,6 +15,7 @@
 #include "core/calibrate/opencv_fit.h"
 #include "core/calibrate/outliers.h"
 #include "core/solve/refine_lm.h"
+#include "core/pinhole/board_match.h"
 #include "core/pinhole/zhang.h"
 
 namespace decal {
@@ -70,44 +71,6 @@ void refuse_undetermined(const Calibration& cal, cv::Size image_size) {
                 cal.K(1, 1), s[1], cal.K(0, 2), s[2], cal.K(1, 2), s[3]);
   throw NumericalError(std::string("the views do not determine the camera (") + buf +
                        "): too few distinct board orientations, or boards too small in the image");
-}
-
-// Corners that do not belong to this board (wrong --board, wrong --object-points, corners
-// not in board order) make every later step fail with a message about the solver. Cheap
-// check first: a homography board -> image fits any view of a planar board up to the lens
-// distortion. Its RMS residual relative to the corners' RMS extent (measured): 0.007-0.034
-// on the bundled samples, 0.13 for the widest lens the simulator can image (stereographic
-// f = 150 px on 640x480); 0.47-0.53 for 11x8 corners read as 22x4, 8x11 or 44x2, ~1 for
-// shuffled corners.
-void refuse_board_mismatch(const Board& board, const Observations& obs) {
-  constexpr double kMaxRelativeResidual = 0.25;
-  for (const View& v : obs.views) {
-    std::vector<cv::Point2d> p, q;
-    for (int i = 0; i < board.size(); ++i)
-      if (v.present(i)) {
-        p.emplace_back(board.points[i].x, board.points[i].y);
-        q.push_back(v.points[i]);
-      }
-    if (p.size() < 4) continue;
-    const cv::Mat H = cv::findHomography(p, q, 0);
-    cv::Point2d mean(0, 0);
-    for (const auto& x : q) mean += x * (1.0 / q.size());
-    double extent = 0, residual = 0;
-    std::vector<cv::Point2d> mapped;
-    if (!H.empty()) cv::perspectiveTransform(p, mapped, H);
-    for (size_t k = 0; k < q.size(); ++k) {
-      extent += (q[k] - mean).dot(q[k] - mean);
-      residual += mapped.empty() ? (q[k] - mean).dot(q[k] - mean) : (q[k] - mapped[k]).dot(q[k] - mapped[k]);
-    }
-    const double ratio = std::sqrt(residual / std::max(extent, 1e-300));
-    if (ratio > kMaxRelativeResidual) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.0f %%", 100 * ratio);
-      throw InputError("image '" + v.name + "': the corners do not match the " + std::to_string(board.width) + "x" +
-                       std::to_string(board.height) + " board (a homography leaves " + buf +
-                       " of their extent; wrong --board or --object-points, or corners not in board order?)");
-    }
-  }
 }
 
 }  // namespace

@@ -72,6 +72,8 @@ expect_input_error board_22x4 "the corners do not match the 22x4 board" \
   cal --corners $C --board 22x4 --spacing 20mm --image-size 640x480 -o a.yaml
 expect_input_error board_8x11 "the corners do not match the 8x11 board" \
   cal --corners $C --board 8x11 --spacing 20mm --image-size 640x480 -o a.yaml
+expect_input_error correct_22x4 "the corners do not match the 22x4 board" \
+  "$DECAL" correct --corners $C --board 22x4 --spacing 20mm --image-size 640x480 -o c.vnl
 awk 'BEGIN { srand(3) } !/^#/ { print rand(), $0; next } { print "0", $0 }' $C | sort -s -k2,2 -k1,1n | cut -d' ' -f2- >shuffled.vnl
 expect_input_error shuffled "the corners do not match the 11x8 board" \
   cal --corners shuffled.vnl "${B[@]}" --image-size 640x480 -o a.yaml
