@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/bounded_line.h"
 #include "core/error.h"
 
 namespace decal {
@@ -62,9 +63,9 @@ std::pair<int, int> parse_board_size(const std::string& text, const std::string&
   if (x == std::string::npos || !parse_number(text.substr(0, x), &w) ||
       !parse_number(text.substr(x + 1), &h) || w != std::floor(w) || h != std::floor(h) ||
       text.find_first_not_of("0123456789x") != std::string::npos)
-    throw InputError(flag + ": '" + text + "' is not of the form WxH (corners per row x rows)");
+    throw InputError(flag + ": " + quote_input(text) + " is not of the form WxH (corners per row x rows)");
   if (w < 2 || h < 2 || w > 10000 || h > 10000 || w * h > 1e6)
-    throw InputError(flag + ": '" + text + "' must have 2..10000 corners per side");
+    throw InputError(flag + ": " + quote_input(text) + " must have 2..10000 corners per side");
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
@@ -82,11 +83,11 @@ std::pair<double, std::string> parse_length(const std::string& text, const std::
     if (text.size() > u.size() && text.compare(text.size() - u.size(), u.size(), u) == 0) {
       double v = 0;
       if (!parse_number(text.substr(0, text.size() - u.size()), &v) || !(v > 0))
-        throw InputError(flag + ": '" + text + "' is not a positive length");
+        throw InputError(flag + ": " + quote_input(text) + " is not a positive length");
       return {v, u};
     }
   }
-  throw InputError(flag + ": '" + text + "' needs a unit suffix mm, cm, m or in (e.g. 19.8mm)");
+  throw InputError(flag + ": " + quote_input(text) + " needs a unit suffix mm, cm, m or in (e.g. 19.8mm)");
 }
 
 Board read_object_points(const std::string& path, int width, int height, const std::string& unit) {
@@ -98,11 +99,13 @@ Board read_object_points(const std::string& path, int width, int height, const s
   b.height = height;
   b.unit = unit;
   std::string line;
+  std::vector<char> buf;
   long lineno = 0;
   std::vector<long> point_line;  // line of each point, for messages
-  while (std::getline(in, line)) {
+  while (read_bounded_line(in, buf, line, kMaxLineBytes, path, lineno + 1)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 byte-order mark
     const auto first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
     std::istringstream ss(line);
@@ -113,7 +116,7 @@ Board read_object_points(const std::string& path, int width, int height, const s
     double v[3] = {0, 0, 0};
     for (size_t k = 0; k < tok.size(); ++k)
       if (!parse_number(tok[k], &v[k]))
-        throw InputError(path, lineno, "'" + tok[k] + "' is not a finite number");
+        throw InputError(path, lineno, quote_input(tok[k]) + " is not a finite number");
     if (tok.size() == 3 && v[2] != 0.0) throw InputError(path, lineno, "Z must be 0 (planar board)");
     if (static_cast<int>(b.points.size()) >= width * height)
       throw InputError(path, lineno, "more than " + std::to_string(width * height) + " points for a " +

@@ -50,6 +50,10 @@ const char* kUsage =
     "  --board-warp: also estimates the board's bow in the final least squares (mrcal's\n"
     "      calobject_warp: z = kx (1 - xn^2) + ky (1 - yn^2) across the corners), written as\n"
     "      board_warp; for large or foam boards, which are never quite flat.\n"
+    "--spacing LEN: with a unit (25mm), or a bare number in the unit of --units.\n"
+    "Corner files are checked against the board and --image-size: a corner off the imager, an\n"
+    "image in two files, the same file twice, a view of fewer than 8 corners (4 for zhang) or\n"
+    "one whose corners do not fit the board are errors (exit 2). Level '-' = ignored (mrcal).\n"
     "Corners far beyond the robust noise level (5 sigma) are rejected and the fit repeated.\n"
     "--test-corners FILE: held-out views; each pose by PnP with the intrinsics fixed, the RMS\n"
     "      goes to test_reprojection_error.\n"
@@ -62,22 +66,13 @@ const char* kUsage =
     "Prints a summary on stdout unless --quiet. Exit 2 on bad input, 3 on a numerical failure\n"
     "(e.g. degenerate views, named in the message).\n";
 
-Observations read_all_corners(const std::vector<std::string>& files, const Board& board, bool quiet) {
-  Observations all;
-  all.width = board.width;
-  all.height = board.height;
+// Corners checked against the imager; the decoupled method's correction needs 8 per view.
+CornersReadOptions corner_checks(cv::Size image_size, const std::string& method, bool quiet) {
   CornersReadOptions opt;
   opt.warn_skipped = !quiet;
-  opt.min_views = files.size() > 1 ? 1 : 3;  // the total is checked below
-  for (const auto& f : files) {
-    Observations o = read_corners_vnl(f, board.width, board.height, opt);
-    for (auto& v : o.views) all.views.push_back(std::move(v));
-    for (auto& s : o.skipped) all.skipped.push_back(std::move(s));
-  }
-  if (all.views.size() < 3)
-    throw InputError(files.front() + ": " + std::to_string(all.views.size()) +
-                     " images with detections; calibration needs at least 3");
-  return all;
+  opt.image_size = image_size;
+  if (method == "decoupled") opt.min_corners_per_view = kMinCornersProjective;
+  return opt;
 }
 
 // Detections from --images: at least 3 views, as read_all_corners demands of corner files.
@@ -148,14 +143,15 @@ int run(const std::vector<std::string>& argv) {
                        std::to_string(images->size.width) + "x" + std::to_string(images->size.height));
   }
   const cv::Size image_size = images ? images->size : *given_size;
-  const Observations obs = images ? enough_views(images->observations) : read_all_corners(a.all("corners"), board, quiet);
+  const Observations obs =
+      images ? enough_views(images->observations)
+             : read_corners_files(a.all("corners"), board.width, board.height, corner_checks(image_size, opt.method, quiet));
   Calibration cal = calibrate(board, obs, image_size, opt);
   if (!quiet)
     for (const auto& warning : cal.warnings) std::fprintf(stderr, "decal: warning: %s\n", warning.c_str());
   if (a.has("test-corners")) {
-    CornersReadOptions topt;
+    CornersReadOptions topt = corner_checks(image_size, "", quiet);
     topt.min_views = 1;
-    topt.warn_skipped = !quiet;
     const Observations test = read_corners_vnl(a.get("test-corners"), board.width, board.height, topt);
     cal.test_rms = test_reprojection_rms(cal, board, test);
   }

@@ -8,6 +8,7 @@
 #include "core/correction/paper.h"
 #include "core/correction/projective.h"
 #include "core/io/corners_io.h"
+#include "core/pinhole/board_match.h"
 #include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "tool/args.h"
@@ -60,8 +61,11 @@ int run(const std::vector<std::string>& argv) {
   const bool quiet = a.has("quiet");
   CornersReadOptions read_opt;
   read_opt.warn_skipped = !quiet;
+  read_opt.image_size = size;
+  read_opt.min_corners_per_view = kMinCornersProjective;
   const std::string corners_file = a.get("corners");
   const Observations obs = read_corners_vnl(corners_file, board.width, board.height, read_opt);
+  refuse_board_mismatch(board, obs);
 
   CorrectReport report;
   report.correction = correction;

@@ -3,6 +3,7 @@
 
 #include "core/io/corners_io.h"
 #include "core/imaging/detect.h"
+#include "core/imaging/image_check.h"
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/command.h"
@@ -36,6 +37,10 @@ int run(const std::vector<std::string>& argv) {
   const bool given = a.has("spacing") || a.has("object-points") || a.has("units");
   const Board board = given ? board_from_args(a) : make_uniform_board(w, h, 1.0, "mm");
   if (a.positionals().empty()) throw InputError("decal detect: no IMAGE given (see 'decal help detect')");
+  if (static_cast<long>(a.positionals().size()) > kMaxViews)
+    throw InputError("decal detect: " + std::to_string(a.positionals().size()) + " images, more than decal's limit of " +
+                     std::to_string(kMaxViews));
+  check_distinct_images(a.positionals());  // before any detection: a repeated image gives a corners.vnl readers refuse
   const Observations obs = detect_images(a.positionals(), board, a.has("quiet"));
   write_corners_vnl(a.get("o"), obs,
                     "decal " DECAL_VERSION " detect: " + std::to_string(board.width) + "x" +

@@ -18,6 +18,7 @@
 #include "core/calibrate/outliers.h"
 #include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
+#include "core/pinhole/board_match.h"
 #include "core/pinhole/zhang.h"
 
 namespace decal {
@@ -87,6 +88,7 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
     solve = [&](const Observations& o) { return calibrate_zhang(board, o, image_size, model, options.board_warp); };
   else
     solve = [&](const Observations& o) { return calibrate_decoupled(board, o, image_size, options); };
+  refuse_board_mismatch(board, obs);
   Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
   refuse_undetermined(cal, image_size);
   refuse_unfollowed(cal, board, obs);

@@ -1,8 +1,10 @@
 #include "core/imaging/image_io.h"
 
+#include <cstdlib>
 #include <mutex>
 
 #include "core/error.h"
+#include "core/imaging/image_check.h"
 #include "core/plugin.h"
 
 namespace decal {
@@ -26,6 +28,9 @@ const Module& module() {
   static Module m;
   static std::once_flag once;
   std::call_once(once, [] {
+    // OpenCV's own pixel limit, read when imgcodecs is loaded (by this dlopen): formats
+    // that check_image_file does not parse are refused by OpenCV before it allocates.
+    setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(kMaxImagePixels).c_str(), 1);
     const std::string file = "libdecal_imageio.so";
     void* h = open_decal_module(file, m.error);
     if (!h) return;
@@ -40,6 +45,7 @@ const Module& module() {
 }  // namespace
 
 cv::Mat read_image_gray(const std::string& path) {
+  check_image_file(path);
   const Module& m = module();
   if (!m.error.empty()) throw InputError(path, 0, m.error);
   cv::Mat out;

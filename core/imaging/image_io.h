@@ -10,7 +10,8 @@
 
 namespace decal {
 
-// 8-bit grayscale image of the file at `path`; empty when it cannot be read or decoded.
+// 8-bit grayscale image of the file at `path` (check_image_file first: InputError for a
+// missing, truncated or too large file); empty when OpenCV cannot decode it.
 // Throws InputError when the image module itself cannot be loaded.
 cv::Mat read_image_gray(const std::string& path);
 

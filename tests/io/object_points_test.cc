@@ -26,7 +26,9 @@ const std::string kGood = "# X Y\n0 0\n1 0\n0 1\n1 1\n";
 
 TEST_CASE("object-points files: a good file and its variants", "[objpoints]") {
   for (const std::string& text : {kGood, std::string("# X Y Z\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n"),
-                                  std::string("# X Y\r\n0 0\r\n1 0\r\n\r\n0 1\r\n1 1\r\n")}) {
+                                  std::string("# X Y\r\n0 0\r\n1 0\r\n\r\n0 1\r\n1 1\r\n"),
+                                  "\xEF\xBB\xBF" + kGood,                      // UTF-8 BOM before a comment
+                                  std::string("\xEF\xBB\xBF") + "0 0\n1 0\n0 1\n1 1\n"}) {  // and before a point
     const std::string path = write_tmp(text);
     const Board b = read_object_points(path, 2, 2, "cm");
     std::remove(path.c_str());
@@ -68,6 +70,8 @@ TEST_CASE("object-points files: malformed lines give FILE:LINE", "[objpoints]") 
     CHECK(msg.rfind(path + ":" + std::to_string(c.line) + ": ", 0) == 0);
     CHECK(msg.find(c.message) != std::string::npos);
   }
+  const std::string long_line = write_tmp("# X Y\n0 0\n1 " + std::string(10000, '0') + "\n0 1\n1 1\n");
+  CHECK_THROWS_WITH(read_object_points(long_line, 2, 2, "mm"), long_line + ":3: line longer than 8192 bytes (decal's limit)");
   CHECK_THROWS_AS(read_object_points("/nonexistent/points.txt", 2, 2, "mm"), InputError);
   CHECK_THROWS_AS(read_object_points(write_tmp(kGood), 2, 2, "furlong"), InputError);
 }
