@@ -10,6 +10,7 @@
 #include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "core/imaging/image_io.h"
+#include "core/imaging/plot_frame.h"
 #include "core/calibrate/outliers.h"
 
 namespace decal {
@@ -30,22 +31,44 @@ std::string fmt(const char* f, double v) {
 
 // Maps a region of pixel coordinates onto a canvas kPlotWidth wide, below a title band.
 struct Canvas {
-  cv::Mat img;         // the whole PNG: title band + plot area
-  cv::Mat area;        // the plot area (a view into img below the title band); drawing clips to it
+  cv::Mat img;         // the whole PNG: title band + plot area (+ axes and legend)
+  cv::Mat area;        // the plot area (a view into img); drawing clips to it
+  cv::Rect area_rect;  // where the plot area lies in img
   cv::Point2d origin;  // pixel coordinates of the plot area's top-left corner
   double scale = 1;    // canvas px per pixel
 
+  // The plot area spans the whole width below a one-line title (ellipsized to fit).
   Canvas(const cv::Rect2d& region, const std::string& title) {
     scale = kPlotWidth / region.width;
     origin = region.tl();
     const int h = static_cast<int>(std::ceil(region.height * scale));
     img = cv::Mat(h + kTitleBand, kPlotWidth, CV_8UC3, kWhite);
-    area = img(cv::Rect(0, kTitleBand, kPlotWidth, h));
-    cv::putText(img, title, cv::Point(10, 27), kFont, 0.6, kBlack, 1, cv::LINE_AA);
+    area_rect = cv::Rect(0, kTitleBand, kPlotWidth, h);
+    area = img(area_rect);
+    cv::putText(img, ellipsize(title, 0.6, kPlotWidth - 20), cv::Point(10, 27), kFont, 0.6, kBlack, 1, cv::LINE_AA);
   }
-  // Pixel (0,0)-centre convention: pixel p covers [p-0.5, p+0.5].
+  // With pixel axes: the title wrapped over as many lines as it needs (up to 3), the plot
+  // area right of the y tick labels and `right` px short of the right edge, the x ticks
+  // below it and then `legend_height` px for a legend (draw_legend at legend_origin()).
+  Canvas(const cv::Rect2d& region, const std::string& title, int right, int legend_height) {
+    const int w = area_width(right);
+    scale = w / region.width;
+    origin = region.tl();
+    const std::vector<std::string> lines = wrap_text(title, kTitleFontScale, kPlotWidth - 20);
+    const int top = title_band_height(static_cast<int>(lines.size()));
+    const int h = static_cast<int>(std::ceil(region.height * scale));
+    img = cv::Mat(top + h + kAxisBottom + legend_height + 10, kPlotWidth, CV_8UC3, kWhite);
+    area_rect = cv::Rect(kAxisLeft, top, w, h);
+    area = img(area_rect);
+    draw_title(img, lines);
+    draw_pixel_axes(img, area_rect, origin.x, origin.x + w / scale, origin.y, origin.y + h / scale);
+  }
+  static int area_width(int right) { return kPlotWidth - kAxisLeft - right; }
+  cv::Point legend_origin() const { return {10, area_rect.y + area_rect.height + kAxisBottom + 4}; }
+  int legend_width() const { return kPlotWidth - 20; }
+  // Pixel (0,0)-centre convention: pixel p covers [p-0.5, p+0.5]; region.tl() is an edge.
   cv::Point2d map(const cv::Point2d& q) const {
-    return {(q.x - origin.x + 0.5) * scale, (q.y - origin.y + 0.5) * scale};
+    return {(q.x - origin.x) * scale, (q.y - origin.y) * scale};
   }
   cv::Point fixed(const cv::Point2d& c) const {  // for cv:: drawing with kShift
     return {static_cast<int>(std::lround(c.x * (1 << kShift))), static_cast<int>(std::lround(c.y * (1 << kShift)))};
@@ -82,6 +105,53 @@ double round_down_125(double x) {
   return p;
 }
 
+// The legend of the view colours: one swatch + image name per view in columns, or, when
+// that would take more than kMaxViewRows rows, the colour strip in file order with the
+// first and last names. Draws when `img` is not null; returns the height used.
+constexpr int kMaxViewRows = 6;
+int view_legend(cv::Mat* img, cv::Point origin, int max_width, const Observations& obs) {
+  const size_t n = obs.views.size();
+  if (n == 0) return 0;
+  const std::string head = "views (" + std::to_string(n) + "):";
+  const int head_w = text_width(head, kLabelFontScale) + 12;
+  int name_w = 0;
+  for (const View& v : obs.views) name_w = std::max(name_w, text_width(v.name, kLabelFontScale));
+  const int cell = std::clamp(name_w + 18 + 7 + 14, 90, 230);
+  const int cols = std::max(1, (max_width - head_w) / cell);
+  if ((n + cols - 1) / cols <= static_cast<size_t>(kMaxViewRows)) {
+    if (img) cv::putText(*img, head, origin + cv::Point(0, 16), kFont, kLabelFontScale, kBlack, 1, cv::LINE_AA);
+    std::vector<LegendEntry> entries;
+    for (size_t v = 0; v < n; ++v)
+      entries.push_back({LegendEntry::kBox, view_colour(v, n), obs.views[v].name.empty() ? std::to_string(v + 1)
+                                                                                          : obs.views[v].name});
+    return draw_legend(img, origin + cv::Point(head_w, 0), cols * cell, entries, cell);
+  }
+  // compact: a strip of n segments, numbered, the ends named
+  const int strip_w = std::min(600, max_width - head_w);
+  if (img) {
+    cv::putText(*img, head, origin + cv::Point(0, 16), kFont, kLabelFontScale, kBlack, 1, cv::LINE_AA);
+    for (size_t v = 0; v < n; ++v) {
+      const int x0 = origin.x + head_w + static_cast<int>(strip_w * v / n);
+      const int x1 = origin.x + head_w + static_cast<int>(strip_w * (v + 1) / n);
+      cv::rectangle(*img, cv::Rect(x0, origin.y + 4, std::max(1, x1 - x0), 14), view_colour(v, n), cv::FILLED);
+    }
+    cv::rectangle(*img, cv::Rect(origin.x + head_w, origin.y + 4, strip_w, 14), kBlack, 1);
+    const int text_x = origin.x + head_w + strip_w + 12;
+    const std::string ends = "left to right in file order: first " + obs.views.front().name + ", last " +
+                             obs.views.back().name;
+    cv::putText(*img, ellipsize(ends, kLabelFontScale, origin.x + max_width - text_x), cv::Point(text_x, origin.y + 16),
+                kFont, kLabelFontScale, kBlack, 1, cv::LINE_AA);
+    for (size_t k = 0; k <= 4; ++k) {
+      const size_t v = k * (n - 1) / 4;
+      const int x = origin.x + head_w + static_cast<int>(strip_w * (v + 0.5) / n);
+      const std::string s = std::to_string(v + 1);
+      cv::putText(*img, s, cv::Point(x - text_width(s, kTickFontScale) / 2, origin.y + 36), kFont, kTickFontScale,
+                  kBlack, 1, cv::LINE_AA);
+    }
+  }
+  return 2 * kLegendRow;
+}
+
 cv::Mat plot_residuals(const Observations& obs, const Residuals& res,
                        double threshold_px, cv::Size image) {
   std::vector<double> norms;
@@ -102,10 +172,27 @@ cv::Mat plot_residuals(const Observations& obs, const Residuals& res,
   const double p95 = norms.empty() ? 1.0 : std::max(norms[norms.size() * 95 / 100], 1e-12);
   // magnification: the 95th percentile residual is drawn 3% of the canvas width long
   const double canvas_per_px_residual = 0.03 * kPlotWidth / p95;
+  const int right = 16;
+  const double magnification = canvas_per_px_residual / (Canvas::area_width(right) / double(image.width));
+  const double cap = 0.1 * kPlotWidth;  // outliers are drawn at most this long, in their direction
+  // legend: what a vector is, its scale bar (a round number of residual pixels), outliers, views
+  const double bar_px = round_down_125(0.1 * kPlotWidth / canvas_per_px_residual);
+  std::vector<LegendEntry> key = {
+      {LegendEntry::kDot, kBlack, "corner as detected"},
+      {LegendEntry::kLine, kBlack, "residual detected - model from the corner, x" + fmt("%.3g", magnification)},
+      {LegendEntry::kLine, kBlack, fmt("%g px of residual", bar_px), bar_px * canvas_per_px_residual, 2},
+      {LegendEntry::kLine, kMagenta,
+       threshold_px < 1e299 ? "outlier (> " + fmt("%.3g", threshold_px) + " px), at most " + fmt("%.0f", cap) +
+                                  " px long"
+                            : "outlier",
+       24, 2}};
+  const int key_h = draw_legend(nullptr, {0, 0}, kPlotWidth - 20, key);
+  const int views_h = view_legend(nullptr, {0, 0}, kPlotWidth - 20, obs);
   Canvas c(cv::Rect2d(-0.5, -0.5, image.width, image.height),
-           "residuals (x" + fmt("%.3g", canvas_per_px_residual / (kPlotWidth / double(image.width))) +
-               "), RMS " + fmt("%.3f", std::sqrt(sum2 / std::max<size_t>(norms.size(), 1))) + " px over " +
-               std::to_string(norms.size()) + " corners, " + std::to_string(outliers) + " outliers (magenta)");
+           "reprojection residuals (x" + fmt("%.3g", magnification) + "), RMS " +
+               fmt("%.3f", std::sqrt(sum2 / std::max<size_t>(norms.size(), 1))) + " px over " +
+               std::to_string(norms.size()) + " corners, " + std::to_string(outliers) + " outliers (magenta)",
+           right, key_h + views_h);
   c.outline(image);
   for (size_t v = 0; v < res.size(); ++v) {
     const cv::Scalar col = view_colour(v, res.size());
@@ -114,22 +201,15 @@ cv::Mat plot_residuals(const Observations& obs, const Residuals& res,
       const cv::Point2d a = c.map(obs.views[v].points[i]);
       const cv::Point2d e = *res[v][i];
       const bool out = cv::norm(e) > threshold_px;
-      // outliers are drawn at most 10% of the width long, in their direction
-      double len = cv::norm(e) * canvas_per_px_residual;
-      const double cap = 0.1 * kPlotWidth;
+      const double len = cv::norm(e) * canvas_per_px_residual;
       const cv::Point2d d = len > cap ? e * (cap / len * canvas_per_px_residual) : e * canvas_per_px_residual;
       c.line(a, a + d, out ? kMagenta : col, out ? 2 : 1);
       c.dot(a, 1.2, out ? kMagenta : col);
     }
   }
-  // scale bar, bottom left: a round number of residual pixels
-  const double bar_px = round_down_125(0.1 * kPlotWidth / canvas_per_px_residual);
-  const cv::Point2d b0(20, c.area.rows - 20), b1(20 + bar_px * canvas_per_px_residual, c.area.rows - 20);
-  c.line(b0, b1, kBlack, 2);
-  c.line(b0 + cv::Point2d(0, -5), b0 + cv::Point2d(0, 5), kBlack, 2);
-  c.line(b1 + cv::Point2d(0, -5), b1 + cv::Point2d(0, 5), kBlack, 2);
-  cv::putText(c.area, fmt("%g px residual", bar_px), cv::Point(static_cast<int>(b1.x) + 10, c.area.rows - 14), kFont,
-              0.5, kBlack, 1, cv::LINE_AA);
+  const cv::Point lo = c.legend_origin();
+  draw_legend(&c.img, lo, c.legend_width(), key);
+  view_legend(&c.img, lo + cv::Point(0, key_h), c.legend_width(), obs);
   return c.img;
 }
 
@@ -153,11 +233,16 @@ cv::Mat plot_magnitude(const Observations& obs, const Residuals& res, double thr
   for (int k = 0; k < nx * ny; ++k)
     if (n[k]) vmax = std::max(vmax, std::sqrt(sum2[k] / n[k]));
   if (vmax <= 0) vmax = 1;
+  const cv::Scalar kNoData(210, 210, 210);
+  const std::vector<LegendEntry> key = {
+      {LegendEntry::kBox, kNoData, "no data: no inlier corner in the cell"},
+      {LegendEntry::kText, kBlack, "cells of " + fmt("%.1f", cell) + " x " + fmt("%.1f", cell) +
+                                       " px; colour: RMS of the inliers' |residual| in the cell"}};
+  const int right = 130;  // the colour bar and its labels
   Canvas c(cv::Rect2d(-0.5, -0.5, image.width, image.height),
-           "RMS residual per cell (" + std::to_string(nx) + "x" + std::to_string(ny) + " cells), max " +
-               fmt("%.3f", vmax) + " px");
-  // leave room on the right for the colour bar: the imager is drawn 90% wide
-  const double shrink = 0.88;
+           "RMS reprojection residual per cell (" + std::to_string(nx) + "x" + std::to_string(ny) + " cells), max " +
+               fmt("%.3f", vmax) + " px",
+           right, draw_legend(nullptr, {0, 0}, kPlotWidth - 20, key));
   cv::Mat lut(1, 256, CV_8UC1);
   for (int k = 0; k < 256; ++k) lut.at<uchar>(k) = static_cast<uchar>(k);
   cv::Mat colours;
@@ -167,22 +252,28 @@ cv::Mat plot_magnitude(const Observations& obs, const Residuals& res, double thr
     const auto b = colours.at<cv::Vec3b>(0, k);
     return cv::Scalar(b[0], b[1], b[2]);
   };
-  const double cw = cell * c.scale * shrink;
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
       const int k = y * nx + x;
-      const cv::Point p0(static_cast<int>(std::lround(x * cw)), static_cast<int>(std::lround(y * cw)) + kTitleBand);
-      const cv::Point p1(static_cast<int>(std::lround((x + 1) * cw)) - 1,
-                         std::min(static_cast<int>(std::lround((y + 1) * cw)) - 1 + kTitleBand, c.img.rows - 1));
-      cv::rectangle(c.img, p0, p1, n[k] ? colour_of(std::sqrt(sum2[k] / n[k])) : cv::Scalar(210, 210, 210), cv::FILLED);
+      const cv::Point2d a = c.map({x * cell - 0.5, y * cell - 0.5}), b = c.map({(x + 1) * cell - 0.5, (y + 1) * cell - 0.5});
+      const cv::Point p0(static_cast<int>(std::lround(a.x)), static_cast<int>(std::lround(a.y)));
+      const cv::Point p1(static_cast<int>(std::lround(b.x)) - 1, static_cast<int>(std::lround(b.y)) - 1);
+      cv::rectangle(c.area, p0, p1, n[k] ? colour_of(std::sqrt(sum2[k] / n[k])) : kNoData, cv::FILLED);
     }
-  // colour bar
-  const int bx = static_cast<int>(kPlotWidth * 0.92), bw = 24;
-  const int by0 = kTitleBand + 10, by1 = c.img.rows - 20;
+  // colour bar right of the plot area, 0 at the bottom, with ticks
+  const int bx = c.area_rect.x + c.area_rect.width + 24, bw = 24;
+  const int by0 = c.area_rect.y + 20, by1 = c.area_rect.y + c.area_rect.height - 1;
   for (int y = by0; y <= by1; ++y)
     cv::line(c.img, cv::Point(bx, y), cv::Point(bx + bw, y), colour_of(vmax * (by1 - y) / double(by1 - by0)));
-  cv::putText(c.img, fmt("%.3g px", vmax), cv::Point(bx + bw + 4, by0 + 10), kFont, 0.45, kBlack, 1, cv::LINE_AA);
-  cv::putText(c.img, "0", cv::Point(bx + bw + 4, by1), kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  cv::rectangle(c.img, cv::Rect(bx, by0, bw + 1, by1 - by0 + 1), kBlack, 1);
+  cv::putText(c.img, "RMS [px]", cv::Point(bx - 8, by0 - 8), kFont, kTickFontScale, kBlack, 1, cv::LINE_AA);
+  const double step = tick_step(vmax, 5);
+  for (double t = 0; t <= vmax * (1 + 1e-9); t += step) {
+    const int y = by1 - static_cast<int>(std::lround((by1 - by0) * t / vmax));
+    cv::line(c.img, cv::Point(bx + bw, y), cv::Point(bx + bw + 5, y), kBlack, 1);
+    cv::putText(c.img, fmt("%g", t), cv::Point(bx + bw + 8, y + 5), kFont, kTickFontScale, kBlack, 1, cv::LINE_AA);
+  }
+  draw_legend(&c.img, c.legend_origin(), c.legend_width(), key);
   return c.img;
 }
 
@@ -243,10 +334,31 @@ cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Siz
   const double margin = 0.03 * std::max(region.width, region.height);
   region = cv::Rect2d(region.x - margin, region.y - margin, region.width + 2 * margin, region.height + 2 * margin);
   const bool paper = cal.correction && cal.correction->kind == "paper" && cal.correction->cai_radius_px > 0;
-  Canvas c(region, "distortion (" + std::string(cal.distortion ? cal.distortion->name() : "none") + "): " +
-                       view_name + " detected (blue) -> corrected (red), grid field grey" +
-                       (paper ? ", CAI green" : "") +
-                       (off_canvas ? ", " + std::to_string(off_canvas) + " off the plot" : ""));
+  const int right = 16;
+  const double scale = Canvas::area_width(right) / region.width;  // as the Canvas will compute it
+  const double ref_px = distortion_reference_px(scale);
+  const std::string shown = ellipsize(view_name, kLabelFontScale, 360);
+  std::vector<LegendEntry> key = {
+      {LegendEntry::kArrow, kGrey,
+       "arrow of " + fmt("%.0f", ref_px * scale) + " px = " + fmt("%g", ref_px) + " px of distortion (to the axes' scale)",
+       ref_px * scale},
+      {LegendEntry::kText, kBlack,
+       "grey: from a pixel of a " + std::to_string(kGx) + " x " + std::to_string(kGy) +
+           " grid to where a pin-hole camera (same K) sees its ray"},
+      {LegendEntry::kDot, kBlue, "corner of " + shown + " as detected"},
+      {LegendEntry::kDot, kRed, "the same corner corrected (pin-hole)"},
+      {LegendEntry::kLine, kBlack, "detected -> corrected"},
+      {LegendEntry::kOutline, kBlack, "the image, " + std::to_string(image.width) + " x " + std::to_string(image.height)}};
+  if (paper)
+    key.push_back({LegendEntry::kLine, kGreen, "CAI circle, r = " + fmt("%.0f", cal.correction->cai_radius_px) + " px",
+                   24, 2});
+  if (off_canvas)
+    key.push_back({LegendEntry::kText, kBlack,
+                   std::to_string(off_canvas) + " points left out (corrected farther than one image size)"});
+  Canvas c(region,
+           "distortion (" + std::string(cal.distortion ? cal.distortion->name() : "none") +
+               "): the field over the image and the corners of " + view_name,
+           right, draw_legend(nullptr, {0, 0}, kPlotWidth - 20, key));
   c.outline(image);
   for (const auto& [qd, qo] : grid) {
     c.line(c.map(qd), c.map(qo), kGrey, 1);
@@ -260,10 +372,13 @@ cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Siz
     cv::circle(c.area, c.fixed(m), static_cast<int>(std::lround(cal.correction->cai_radius_px * c.scale * (1 << kShift))),
                kGreen, 2, cv::LINE_AA, kShift);
   }
+  draw_legend(&c.img, c.legend_origin(), c.legend_width(), key);
   return c.img;
 }
 
 }  // namespace
+
+double distortion_reference_px(double canvas_per_px) { return round_down_125(150.0 / canvas_per_px); }
 
 std::vector<std::string> write_plots(const std::string& dir, const Calibration& cal, const Board& board,
                                      const Observations& obs) {
