@@ -364,8 +364,10 @@ TEST_CASE("heat map shows the difference where it is", "[validate]") {
   cv::Mat lut_in(1, 256, CV_8UC1), lut;
   for (int i = 0; i < 256; ++i) lut_in.at<uchar>(0, i) = static_cast<uchar>(i);
   cv::applyColorMap(lut_in, lut, cv::COLORMAP_TURBO);
-  // The imager is drawn at scale 1 from (12, 44) (margin, title band).
-  auto at = [&](int x, int y) { return img.at<cv::Vec3b>(44 + y, 12 + x); };
+  // The imager is drawn at scale 1 from the heat map area's corner.
+  const cv::Rect area = diff_heatmap_area(d, o);
+  CHECK(area.size() == cv::Size(640, 480));
+  auto at = [&](int x, int y) { return img.at<cv::Vec3b>(area.y + y, area.x + x); };
   // The colour-map index whose colour is nearest to a pixel's.
   auto index_of = [&](cv::Vec3b c) {
     int best = 0;
@@ -381,7 +383,7 @@ TEST_CASE("heat map shows the difference where it is", "[validate]") {
   // (20, 20): 0.01 * |(20,20) - (319.5,239.5)| = 3.71 px -> index 237 of 255.
   CHECK(std::abs(index_of(at(20, 20)) - 237) <= 3);
   // The colour bar's top is the saturated colour.
-  CHECK(index_of(img.at<cv::Vec3b>(44 + 1, 12 + 640 + 20 + 12)) >= 250);
+  CHECK(index_of(img.at<cv::Vec3b>(area.y + 1, area.x + 640 + 20 + 12)) >= 250);
   CHECK(nice_ceiling(1.78) == 2.0);
   CHECK(nice_ceiling(0.13) == Approx(0.2));
   CHECK(nice_ceiling(6.8) == 10.0);
