@@ -127,7 +127,7 @@ int view_legend(cv::Mat* img, cv::Point origin, int max_width, const Observation
     return draw_legend(img, origin + cv::Point(head_w, 0), cols * cell, entries, cell);
   }
   // compact: a strip of n segments, numbered, the ends named
-  const int strip_w = std::min(600, max_width - head_w);
+  const int strip_w = std::min(480, max_width - head_w);
   if (img) {
     cv::putText(*img, head, origin + cv::Point(0, 16), kFont, kLabelFontScale, kBlack, 1, cv::LINE_AA);
     for (size_t v = 0; v < n; ++v) {
@@ -137,10 +137,12 @@ int view_legend(cv::Mat* img, cv::Point origin, int max_width, const Observation
     }
     cv::rectangle(*img, cv::Rect(origin.x + head_w, origin.y + 4, strip_w, 14), kBlack, 1);
     const int text_x = origin.x + head_w + strip_w + 12;
-    const std::string ends = "left to right in file order: first " + obs.views.front().name + ", last " +
-                             obs.views.back().name;
-    cv::putText(*img, ellipsize(ends, kLabelFontScale, origin.x + max_width - text_x), cv::Point(text_x, origin.y + 16),
-                kFont, kLabelFontScale, kBlack, 1, cv::LINE_AA);
+    // "in file order: 1 = first name, n = last name", each name shortened to half the room
+    const std::string a = "in file order: 1 = ", b = ", " + std::to_string(n) + " = ";
+    const int room = (origin.x + max_width - text_x - text_width(a + b, kLabelFontScale)) / 2;
+    const std::string ends = a + ellipsize(obs.views.front().name, kLabelFontScale, room) + b +
+                             ellipsize(obs.views.back().name, kLabelFontScale, room);
+    cv::putText(*img, ends, cv::Point(text_x, origin.y + 16), kFont, kLabelFontScale, kBlack, 1, cv::LINE_AA);
     for (size_t k = 0; k <= 4; ++k) {
       const size_t v = k * (n - 1) / 4;
       const int x = origin.x + head_w + static_cast<int>(strip_w * (v + 0.5) / n);
@@ -182,7 +184,7 @@ cv::Mat plot_residuals(const Observations& obs, const Residuals& res,
       {LegendEntry::kLine, kBlack, "residual detected - model from the corner, x" + fmt("%.3g", magnification)},
       {LegendEntry::kLine, kBlack, fmt("%g px of residual", bar_px), bar_px * canvas_per_px_residual, 2},
       {LegendEntry::kLine, kMagenta,
-       threshold_px < 1e299 ? "outlier (> " + fmt("%.3g", threshold_px) + " px), at most " + fmt("%.0f", cap) +
+       threshold_px < 1e299 ? "outlier (> " + fmt("%.3g", threshold_px) + " px), drawn at most " + fmt("%.0f", cap) +
                                   " px long"
                             : "outlier",
        24, 2}};
