@@ -1,6 +1,7 @@
 // decal calibrate: corner files + board -> calibration YAML (DESIGN.md "Command line"),
-// optionally the mrcal .cameramodel, a JSON report and diagnostic plots. Every output is
-// written atomically before the --max-rms gate is judged (exit 1 after writing).
+// optionally the mrcal .cameramodel, a JSON report and diagnostic plots. The outputs are
+// checked before the fit and written all or none (core/io/atomic_file.h) before the
+// --max-rms gate is judged (exit 1 after writing).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -125,6 +126,15 @@ int run(const std::vector<std::string>& argv) {
     if (!(*max_rms > 0)) throw InputError("--max-rms: must be positive");
   }
 
+  OutputTransaction outputs;  // every output checked before the fit; all written or none
+  for (const auto& f : a.all("corners")) outputs.input(f, "--corners");
+  for (const char* f : {"test-corners", "object-points"})
+    if (a.has(f)) outputs.input(a.get(f), std::string("--") + f);
+  outputs.output(a.get("o"), "-o");
+  for (const char* f : {"cameramodel", "report"})
+    if (a.has(f)) outputs.output(a.get(f), std::string("--") + f);
+  outputs.check();
+
   const Observations obs = read_all_corners(a.all("corners"), board, quiet);
   Calibration cal = calibrate(board, obs, cv::Size(w, h), opt);
   if (a.has("test-corners")) {
@@ -140,6 +150,7 @@ int run(const std::vector<std::string>& argv) {
   if (a.has("cameramodel")) write_cameramodel_opencv8(a.get("cameramodel"), cal);
   if (a.has("report")) write_file_atomic(a.get("report"), format_calibrate_report_json(cal));
   if (a.has("plots")) write_plots(a.get("plots"), cal, board, obs);
+  outputs.commit();
 
   if (!quiet) {
     std::printf("%s: method %s, model %s, %zu views, %d corners\n", out.c_str(), cal.method.c_str(),

@@ -61,6 +61,12 @@ int run(const std::vector<std::string>& argv) {
   CornersReadOptions read_opt;
   read_opt.warn_skipped = !quiet;
   const std::string corners_file = a.get("corners");
+  OutputTransaction outputs;  // checked before the work; all written or none
+  outputs.input(corners_file, "--corners");
+  if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
+  outputs.output(a.get("o"), "-o");
+  if (a.has("report")) outputs.output(a.get("report"), "--report");
+  outputs.check();
   const Observations obs = read_corners_vnl(corners_file, board.width, board.height, read_opt);
 
   CorrectReport report;
@@ -132,6 +138,7 @@ int run(const std::vector<std::string>& argv) {
   write_corners_vnl(a.get("o"), corrected,
                     "decal correct --correction " + correction + ": corrected (pin-hole) corners of " + corners_file);
   if (a.has("report")) write_file_atomic(a.get("report"), format_correct_report_json(report));
+  outputs.commit();
   if (!quiet)
     std::cerr << "decal: " << correction << " correction: " << report.stats.cai_points << " corners held, "
               << report.stats.moved_points << " moved, J " << report.before.total() << " -> "

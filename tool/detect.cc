@@ -1,6 +1,7 @@
 // decal detect BOARD IMAGE... -o corners.vnl
 #include <iostream>
 
+#include "core/io/atomic_file.h"
 #include "core/io/corners_io.h"
 #include "core/imaging/detect.h"
 #include "core/error.h"
@@ -31,11 +32,17 @@ int run(const std::vector<std::string>& argv) {
   a.require("o");
   const Board board = board_from_args(a);
   if (a.positionals().empty()) throw InputError("decal detect: no IMAGE given (see 'decal help detect')");
+  OutputTransaction outputs;  // -o is never one of the images
+  for (const auto& image : a.positionals()) outputs.input(image, "IMAGE");
+  if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
+  outputs.output(a.get("o"), "-o");
+  outputs.check();
   const Observations obs = detect_images(a.positionals(), board, a.has("quiet"));
   write_corners_vnl(a.get("o"), obs,
                     "decal " DECAL_VERSION " detect: " + std::to_string(board.width) + "x" +
                         std::to_string(board.height) + ", " + std::to_string(obs.views.size()) + " of " +
                         std::to_string(a.positionals().size()) + " images with the board");
+  outputs.commit();
   return kExitOk;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "core/pinhole/line_locate.h"
@@ -30,8 +31,8 @@ const char* kUsage =
     "(rvec, tvec), ground_transform {yaw_deg, tx, ty} (world_from_camera_true = G *\n"
     "world_from_camera_believed), mapped_a, mapped_b (the pixels' ground points with the\n"
     "believed pose).\n"
-    "Exit 2 on malformed numbers or a zero-length segment, 3 when a ray does not meet the\n"
-    "ground in front of the camera.\n";
+    "Exit 2 on malformed numbers, a zero-length segment or when stdout cannot be written, 3\n"
+    "when a ray does not meet the ground in front of the camera.\n";
 
 cv::Point2d pair_of(const std::string& text, const std::string& what) {
   const auto v = parse_list(text, 2, what);
@@ -67,7 +68,7 @@ int run(const std::vector<std::string>& argv) {
          ", \"tx\": " + json_number(r.ground_translation.x) + ", \"ty\": " + json_number(r.ground_translation.y) + "},\n";
   out += "  \"mapped_a\": " + point_json(r.mapped_a) + ",\n";
   out += "  \"mapped_b\": " + point_json(r.mapped_b) + "\n}\n";
-  std::fwrite(out.data(), 1, out.size(), stdout);
+  write_stdout(out);
   return kExitOk;
 }
 

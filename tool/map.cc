@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "tool/args.h"
@@ -27,8 +28,8 @@ const char* kUsage =
     "  --distort:   ideal pin-hole pixel -> detected pixel.\n"
     "Input: one 'x y' pair per line ('#' lines and blank lines are skipped). Output: 'x y'\n"
     "with 17 significant digits, written only when every line maps.\n"
-    "Exit 2 on a malformed line (stdin:LINE: ...), 3 when a point is outside the model's\n"
-    "valid domain (where its radial map folds).\n";
+    "Exit 2 on a malformed line (stdin:LINE: ...) or when stdout cannot be written, 3 when a\n"
+    "point is outside the model's valid domain (where its radial map folds).\n";
 
 int run(const std::vector<std::string>& argv) {
   const Args a("map", argv, {{"calib"}, {"undistort", 0}, {"distort", 0}});
@@ -72,7 +73,7 @@ int run(const std::vector<std::string>& argv) {
     std::snprintf(buf, sizeof buf, "%.17g %.17g\n", q->x, q->y);
     out += buf;
   }
-  std::fwrite(out.data(), 1, out.size(), stdout);
+  write_stdout(out);
   return kExitOk;
 }
 

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/sim/simulate.h"
 #include "core/sim/simulate_output.h"
 #include "tool/args.h"
@@ -93,7 +94,10 @@ int run(const std::vector<std::string>& argv) {
   generator += " (seed " + std::to_string(s.seed) + ")";
 
   const Simulation sim = simulate(s);
+  OutputTransaction outputs;  // the three files written all or none, never onto the input
+  if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
   write_simulation(a.get("out"), sim, generator);
+  outputs.commit();
   return kExitOk;
 }
 

@@ -1,26 +1,311 @@
 #include "core/io/atomic_file.h"
 
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <cerrno>
+#include <fcntl.h>
+#include <stdexcept>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "core/error.h"
 
 namespace decal {
+namespace {
+
+// ---- temp files the signal handler removes --------------------------------------------
+// A fixed table (no allocation, no locks): the handler reads it while the program may be
+// in the middle of changing it, so a slot's path is complete before its flag is set and
+// the flag is cleared before the temp is renamed (signals blocked around both).
+
+constexpr int kSlots = 64;
+char g_temp_path[kSlots][PATH_MAX];
+volatile sig_atomic_t g_slot_used[kSlots];
+constexpr int kCleanupSignals[] = {SIGTERM, SIGINT, SIGHUP};
+struct sigaction g_previous[NSIG];
+
+void remove_temps_on_signal(int sig, siginfo_t* info, void* context) {
+  for (int i = 0; i < kSlots; ++i)
+    if (g_slot_used[i]) ::unlink(g_temp_path[i]);
+  const struct sigaction& prev = g_previous[sig];
+  if (prev.sa_flags & SA_SIGINFO) {
+    if (prev.sa_sigaction) prev.sa_sigaction(sig, info, context);
+    return;
+  }
+  if (prev.sa_handler != SIG_DFL && prev.sa_handler != SIG_IGN) {
+    prev.sa_handler(sig);
+    return;
+  }
+  // The default action (termination) once this handler returns: the signal is blocked
+  // while it runs, so the raise stays pending until then.
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  ::sigaction(sig, &dfl, nullptr);
+  ::raise(sig);
+}
+
+// Installs the handler, chained to the current action, wherever it is not installed (again
+// after another component replaced it); an ignored signal (nohup) stays ignored.
+void install_handlers() {
+  for (int sig : kCleanupSignals) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0) continue;
+    const bool ours = (old.sa_flags & SA_SIGINFO) && old.sa_sigaction == remove_temps_on_signal;
+    if (ours || (!(old.sa_flags & SA_SIGINFO) && old.sa_handler == SIG_IGN)) continue;
+    g_previous[sig] = old;
+    struct sigaction sa {};
+    sa.sa_sigaction = remove_temps_on_signal;
+    sa.sa_flags = SA_SIGINFO | SA_RESTART;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
+// Blocks the cleanup signals for its lifetime.
+class SignalsBlocked {
+ public:
+  SignalsBlocked() {
+    sigset_t s;
+    sigemptyset(&s);
+    for (int sig : kCleanupSignals) sigaddset(&s, sig);
+    ::sigprocmask(SIG_BLOCK, &s, &old_);
+  }
+  ~SignalsBlocked() { ::sigprocmask(SIG_SETMASK, &old_, nullptr); }
+
+ private:
+  sigset_t old_;
+};
+
+// ---- paths -------------------------------------------------------------------------------
+
+std::string folder_of(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+std::string name_of(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+const char* kind_of(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "a special file";
+}
+
+// What an output will be: the file it names when that exists, else its folder and name.
+struct OutputId {
+  bool exists = false;
+  dev_t dev = 0;
+  ino_t ino = 0;
+  std::string name;  // when it does not exist
+  bool operator==(const OutputId& o) const {
+    return exists == o.exists && dev == o.dev && ino == o.ino && name == o.name;
+  }
+};
+
+OutputId output_id(const std::string& path) {
+  OutputId id;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    id.exists = true;
+  } else if (::stat(folder_of(path).c_str(), &st) == 0) {
+    id.name = name_of(path);
+  } else {
+    id.name = path;  // an unreachable folder: refused by the check anyway
+    return id;
+  }
+  id.dev = st.st_dev;
+  id.ino = st.st_ino;
+  return id;
+}
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw InputError(path, 0, what); }
+
+std::string errno_text() { return std::strerror(errno); }
+
+bool write_all(int fd, const std::string& content) {
+  const char* p = content.data();
+  size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  return true;
+}
+
+mode_t new_file_mode() {
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  return 0666 & ~mask;
+}
+
+void sync_folder(const std::string& folder) {  // best effort: the renames survive a crash
+  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+OutputTransaction* g_open = nullptr;
+
+}  // namespace
+
+// ---- OutputTransaction -------------------------------------------------------------------
+
+OutputTransaction::OutputTransaction() {
+  if (g_open) throw std::logic_error("an OutputTransaction is already open");
+  g_open = this;
+}
+
+OutputTransaction::~OutputTransaction() {
+  discard();
+  g_open = nullptr;
+}
+
+OutputTransaction* OutputTransaction::current() { return g_open; }
+
+void OutputTransaction::input(const std::string& path, const std::string& flag) { inputs_.push_back({path, flag}); }
+
+void OutputTransaction::output(const std::string& path, const std::string& flag) {
+  outputs_.push_back({path, flag.empty() ? "output" : flag});
+}
+
+std::string OutputTransaction::flag_of(const std::string& path) const {
+  for (const Declared& d : outputs_)
+    if (d.path == path) return d.flag;
+  return "";
+}
+
+// Messages: "PATH: FLAG: problem" ("PATH: problem" for an undeclared output).
+void OutputTransaction::check_output(const std::string& path, const std::string& flag) const {
+  const std::string who = flag.empty() ? "" : flag + ": ";
+  if (path.empty()) throw InputError(who + "empty file name");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode)) fail(path, who + "refusing to replace " + kind_of(st.st_mode) + " (not a regular file)");
+    for (const Declared& in : inputs_) {
+      struct stat is {};
+      if (::stat(in.path.c_str(), &is) == 0 && is.st_dev == st.st_dev && is.st_ino == st.st_ino)
+        fail(path, who + "refusing to overwrite the input " + in.flag + " " + in.path);
+    }
+  } else if (errno != ENOENT) {
+    fail(path, who + "cannot write: " + errno_text());
+  }
+  const std::string folder = folder_of(path);
+  if (::stat(folder.c_str(), &st) != 0) fail(path, who + "cannot write: folder " + folder + ": " + errno_text());
+  if (!S_ISDIR(st.st_mode)) fail(path, who + "cannot write: " + folder + " is not a directory");
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    fail(path, who + "cannot write in folder " + folder + ": " + errno_text());
+}
+
+void OutputTransaction::check() const {
+  for (size_t i = 0; i < outputs_.size(); ++i) {
+    check_output(outputs_[i].path, outputs_[i].flag);
+    const OutputId id = output_id(outputs_[i].path);
+    for (size_t j = 0; j < i; ++j)
+      if (output_id(outputs_[j].path) == id)
+        fail(outputs_[i].path, outputs_[i].flag + ": the same file as " + outputs_[j].flag + " " + outputs_[j].path);
+  }
+}
+
+void OutputTransaction::stage(const std::string& path, const std::string& content) {
+  const std::string flag = flag_of(path);
+  check_output(path, flag);
+  const OutputId id = output_id(path);
+  for (const Staged& s : staged_)
+    if (output_id(s.path) == id) fail(path, (flag.empty() ? "" : flag + ": ") + "the same file as the output " + s.path);
+
+  const std::string temp = folder_of(path) + "/.decal-XXXXXX";
+  if (temp.size() >= PATH_MAX) fail(path, "cannot write: " + std::string(std::strerror(ENAMETOOLONG)));
+  install_handlers();
+  int slot = -1, fd = -1;
+  {
+    const SignalsBlocked blocked;
+    for (int i = 0; i < kSlots && slot < 0; ++i)
+      if (!g_slot_used[i]) slot = i;
+    if (slot < 0) fail(path, "cannot write: more than 64 outputs at once");
+    std::memcpy(g_temp_path[slot], temp.c_str(), temp.size() + 1);
+    fd = ::mkstemp(g_temp_path[slot]);
+    if (fd < 0) fail(path, "cannot write: " + errno_text());
+    g_slot_used[slot] = 1;
+  }
+  staged_.push_back({path, slot});
+  bool ok = write_all(fd, content) && ::fchmod(fd, new_file_mode()) == 0 && ::fsync(fd) == 0;
+  int error = errno;
+  if (::close(fd) != 0 && ok) {
+    ok = false;
+    error = errno;
+  }
+  if (!ok) fail(path, "cannot write: " + std::string(std::strerror(error)));  // the temp goes with the transaction
+}
+
+void OutputTransaction::remove_on_commit(const std::string& path) { removals_.push_back(path); }
+
+void OutputTransaction::commit() {
+  for (const Staged& s : staged_) check_output(s.path, flag_of(s.path));  // things may have changed during the run
+  std::vector<std::string> folders;
+  while (!staged_.empty()) {
+    const Staged s = staged_.front();
+    {
+      const SignalsBlocked blocked;
+      if (::rename(g_temp_path[s.slot], s.path.c_str()) != 0) fail(s.path, "cannot write: " + errno_text());
+      g_slot_used[s.slot] = 0;
+    }
+    staged_.erase(staged_.begin());
+    folders.push_back(folder_of(s.path));
+  }
+  for (const std::string& path : removals_) {
+    struct stat st {};  // only a stale regular file (or a link) goes; never a FIFO or a device
+    if (::lstat(path.c_str(), &st) == 0 && (S_ISREG(st.st_mode) || S_ISLNK(st.st_mode)) &&
+        ::unlink(path.c_str()) != 0)
+      fail(path, "cannot remove: " + errno_text());
+    folders.push_back(folder_of(path));
+  }
+  removals_.clear();
+  for (size_t i = 0; i < folders.size(); ++i)
+    if (std::find(folders.begin(), folders.begin() + i, folders[i]) == folders.begin() + i) sync_folder(folders[i]);
+}
+
+void OutputTransaction::discard() {
+  const SignalsBlocked blocked;
+  for (const Staged& s : staged_) {
+    ::unlink(g_temp_path[s.slot]);
+    g_slot_used[s.slot] = 0;
+  }
+  staged_.clear();
+}
+
+// ---- single files and stdout ---------------------------------------------------------------
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw InputError(path, 0, std::string("cannot write: ") + std::strerror(errno));
-  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&
-                  std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw InputError(path, 0, "cannot write: " + why);
+  if (OutputTransaction* open = OutputTransaction::current()) {
+    open->stage(path, content);
+    return;
   }
+  OutputTransaction single;
+  single.stage(path, content);
+  single.commit();
+}
+
+void write_stdout(const std::string& text) {
+  errno = 0;
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0)
+    throw InputError("stdout", 0, "cannot write: " + std::string(errno ? std::strerror(errno) : "write error"));
 }
 
 }  // namespace decal

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A decal calibrate killed with SIGKILL at any moment leaves nothing under the output
 # names: no OUT.yaml (or, when OUT.yaml existed before, the old file unchanged), no report,
-# no half-written plot. Only a "NAME.tmp.PID" may remain, never a partial file under NAME.
+# no half-written plot. Only a hidden temp ".decal-XXXXXX" may remain, never a partial file under NAME.
 set -euo pipefail
 DECAL=$1
 T=$(mktemp -d)

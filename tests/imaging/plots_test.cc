@@ -82,5 +82,5 @@ TEST_CASE("plots: three PNGs of the expected size with residuals, outliers and t
   CHECK(count_colour(dist, {200, 60, 0}) > 200); // detected points (partly under the red)
   // no temporary files left
   for (const auto& e : std::filesystem::directory_iterator(dir))
-    CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+    CHECK(e.path().filename().string().rfind(".decal-", 0) == std::string::npos);
 }
