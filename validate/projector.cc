@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "core/io/cameramodel_io.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "validate/mrcal_api.h"
@@ -134,6 +135,7 @@ std::unique_ptr<Projector> make_decal_projector(const Calibration& cal) {
 }
 
 std::unique_ptr<Projector> make_mrcal_projector(const std::string& text, const std::string& name) {
+  check_cameramodel_text(text, name);  // libmrcal's parser crashes on some malformed texts
   std::string parser_message;
   mrcal_cameramodel_t* m = read_cameramodel_quietly(text, &parser_message);
   if (!m)

@@ -23,6 +23,7 @@
 #include <optional>
 
 #include "core/io/atomic_file.h"
+#include "core/io/nesting_depth.h"
 #include "core/board.h"
 #include "core/error.h"
 
@@ -254,10 +255,15 @@ Calibration read_calibration_yaml(const std::string& path) {
   if (!in) throw InputError(path, 0, "cannot open calibration file");
   std::ostringstream text;
   text << in.rdbuf();
-  if (text.str().empty()) throw InputError(path, 0, "empty calibration file");
+  return parse_calibration_yaml(text.str(), path);
+}
+
+Calibration parse_calibration_yaml(const std::string& text, const std::string& path) {
+  if (text.empty()) throw InputError(path, 0, "empty calibration file");
+  refuse_deep_nesting(text, path);  // FileStorage's parser recurses once per level
   cv::FileStorage fs;
   try {
-    if (!fs.open(text.str(), cv::FileStorage::READ | cv::FileStorage::MEMORY))
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
       throw InputError(path, 0, "not a readable YAML/XML calibration file");
   } catch (const cv::Exception& e) {
     std::string why = e.err;

@@ -13,5 +13,8 @@ std::string format_calibration_yaml(const Calibration& cal);
 void write_calibration_yaml(const std::string& path, const Calibration& cal);
 // Throws InputError("FILE: problem") for a missing file or missing/malformed keys.
 Calibration read_calibration_yaml(const std::string& path);
+// The same from the file's text; `path` names it in messages. A text nested deeper than
+// core/io/nesting_depth.h's bound is refused before it reaches cv::FileStorage.
+Calibration parse_calibration_yaml(const std::string& text, const std::string& path);
 
 }  // namespace decal

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "core/io/atomic_file.h"
@@ -17,7 +18,122 @@ std::string g17(double v) {
   return buf;
 }
 
+// The lexical and structural check of check_cameramodel_text.
+class CameramodelScanner {
+ public:
+  CameramodelScanner(const std::string& text, const std::string& name) : t_(text), name_(name) {}
+
+  void run() {
+    if (t_.size() > kMaxCameramodelBytes)
+      fail("larger than " + std::to_string(kMaxCameramodelBytes >> 20) + " MiB: not a .cameramodel");
+    if (const size_t nul = t_.find('\0'); nul != std::string::npos) {
+      i_ = nul;
+      fail("contains a NUL byte: not a text file");
+    }
+    skip();
+    if (!at('{')) fail("no '{': not a .cameramodel (a Python dict after '#' comment lines)");
+    ++i_;
+    for (;;) {
+      skip();
+      const std::string key = quoted("key");
+      skip();
+      if (!at(':')) fail("expected ':' after '" + key + "'");
+      ++i_;
+      skip();
+      if (key == "lensmodel") {
+        if (quoted("lensmodel name").size() > 200) fail("lensmodel name longer than 200 characters");
+      } else if (at('\'') || at('"') || (at('b') && i_ + 1 < t_.size() && std::strchr("'\"", t_[i_ + 1]))) {
+        quoted("value");
+      } else if (at('[') || at('(')) {
+        list();
+      } else {
+        number();
+      }
+      skip();
+      if (at(',')) {
+        ++i_;
+        skip();
+      } else if (!at('}')) {
+        fail("expected ',' or '}' after the value of '" + key + "'");
+      }
+      if (at('}')) {
+        ++i_;
+        break;
+      }
+    }
+    skip();
+    if (i_ < t_.size()) fail("text after the closing '}'");
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    const long line = 1 + static_cast<long>(std::count(t_.begin(), t_.begin() + std::min(i_, t_.size()), '\n'));
+    throw InputError(name_, line, what);
+  }
+  bool at(char c) const { return i_ < t_.size() && t_[i_] == c; }
+
+  // Whitespace and '#' comments, each ended by a newline.
+  void skip() {
+    for (;;) {
+      while (i_ < t_.size() && std::strchr(" \t\r\n", t_[i_]) && t_[i_] != '\0') ++i_;
+      if (!at('#')) return;
+      const size_t eol = t_.find('\n', i_);
+      if (eol == std::string::npos) fail("the last comment has no end of line (a truncated file?)");
+      i_ = eol + 1;
+    }
+  }
+
+  // 'text', "text" or b'text' (mrcal's strings: no quote inside); returns the text.
+  std::string quoted(const char* what) {
+    if (at('b') && i_ + 1 < t_.size() && (t_[i_ + 1] == '\'' || t_[i_ + 1] == '"')) ++i_;
+    if (!at('\'') && !at('"')) fail(std::string("expected a quoted ") + what);
+    const size_t first = ++i_;
+    while (i_ < t_.size() && t_[i_] != '\'' && t_[i_] != '"') ++i_;
+    if (i_ >= t_.size()) {
+      i_ = first;
+      fail(std::string("unterminated ") + what + " string (a truncated file?)");
+    }
+    return t_.substr(first, i_++ - first);
+  }
+
+  void number() {
+    const size_t first = i_;
+    while (i_ < t_.size() && std::strchr("0123456789.eE+-", t_[i_]) && t_[i_] != '\0') ++i_;
+    if (i_ == first) fail("expected a value (a quoted string, a number or a list)");
+    if (i_ - first > 40) fail("a number of more than 40 characters");
+  }
+
+  // A balanced [..] or (..) of numbers, commas and lists.
+  void list() {
+    int depth = 0;
+    do {
+      skip();
+      if (at('[') || at('(')) {
+        if (++depth > 64) fail("lists nested deeper than 64 levels");
+        ++i_;
+      } else if (at(']') || at(')')) {
+        --depth;
+        ++i_;
+      } else if (at(',')) {
+        ++i_;
+      } else if (i_ >= t_.size()) {
+        fail("unterminated list (a truncated file?)");
+      } else {
+        number();
+      }
+    } while (depth > 0);
+  }
+
+  const std::string& t_;
+  const std::string& name_;
+  size_t i_ = 0;
+};
+
 }  // namespace
+
+void check_cameramodel_text(const std::string& text, const std::string& name) {
+  CameramodelScanner(text, name).run();
+}
 
 double dropped_skew_max_px(const Calibration& cal) {
   const double skew = cal.K(0, 1);

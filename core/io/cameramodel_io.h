@@ -27,6 +27,17 @@ std::string format_cameramodel_opencv8(const Calibration& cal);
 // format + write_file_atomic. Throws InputError naming `path` when it cannot be written.
 void write_cameramodel_opencv8(const std::string& path, const Calibration& cal);
 
+// Checks a .cameramodel's text before it is handed to libmrcal's parser
+// (mrcal_read_cameramodel_string), which reads past the end of a text whose last comment
+// or string is not terminated and overflows the stack on a huge number or lensmodel name.
+// The text must be at most kMaxCameramodelBytes without NUL bytes, '#' comment lines each
+// ended by a newline, then one Python-dict-like '{ KEY: VALUE, ... }' whose keys and string
+// values are quoted, numbers at most 40 characters, lists nested at most 64 deep, the
+// lensmodel name at most 200; nothing but comments after it. (Which keys are required, and
+// their values, libmrcal checks itself.) Throws InputError "NAME:LINE: problem".
+constexpr size_t kMaxCameramodelBytes = 64u << 20;
+void check_cameramodel_text(const std::string& text, const std::string& name);
+
 // The largest pixel shift caused by dropping the skew (see above); 0 without skew.
 double dropped_skew_max_px(const Calibration& cal);
 

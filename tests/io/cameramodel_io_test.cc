@@ -10,6 +10,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "core/error.h"
 #include "core/io/cameramodel_io.h"
 #include "validate/mrcal_api.h"
 
@@ -126,4 +127,49 @@ TEST_CASE("cameramodel export loads in mrcal's Python with matching projections"
   }
   std::remove(model.c_str());
   std::remove(out.c_str());
+}
+
+TEST_CASE("a .cameramodel text libmrcal could crash on is refused before it is parsed", "[cameramodel]") {
+  // each of these made mrcal_read_cameramodel_string read past the text or overflow the stack
+  const std::string many_hashes(40, '#');
+  const std::string pinhole = "{'lensmodel': 'LENSMODEL_PINHOLE', 'intrinsics': [1, 1, 1, 1], "
+                              "'extrinsics': [0, 0, 0, 0, 0, 0], 'imagersize': [10, 10]}";
+  const std::pair<std::string, std::string> bad[] = {
+      {many_hashes, "m:1: the last comment has no end of line"},
+      {"#\n{\n#", "m:3: the last comment has no end of line"},
+      {pinhole + " # trailing", "m:1: the last comment has no end of line"},
+      {"{'abc", "m:1: unterminated key string"},
+      {"{'abc': 'def", "m:1: unterminated value string"},
+      {"{'abc': [1, 2,", "m:1: unterminated list"},
+      {"{'lensmodel': 'LENSMODEL_PINHOLE', 'intrinsics': [" + std::string(20000000, '1') + "]}",
+       "m:1: a number of more than 40 characters"},
+      {"{'lensmodel': '" + std::string(20000000, 'L') + "'}", "m:1: lensmodel name longer than 200 characters"},
+      {std::string("{'a': 1}\0", 9), "m:1: contains a NUL byte"},
+      {"# only a comment\n", "m:2: no '{'"},
+      {pinhole + "\nmore", "m:2: text after the closing '}'"},
+  };
+  for (const auto& [text, message] : bad) CHECK_THROWS_WITH(check_cameramodel_text(text, "m"), Catch::StartsWith(message));
+  CHECK_NOTHROW(check_cameramodel_text(pinhole + "\n# comment\n", "m"));
+  CHECK_NOTHROW(check_cameramodel_text("# c\n{ 'lensmodel': \"L\", 'x': b'QUJD', 'y': -1.5e-3, 'z': ((1, 2), [3]), }\n", "m"));
+}
+
+TEST_CASE("every truncation of decal's export is refused or read by libmrcal, never a crash", "[cameramodel]") {
+  const std::string text = format_cameramodel_opencv8(wide_calibration());
+  CHECK_NOTHROW(check_cameramodel_text(text, "full"));
+  int refused = 0, read = 0;
+  for (size_t n = 0; n <= text.size(); ++n) {
+    const std::string prefix = text.substr(0, n);
+    try {
+      check_cameramodel_text(prefix, "prefix");
+    } catch (const decal::InputError&) {
+      ++refused;
+      continue;
+    }
+    mrcal_cameramodel_t* m = mrcal_read_cameramodel_string(prefix.c_str(), static_cast<int>(prefix.size()));
+    if (m) ++read;
+    mrcal_free_cameramodel(&m);
+  }
+  // only the whole text and the one without its last newline pass, and libmrcal reads both
+  CHECK(read == 2);
+  CHECK(refused == static_cast<int>(text.size()) - 1);
 }
