@@ -14,8 +14,12 @@ mkdir -p "$OUT"
 # The core sources the parsers need, compiled once with the sanitizers (but without the
 # fuzzer main), then linked with each target.
 FLAGS=(-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
-       -fno-sanitize-recover=undefined -I. $(pkg-config --cflags opencv4))
-CORE=(core/io/corners_io.cc core/board.cc core/io/atomic_file.cc)
+       -fno-sanitize-recover=undefined -I. $(pkg-config --cflags opencv4 eigen3) -DDECAL_VERSION=\"fuzz\")
+# the readers: corners.vnl, object points, the calibration YAML (with the camera models it
+# names) and the .cameramodel check
+CORE=(core/io/corners_io.cc core/board.cc core/io/atomic_file.cc core/io/calibration_yaml.cc
+      core/io/nesting_depth.cc core/io/cameramodel_io.cc core/camera/*.cc)
+LIBS=(-lopencv_core -lopencv_calib3d -lmrcal)
 objs=()
 for src in "${CORE[@]}"; do
   obj="$OUT/$(basename "${src%.cc}").o"
@@ -29,7 +33,7 @@ status=0
 for target_src in fuzz/*_fuzz.cc; do
   name=$(basename "${target_src%_fuzz.cc}")
   bin="$OUT/${name}_fuzz"
-  "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer "$target_src" "${objs[@]}" -o "$bin" -lopencv_core
+  "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer "$target_src" "${objs[@]}" -o "$bin" "${LIBS[@]}"
   work="$OUT/corpus-$name"
   mkdir -p "$work"
   echo "fuzz: $name for ${SECONDS_PER_TARGET} s" >&2

@@ -258,6 +258,18 @@ Calibration read_calibration_yaml(const std::string& path) {
   return parse_calibration_yaml(text.str(), path);
 }
 
+namespace {
+
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+Calibration read_keys(const cv::FileStorage& fs, const std::string& path);
+
+}  // namespace
+
 Calibration parse_calibration_yaml(const std::string& text, const std::string& path) {
   if (text.empty()) throw InputError(path, 0, "empty calibration file");
   refuse_deep_nesting(text, path);  // FileStorage's parser recurses once per level
@@ -266,11 +278,20 @@ Calibration parse_calibration_yaml(const std::string& text, const std::string& p
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
       throw InputError(path, 0, "not a readable YAML/XML calibration file");
   } catch (const cv::Exception& e) {
-    std::string why = e.err;
-    for (char& c : why)
-      if (c == '\n' || c == '\r') c = ' ';
-    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + why + ")");
+    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + one_line(e.err) + ")");
   }
+  // Keys are looked up in the root node, which FileNode asserts is a map.
+  if (!fs.root().isMap()) throw InputError(path, 0, "not a YAML/XML map of keys");
+  try {
+    return read_keys(fs, path);
+  } catch (const cv::Exception& e) {
+    throw InputError(path, 0, "malformed calibration file (" + one_line(e.err) + ")");
+  }
+}
+
+namespace {
+
+Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
   const YamlReader y(path, fs);
   const bool decal = y.decal_file();
   Calibration cal;
@@ -388,5 +409,7 @@ Calibration parse_calibration_yaml(const std::string& text, const std::string& p
   }
   return cal;
 }
+
+}  // namespace
 
 }  // namespace decal

@@ -421,3 +421,8 @@ TEST_CASE("random mutations of a YAML file read or raise InputError naming the f
   CHECK(read_ok > 20);
   CHECK(rejected > 20);
 }
+
+TEST_CASE("a YAML whose top level is not a map is bad input, not an OpenCV assertion", "[yaml]") {
+  for (const std::string text : {"%YAML:1.0\n- 1\n- 2\n", "%YAML:1.0\n- image_width: 640\n"})
+    CHECK_THROWS_WITH(parse_calibration_yaml(text, "list.yaml"), "list.yaml: not a YAML/XML map of keys");
+}
