@@ -277,8 +277,12 @@ Calibration parse_calibration_yaml(const std::string& text, const std::string& p
   try {
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
       throw InputError(path, 0, "not a readable YAML/XML calibration file");
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw InputError(path, 0, "not a readable YAML/XML calibration file (" + one_line(e.err) + ")");
+  } catch (const std::exception& e) {  // OpenCV's parser also fails with std::length_error
+    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + one_line(e.what()) + ")");
   }
   // Keys are looked up in the root node, which FileNode asserts is a map.
   if (!fs.root().isMap()) throw InputError(path, 0, "not a YAML/XML map of keys");

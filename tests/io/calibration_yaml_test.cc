@@ -426,3 +426,9 @@ TEST_CASE("a YAML whose top level is not a map is bad input, not an OpenCV asser
   for (const std::string text : {"%YAML:1.0\n- 1\n- 2\n", "%YAML:1.0\n- image_width: 640\n"})
     CHECK_THROWS_WITH(parse_calibration_yaml(text, "list.yaml"), "list.yaml: not a YAML/XML map of keys");
 }
+
+TEST_CASE("a key that OpenCV's parser fails on with std::length_error is bad input", "[yaml]") {
+  std::string text = format_calibration_yaml(sample_calibration());
+  text.replace(text.find("   data:"), 8, "   :adat");  // found by fuzz/calibration_yaml_fuzz.cc
+  CHECK_THROWS_WITH(parse_calibration_yaml(text, "cut.yaml"), Catch::StartsWith("cut.yaml: not a readable YAML/XML"));
+}
