@@ -174,7 +174,7 @@ OutputTransaction::OutputTransaction() {
 
 OutputTransaction::~OutputTransaction() {
   discard();
-  g_open = nullptr;
+  if (g_open == this) g_open = nullptr;
 }
 
 OutputTransaction* OutputTransaction::current() { return g_open; }
@@ -233,7 +233,7 @@ void OutputTransaction::stage(const std::string& path, const std::string& conten
   const std::string temp = folder_of(path) + "/.decal-XXXXXX";
   if (temp.size() >= PATH_MAX) fail(path, "cannot write: " + std::string(std::strerror(ENAMETOOLONG)));
   install_handlers();
-  int slot = -1, fd = -1;
+  int slot = -1, fd;
   {
     const SignalsBlocked blocked;
     for (int i = 0; i < kSlots && slot < 0; ++i)
@@ -279,6 +279,7 @@ void OutputTransaction::commit() {
   removals_.clear();
   for (size_t i = 0; i < folders.size(); ++i)
     if (std::find(folders.begin(), folders.begin() + i, folders[i]) == folders.begin() + i) sync_folder(folders[i]);
+  if (g_open == this) g_open = nullptr;  // closed: later writes are files of their own
 }
 
 void OutputTransaction::discard() {

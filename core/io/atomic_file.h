@@ -54,7 +54,8 @@ class OutputTransaction {
   // `path` is removed at commit (a stale file that must not survive next to the new ones).
   void remove_on_commit(const std::string& path);
   // Re-checks, then renames every staged file into place and removes the remove_on_commit
-  // paths. Throws InputError when a check or a rename fails.
+  // paths, and closes the transaction. Throws InputError when a check or a rename fails (a
+  // rename fails only if the folder changed under the run; the files renamed stay).
   void commit();
 
  private:

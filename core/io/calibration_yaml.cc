@@ -272,7 +272,9 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path);
 
 Calibration parse_calibration_yaml(const std::string& text, const std::string& path) {
   if (text.empty()) throw InputError(path, 0, "empty calibration file");
-  refuse_deep_nesting(text, path);  // FileStorage's parser recurses once per level
+  // before cv::FileStorage: its XML parser crashes on NUL bytes, its parser recurses once per level
+  if (text.find('\0') != std::string::npos) throw InputError(path, 0, "contains a NUL byte: not a text file");
+  refuse_deep_nesting(text, path);
   cv::FileStorage fs;
   try {
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))

@@ -104,6 +104,13 @@ TEST_CASE("outputs appear all together at commit, or not at all", "[atomic]") {
   CHECK(slurp(d / "b.json") == "new b");
   CHECK(d.entries() == 2);
   {
+    OutputTransaction t;
+    t.commit();
+    CHECK(OutputTransaction::current() == nullptr);  // committed: a later write is not staged
+    write_file_atomic(d / "b.json", "after");
+    CHECK(slurp(d / "b.json") == "after");
+  }
+  {
     OutputTransaction t;  // a failing second output: the first is not replaced
     write_file_atomic(d / "a.yaml", "newer a");
     CHECK_THROWS_AS(write_file_atomic(d / "missing/b.json", "x"), InputError);

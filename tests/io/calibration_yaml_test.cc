@@ -432,3 +432,11 @@ TEST_CASE("a key that OpenCV's parser fails on with std::length_error is bad inp
   text.replace(text.find("   data:"), 8, "   :adat");  // found by fuzz/calibration_yaml_fuzz.cc
   CHECK_THROWS_WITH(parse_calibration_yaml(text, "cut.yaml"), Catch::StartsWith("cut.yaml: not a readable YAML/XML"));
 }
+
+TEST_CASE("a text with NUL bytes is refused before cv::FileStorage (its XML parser crashed)", "[yaml]") {
+  std::ifstream in(DECAL_SOURCE_DIR "/fuzz/corpus/calibration_yaml/regress-xml-nul-segv.xml", std::ios::binary);
+  std::stringstream found;  // by fuzz/calibration_yaml_fuzz.cc
+  found << in.rdbuf();
+  REQUIRE(found.str().size() > 100);
+  CHECK_THROWS_WITH(parse_calibration_yaml(found.str(), "nul.xml"), "nul.xml: contains a NUL byte: not a text file");
+}
