@@ -347,7 +347,7 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
 
   cal.method = y.text("method", decal).value_or("");
   cal.length_unit = y.text("length_unit", decal).value_or(decal ? "" : "mm");
-  if (decal) {
+  if (decal || y.has("length_unit")) {  // what is read must be writable and read back
     try {
       metres_per_unit(cal.length_unit);
     } catch (const InputError& e) {

@@ -440,3 +440,13 @@ TEST_CASE("a text with NUL bytes is refused before cv::FileStorage (its XML pars
   REQUIRE(found.str().size() > 100);
   CHECK_THROWS_WITH(parse_calibration_yaml(found.str(), "nul.xml"), "nul.xml: contains a NUL byte: not a text file");
 }
+
+TEST_CASE("a foreign file's length_unit is checked like decal's own (it is written back)", "[yaml]") {
+  const std::string text = "%YAML:1.0\nimage_width: 640\nimage_height: 480\nlength_unit: Mm\n"
+                           "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                           "   data: [ 500., 0., 319.5, 0., 500., 239.5, 0., 0., 1. ]\n";
+  CHECK_THROWS_WITH(parse_calibration_yaml(text, "unit.yaml"), Catch::StartsWith("unit.yaml: key length_unit:"));
+  std::string mm = text;
+  mm.replace(mm.find("Mm"), 2, "mm");
+  CHECK(parse_calibration_yaml(mm, "unit.yaml").length_unit == "mm");
+}
