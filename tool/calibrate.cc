@@ -1,6 +1,7 @@
 // decal calibrate: corner files + board -> calibration YAML,
-// optionally the mrcal .cameramodel, a JSON report and diagnostic plots. Every output is
-// written atomically before the --max-rms gate is judged (exit 1 after writing).
+// optionally the mrcal .cameramodel, a JSON report and diagnostic plots. The outputs are
+// checked before the fit and written all or none (core/io/atomic_file.h) before the
+// --max-rms gate is judged (exit 1 after writing).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -132,12 +133,26 @@ int run(const std::vector<std::string>& argv) {
     if (!(*max_rms > 0)) throw InputError("--max-rms: must be positive");
   }
 
-  // Detection after every flag is checked (it is the slow part).
-  std::optional<ImageSet> images;
+  std::vector<std::string> image_paths;
   if (from_images) {
     std::vector<std::string> paths = a.all("images");
     paths.insert(paths.end(), a.positionals().begin(), a.positionals().end());
-    images = detect_image_set(expand_image_paths(paths), board, quiet);
+    image_paths = expand_image_paths(paths);
+  }
+  OutputTransaction outputs;  // every output checked before the fit; all written or none
+  for (const auto& f : a.all("corners")) outputs.input(f, "--corners");
+  for (const auto& f : image_paths) outputs.input(f, "--images");
+  for (const char* f : {"test-corners", "object-points"})
+    if (a.has(f)) outputs.input(a.get(f), std::string("--") + f);
+  outputs.output(a.get("o"), "-o");
+  for (const char* f : {"cameramodel", "report", "ros-camera-info", "save-corners"})
+    if (a.has(f)) outputs.output(a.get(f), std::string("--") + f);
+  outputs.check();
+
+  // Detection after every flag and output is checked (it is the slow part).
+  std::optional<ImageSet> images;
+  if (from_images) {
+    images = detect_image_set(image_paths, board, quiet);
     if (given_size && *given_size != images->size)
       throw InputError("--image-size " + a.get("image-size") + " disagrees with the images' " +
                        std::to_string(images->size.width) + "x" + std::to_string(images->size.height));
@@ -168,6 +183,7 @@ int run(const std::vector<std::string>& argv) {
                           std::to_string(obs.views.size() + obs.skipped.size()) + " images with the board");
   if (a.has("report")) write_file_atomic(a.get("report"), format_calibrate_report_json(cal));
   if (a.has("plots")) write_plots(a.get("plots"), cal, board, obs);
+  outputs.commit();
 
   if (!quiet) {
     std::printf("%s: method %s, model %s, %zu views, %d corners\n", out.c_str(), cal.method.c_str(),

@@ -1,6 +1,7 @@
 // decal detect BOARD IMAGE... -o corners.vnl
 #include <iostream>
 
+#include "core/io/atomic_file.h"
 #include "core/io/corners_io.h"
 #include "core/imaging/detect.h"
 #include "core/imaging/image_check.h"
@@ -41,11 +42,17 @@ int run(const std::vector<std::string>& argv) {
     throw InputError("decal detect: " + std::to_string(a.positionals().size()) + " images, more than decal's limit of " +
                      std::to_string(kMaxViews));
   check_distinct_images(a.positionals());  // before any detection: a repeated image gives a corners.vnl readers refuse
+  OutputTransaction outputs;  // -o is never one of the images
+  for (const auto& image : a.positionals()) outputs.input(image, "IMAGE");
+  if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
+  outputs.output(a.get("o"), "-o");
+  outputs.check();
   const Observations obs = detect_images(a.positionals(), board, a.has("quiet"));
   write_corners_vnl(a.get("o"), obs,
                     "decal " DECAL_VERSION " detect: " + std::to_string(board.width) + "x" +
                         std::to_string(board.height) + ", " + std::to_string(obs.views.size()) + " of " +
                         std::to_string(a.positionals().size()) + " images with the board");
+  outputs.commit();
   return kExitOk;
 }
 

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 #include "core/pinhole/line_locate.h"
@@ -36,8 +37,8 @@ const char* kUsage =
     "ground (believed pose) is more than 1.5 times longer or shorter than A-B, the inputs\n"
     "contradict each other (wrong --world unit, pixels of another segment, a wrong camera\n"
     "height or tilt) and nothing is printed.\n"
-    "Exit 2 on malformed numbers, a zero-length segment or such a length mismatch, 3 when a\n"
-    "ray does not meet the ground in front of the camera.\n";
+    "Exit 2 on malformed numbers, a zero-length segment, such a length mismatch or when stdout\n"
+    "cannot be written, 3 when a ray does not meet the ground in front of the camera.\n";
 
 // Largest ratio between the world segment's length and that of the pixels' ground segment
 // (either way) that is still read as noise or a small height/tilt error rather than
@@ -89,8 +90,7 @@ int run(const std::vector<std::string>& argv) {
                            {"ty", r.ground_translation.y}};
   j["mapped_a"] = {r.mapped_a.x, r.mapped_a.y};
   j["mapped_b"] = {r.mapped_b.x, r.mapped_b.y};
-  const std::string out = j.dump(2) + "\n";
-  std::fwrite(out.data(), 1, out.size(), stdout);
+  write_stdout(j.dump(2) + "\n");
   return kExitOk;
 }
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 
+#include "core/calibrate/outliers.h"
 #include "core/error.h"
 
 namespace decal {
@@ -48,11 +49,25 @@ std::optional<CornerNoise> corner_noise(const Board& board, const Observations& 
   return n;
 }
 
+double median_residual_px(const Calibration& cal, const Board& board, const Observations& obs) {
+  std::vector<double> e;
+  const Residuals r = reprojection_residuals(cal, board, obs);
+  for (const auto& view : r)
+    for (const auto& q : view)
+      if (q) e.push_back(std::hypot(q->x, q->y));
+  if (e.empty()) return 0;
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
 void refuse_unfollowed(const Calibration& cal, const Board& board, const Observations& obs) {
   const auto noise = corner_noise(board, obs);
   if (!noise) return;
-  const double limit = std::max(kRmsPerNoise * std::sqrt(2.0) * noise->sigma_px, kMinRmsPx);
-  if (cal.rms <= limit) return;
+  // A few gross outliers raise the RMS but not the median; a model that misses the lens
+  // raises both. The median of |e| of 2-D Gaussian noise is sqrt(2 ln 2) sigma.
+  const double median = median_residual_px(cal, board, obs);
+  const double limit = std::max(kRmsPerNoise * std::sqrt(2.0 * std::log(2.0)) * noise->sigma_px, kMinRmsPx);
+  if (median <= limit) return;
   std::vector<size_t> order(cal.per_view_rms.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cal.per_view_rms[a] > cal.per_view_rms[b]; });
@@ -64,8 +79,11 @@ void refuse_unfollowed(const Calibration& cal, const Board& board, const Observa
     worst += (k ? "," : "") + std::string(" ") + name + buf;
   }
   char buf[256];
-  std::snprintf(buf, sizeof buf, "RMS %.3f px is %.1fx the corners' noise (%.3f px per axis, from %d 4x4 patches)",
-                cal.rms, cal.rms / (std::sqrt(2.0) * noise->sigma_px), noise->sigma_px, noise->patches);
+  std::snprintf(buf, sizeof buf,
+                "median residual %.3f px (RMS %.3f) is %.1fx what the corners' noise gives (%.3f px per axis, "
+                "from %d 4x4 patches)",
+                median, cal.rms, median / (std::sqrt(2.0 * std::log(2.0)) * noise->sigma_px), noise->sigma_px,
+                noise->patches);
   throw NumericalError("model " + (cal.distortion ? cal.distortion->name() : std::string("none")) +
                        " does not follow the corners: " + buf + "; worst views:" + worst);
 }

@@ -2,7 +2,7 @@
 // production line can get. The corners' own noise is estimated without any camera model:
 // every complete 4x4 patch of corners is fitted by a cubic map (board offsets -> pixels, 10
 // coefficients per axis from 16 points), and the residuals of the patches give the detection
-// noise (a smooth lens is cubic across one patch to far below the noise). A calibration whose reprojection RMS is many times that
+// noise (a smooth lens is cubic across one patch to far below the noise). A calibration whose residuals are many times that
 // noise does not follow the corners: the model cannot represent the lens, or the fit is lost.
 #pragma once
 #include <optional>
@@ -23,9 +23,10 @@ struct CornerNoise {
 // nullopt when fewer than 20 complete 4x4 patches exist (too few to judge).
 std::optional<CornerNoise> corner_noise(const Board& board, const Observations& obs);
 
-// Throws NumericalError naming the model and the worst views when the calibration's RMS
-// exceeds max(kRmsPerNoise * sqrt(2) * sigma, kMinRmsPx): the RMS of a model that follows the
-// corners is sqrt(2) sigma (two axes) plus what the model misses.
+// Throws NumericalError naming the model and the worst views when the median reprojection
+// residual |e| exceeds max(kRmsPerNoise * sqrt(2 ln 2) * sigma, kMinRmsPx): the median |e| of a
+// model that follows the corners is sqrt(2 ln 2) sigma (two axes) plus what the model misses;
+// the median, unlike the RMS, is not raised by a few gross outliers.
 constexpr double kRmsPerNoise = 6.0;
 constexpr double kMinRmsPx = 0.5;
 void refuse_unfollowed(const Calibration& cal, const Board& board, const Observations& obs);

@@ -23,6 +23,7 @@
 #include <optional>
 
 #include "core/io/atomic_file.h"
+#include "core/io/nesting_depth.h"
 #include "core/board.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
@@ -260,17 +261,49 @@ Calibration read_calibration_yaml(const std::string& path) {
   if (!in) throw InputError(path, 0, "cannot open calibration file");
   std::ostringstream text;
   text << in.rdbuf();
-  if (text.str().empty()) throw InputError(path, 0, "empty calibration file");
+  return parse_calibration_yaml(text.str(), path);
+}
+
+namespace {
+
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+Calibration read_keys(const cv::FileStorage& fs, const std::string& path);
+
+}  // namespace
+
+Calibration parse_calibration_yaml(const std::string& text, const std::string& path) {
+  if (text.empty()) throw InputError(path, 0, "empty calibration file");
+  // before cv::FileStorage: its XML parser crashes on NUL bytes, its parser recurses once per level
+  if (text.find('\0') != std::string::npos) throw InputError(path, 0, "contains a NUL byte: not a text file");
+  refuse_deep_nesting(text, path);
   cv::FileStorage fs;
   try {
-    if (!fs.open(text.str(), cv::FileStorage::READ | cv::FileStorage::MEMORY))
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
       throw InputError(path, 0, "not a readable YAML/XML calibration file");
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
-    std::string why = e.err;
-    for (char& c : why)
-      if (c == '\n' || c == '\r') c = ' ';
-    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + why + ")");
+    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + one_line(e.err) + ")");
+  } catch (const std::exception& e) {  // OpenCV's parser also fails with std::length_error
+    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + one_line(e.what()) + ")");
   }
+  // Keys are looked up in the root node, which FileNode asserts is a map.
+  if (!fs.root().isMap()) throw InputError(path, 0, "not a YAML/XML map of keys");
+  try {
+    return read_keys(fs, path);
+  } catch (const cv::Exception& e) {
+    throw InputError(path, 0, "malformed calibration file (" + one_line(e.err) + ")");
+  }
+}
+
+namespace {
+
+Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
   const YamlReader y(path, fs);
   const bool decal = y.decal_file();
   Calibration cal;
@@ -320,7 +353,7 @@ Calibration read_calibration_yaml(const std::string& path) {
 
   cal.method = y.text("method", decal).value_or("");
   cal.length_unit = y.text("length_unit", decal).value_or(decal ? "" : "mm");
-  if (decal) {
+  if (decal || y.has("length_unit")) {  // what is read must be writable and read back
     try {
       metres_per_unit(cal.length_unit);
     } catch (const InputError& e) {
@@ -387,5 +420,7 @@ Calibration read_calibration_yaml(const std::string& path) {
   }
   return cal;
 }
+
+}  // namespace
 
 }  // namespace decal

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/camera/registry.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
 

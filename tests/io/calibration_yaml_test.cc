@@ -394,3 +394,32 @@ TEST_CASE("random mutations of a YAML file read or raise InputError naming the f
   CHECK(read_ok > 20);
   CHECK(rejected > 20);
 }
+
+TEST_CASE("a YAML whose top level is not a map is bad input, not an OpenCV assertion", "[yaml]") {
+  for (const std::string text : {"%YAML:1.0\n- 1\n- 2\n", "%YAML:1.0\n- image_width: 640\n"})
+    CHECK_THROWS_WITH(parse_calibration_yaml(text, "list.yaml"), "list.yaml: not a YAML/XML map of keys");
+}
+
+TEST_CASE("a key that OpenCV's parser fails on with std::length_error is bad input", "[yaml]") {
+  std::string text = format_calibration_yaml(sample_calibration());
+  text.replace(text.find("   data:"), 8, "   :adat");  // found by fuzz/calibration_yaml_fuzz.cc
+  CHECK_THROWS_WITH(parse_calibration_yaml(text, "cut.yaml"), Catch::StartsWith("cut.yaml: not a readable YAML/XML"));
+}
+
+TEST_CASE("a text with NUL bytes is refused before cv::FileStorage (its XML parser crashed)", "[yaml]") {
+  std::ifstream in(DECAL_SOURCE_DIR "/fuzz/corpus/calibration_yaml/regress-xml-nul-segv.xml", std::ios::binary);
+  std::stringstream found;  // by fuzz/calibration_yaml_fuzz.cc
+  found << in.rdbuf();
+  REQUIRE(found.str().size() > 100);
+  CHECK_THROWS_WITH(parse_calibration_yaml(found.str(), "nul.xml"), "nul.xml: contains a NUL byte: not a text file");
+}
+
+TEST_CASE("a foreign file's length_unit is checked like decal's own (it is written back)", "[yaml]") {
+  const std::string text = "%YAML:1.0\nimage_width: 640\nimage_height: 480\nlength_unit: Mm\n"
+                           "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                           "   data: [ 500., 0., 319.5, 0., 500., 239.5, 0., 0., 1. ]\n";
+  CHECK_THROWS_WITH(parse_calibration_yaml(text, "unit.yaml"), Catch::StartsWith("unit.yaml: key length_unit:"));
+  std::string mm = text;
+  mm.replace(mm.find("Mm"), 2, "mm");
+  CHECK(parse_calibration_yaml(mm, "unit.yaml").length_unit == "mm");
+}
