@@ -1,11 +1,13 @@
 #include "validate/implied_rotation.h"
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
 #include "core/error.h"
+#include "core/solve/block_arrow_lm.h"
 
 namespace decal::validate {
 namespace {
@@ -49,43 +51,54 @@ RotationFit fit_implied_rotation(const std::vector<cv::Vec3d>& v0, const std::ve
                                           std::to_string(v0.size()) + ")");
   RotationFit fit;
   fit.R10 = closed_form_rotation(v0, v1);
-  fit.cost = cost_of(fit.R10, v0, v1, s);
-  double lambda = 1e-3;
-  for (int it = 0; it < 500 && fit.cost > 0; ++it) {
-    fit.iterations = it + 1;
-    // Linearise x_i(exp(d) R) ~= x_i - 2 d . (R v0_i x v1_i); Huber as IRLS weights.
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < v0.size(); ++i) {
-      const cv::Vec3d a = fit.R10 * v0[i];
-      const double x = squared_chord(a, v1[i]);
-      const double w = x <= s ? 1.0 : s / x;
+  // Least squares over the rotation (stored as its 9 entries; local update exp([d]x) R):
+  // one residual per pair, x_i reweighted as IRLS for the Huber cost, which is the F that
+  // judges the steps. x_i(exp(d) R) ~= x_i - 2 d . (R v0_i x v1_i).
+  auto rotation_of = [](const Eigen::VectorXd& x) {
+    return cv::Matx33d(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8]);
+  };
+  auto entries_of = [](const cv::Matx33d& R) { return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(R.val, 9)); };
+  BlockArrowProblem p;
+  p.n_shared = 3;
+  p.block_sizes.assign(v0.size(), 0);
+  p.residuals = [&](int i, const Eigen::VectorXd& x, const Eigen::VectorXd&, Eigen::VectorXd& r, Eigen::MatrixXd* J,
+                    Eigen::MatrixXd*) {
+    const cv::Vec3d a = rotation_of(x) * v0[i];
+    const double chord = squared_chord(a, v1[i]);
+    const double sw = std::sqrt(chord <= s ? 1.0 : s / chord);
+    r.resize(1);
+    r[0] = sw * chord;
+    if (J) {
       const cv::Vec3d c = a.cross(v1[i]);
-      const Eigen::Vector3d J(-2.0 * c[0], -2.0 * c[1], -2.0 * c[2]);
-      A += w * J * J.transpose();
-      g += w * J * x;
+      J->resize(1, 3);
+      *J << sw * (-2.0 * c[0]), sw * (-2.0 * c[1]), sw * (-2.0 * c[2]);
     }
-    const double scale = std::max(A.trace() / 3.0, 1e-300);
-    bool improved = false;
-    while (lambda < 1e12) {
-      const Eigen::Vector3d d = -(A + lambda * scale * Eigen::Matrix3d::Identity()).ldlt().solve(g);
-      cv::Matx33d dR;
-      cv::Rodrigues(cv::Vec3d(d[0], d[1], d[2]), dR);
-      const cv::Matx33d R = dR * fit.R10;
-      const double c = cost_of(R, v0, v1, s);
-      if (c < fit.cost) {
-        const double step = d.norm();
-        const double gain = (fit.cost - c) / fit.cost;
-        fit.R10 = R;
-        fit.cost = c;
-        lambda = std::max(lambda / 10.0, 1e-12);
-        improved = step > 1e-15 && gain > 1e-15;
-        break;
-      }
-      lambda *= 10.0;
-    }
-    if (!improved) break;
-  }
+    return true;
+  };
+  p.cost = [&](const Eigen::VectorXd& x, const std::vector<Eigen::VectorXd>&, double& c) {
+    c = cost_of(rotation_of(x), v0, v1, s);
+    return true;
+  };
+  p.shared_plus = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+    cv::Matx33d dR;
+    cv::Rodrigues(cv::Vec3d(d[0], d[1], d[2]), dR);
+    out = entries_of(dR * rotation_of(x));
+  };
+  LmSettings lm;
+  lm.max_iterations = 500;
+  lm.relative_tolerance = 1e-15;
+  lm.step_tolerance = 1e-15;  // absolute, in radians
+  lm.damping = LmSettings::Damping::Levenberg;
+  lm.damping_down = lm.damping_up = lm.damping_up_bad = 10;
+  lm.max_damping = 1e12;
+  lm.max_tries = std::numeric_limits<int>::max();
+  Eigen::VectorXd x = entries_of(fit.R10);
+  std::vector<Eigen::VectorXd> none(v0.size());
+  fit.cost = cost_of(fit.R10, v0, v1, s);
+  const LmReport rep = solve_block_arrow(p, x, none, lm, &fit.cost);
+  fit.R10 = rotation_of(x);
+  fit.cost = rep.cost_after;
+  fit.iterations = rep.iterations;
   return fit;
 }
 

@@ -7,6 +7,7 @@
 
 #include "core/camera/opencv8.h"
 #include "core/error.h"
+#include "core/solve/block_arrow_lm.h"
 
 namespace decal {
 
@@ -99,74 +100,76 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   }
   Eigen::Matrix2d Kl;
   Kl << K0(0, 0), 0, 0, K0(1, 1);
-  // Normal equations of the pixel residuals over the free coefficients.
-  auto build = [&](const OpenCV8Model& cur, const std::vector<int>& free, Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtr) {
-    const int n = static_cast<int>(free.size());
-    JtJ = Eigen::MatrixXd::Zero(n, n);
-    Jtr = Eigen::VectorXd::Zero(n);
-    for (const auto& smp : s) {
+  // Least squares over the coefficients `free` of `cur`: one residual group (a block of no
+  // unknowns of its own) per sample, the pixel residual K0 * opencv8(x) - q.
+  // `cur` follows the unknowns (set when they change).
+  Eigen::VectorXd applied;
+  auto problem = [&](OpenCV8Model& cur, const std::vector<int>& free) {
+    BlockArrowProblem p;
+    p.n_shared = static_cast<int>(free.size());
+    p.block_sizes.assign(s.size(), 0);
+    applied = Eigen::VectorXd::Zero(p.n_shared);
+    for (size_t k = 0; k < free.size(); ++k) applied[Eigen::Index(k)] = cur.params()[free[k]];
+    p.residuals = [&cur, &s, &Kl, &K0, &applied, free](int i, const Eigen::VectorXd& c, const Eigen::VectorXd&,
+                                                        Eigen::VectorXd& r, Eigen::MatrixXd* J, Eigen::MatrixXd*) {
+      if (!(applied == c)) {
+        applied = c;
+        std::vector<double> all = cur.params();
+        for (size_t k = 0; k < free.size(); ++k) all[free[k]] = c[Eigen::Index(k)];
+        cur.set_params(all);
+      }
       Matrix2Xd Jk;
-      const auto dd = cur.distort_with_jacobians(smp.ray, nullptr, &Jk, nullptr);
+      const auto dd = cur.distort_with_jacobians(s[i].ray, nullptr, J ? &Jk : nullptr, nullptr);
       if (!dd) return false;
       const cv::Point2d q = apply_K(K0, *dd);
-      const Eigen::Vector2d r(q.x - smp.pixel.x, q.y - smp.pixel.y);
-      Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, 8> J(2, n);
-      for (int c = 0; c < n; ++c) J.col(c) = Kl * Jk.col(free[c]);
-      JtJ += J.transpose() * J;
-      Jtr += J.transpose() * r;
-    }
-    return true;
+      r.resize(2);
+      r << q.x - s[i].pixel.x, q.y - s[i].pixel.y;
+      if (J) {
+        J->resize(2, Eigen::Index(free.size()));
+        for (size_t k = 0; k < free.size(); ++k) J->col(Eigen::Index(k)) = Kl * Jk.col(free[k]);
+      }
+      return true;
+    };
+    return p;
   };
-  // Linear start: k1 k2 p1 p2 k3 with k4 = k5 = k6 = 0 (distort is linear in them there).
+  // Linear start: k1 k2 p1 p2 k3 with k4 = k5 = k6 = 0 (distort is linear in them there):
+  // one Gauss-Newton step from 0.
   {
-    Eigen::MatrixXd A;
-    Eigen::VectorXd b;
     const std::vector<int> lin = {0, 1, 2, 3, 4};
-    build(m, lin, A, b);
-    const Eigen::VectorXd dk = A.ldlt().solve(-b);
+    const BlockArrowProblem p = problem(m, lin);
+    std::vector<Eigen::VectorXd> none(s.size());
+    BlockArrowSystem<Eigen::Dynamic> sys;
+    linearise_block_arrow(p, Eigen::VectorXd::Zero(5), none, sys);
+    const Eigen::VectorXd dk = sys.U.ldlt().solve(-sys.g);
     std::vector<double> c(8, 0.0);
     for (int i = 0; i < 5; ++i) c[lin[i]] = std::isfinite(dk[i]) ? dk[i] : 0.0;
     m.set_params(c);
   }
   // LM on all 8.
-  const std::vector<int> all = {0, 1, 2, 3, 4, 5, 6, 7};
-  auto cost_of = [&](const OpenCV8Model& cur) {
-    const auto r = residuals(K0, cur, s);
-    return r ? r->squaredNorm() : std::numeric_limits<double>::infinity();
+  BlockArrowProblem p = problem(m, {0, 1, 2, 3, 4, 5, 6, 7});
+  OpenCV8Model trial;
+  p.cost = [&](const Eigen::VectorXd& c, const std::vector<Eigen::VectorXd>&, double& cost) {
+    trial.set_params(std::vector<double>(c.data(), c.data() + c.size()));
+    const auto r = residuals(K0, trial, s);
+    if (r) cost = r->squaredNorm();
+    return bool(r);
   };
-  double cost = cost_of(m);
-  double lambda = 1e-3;
-  for (int it = 0; it < 200; ++it) {
-    Eigen::MatrixXd A;
-    Eigen::VectorXd b;
-    if (!build(m, all, A, b)) break;
-    bool accepted = false;
-    for (int t = 0; t < 30 && !accepted; ++t) {
-      Eigen::MatrixXd Ad = A;
-      for (int i = 0; i < 8; ++i) Ad(i, i) += lambda * std::max(A(i, i), 1e-12);
-      const Eigen::VectorXd dk = Ad.ldlt().solve(-b);
-      if (!dk.allFinite()) {
-        lambda *= 10;
-        continue;
-      }
-      std::vector<double> c = m.params();
-      for (int i = 0; i < 8; ++i) c[i] += dk[i];
-      OpenCV8Model trial;
-      trial.set_params(c);
-      const double tc = cost_of(trial);
-      if (tc <= cost) {
-        const double dec = cost - tc;
-        m = trial;
-        cost = tc;
-        lambda = std::max(lambda / 3, 1e-12);
-        accepted = true;
-        if (dec <= 1e-14 * cost || dk.norm() <= 1e-14) it = 1 << 20;
-      } else {
-        lambda *= 4;
-      }
-    }
-    if (!accepted) break;
-  }
+  const std::vector<double> c0 = m.params();
+  Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(c0.data(), 8);
+  std::vector<Eigen::VectorXd> none(s.size());
+  double cost;
+  if (!p.cost(c, none, cost)) cost = std::numeric_limits<double>::infinity();
+  LmSettings lm;
+  lm.max_iterations = 200;
+  lm.relative_tolerance = 1e-14;
+  lm.step_tolerance = 1e-14;  // absolute: the coefficients are O(1)
+  lm.damping = LmSettings::Damping::MarquardtFloor;
+  lm.damping_up = 4;
+  lm.damping_up_bad = 10;
+  lm.max_tries = 30;
+  lm.accept_equal = true;
+  solve_block_arrow(p, c, none, lm, &cost);
+  m.set_params(std::vector<double>(c.data(), c.data() + 8));
   fit.coeffs = m.params();
   fill_figures(K0, m, every, fit);
   return fit;

@@ -11,7 +11,7 @@
 #include <Eigen/SVD>
 #include <opencv2/calib3d.hpp>
 
-#include "core/solve/decoupled_lm.h"
+#include "core/solve/block_arrow_lm.h"
 #include "core/camera/division.h"
 #include "core/solve/distortion_fit.h"
 #include "core/error.h"

@@ -29,7 +29,7 @@
 // place (outside its valid region, or stretched > 50x, i.e. incidence near 90 deg) are
 // left out and counted (excluded_points).
 // Solver: Levenberg-Marquardt with the analytic Jacobian (block-arrow normal equations,
-// Schur complement on the 8-unknown view blocks: core/solve/decoupled_lm.h), then a check of the
+// Schur complement on the 8-unknown view blocks: core/solve/block_arrow_lm.h), then a check of the
 // same objective by NLopt LD_LBFGS (<= 10 evaluations) with the analytic gradient 2 J^T r
 // (roundoff_limited / forced_stop / failure keep the best x). LM rather than NLopt alone:
 // LM converges in a few iterations per stage (a few ms each on 15 x 165 corners); the

@@ -6,7 +6,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
-#include "core/solve/decoupled_lm.h"
+#include "core/solve/block_arrow_lm.h"
 #include "core/camera/differentiable.h"
 #include "core/error.h"
 

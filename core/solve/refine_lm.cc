@@ -8,6 +8,7 @@
 
 #include "core/camera/differentiable.h"
 #include "core/error.h"
+#include "core/solve/block_arrow_lm.h"
 
 namespace decal {
 
@@ -220,34 +221,6 @@ IntrinsicLayout make_layout(const DistortionModel* model, const LmOptions& o) {
   return L;
 }
 
-// Applies the update da (over the free entries) to K and a copy of the model.
-bool apply_intrinsic_update(const IntrinsicLayout& L, const Eigen::VectorXd& da, cv::Matx33d& K,
-                            DistortionModel* model, BoardWarp& warp) {
-  std::vector<double> p = model ? model->params() : std::vector<double>{};
-  cv::Point2d c = model ? model->centre() : cv::Point2d();
-  for (size_t i = 0; i < L.free.size(); ++i) {
-    const int idx = L.free[i];
-    const double d = da[static_cast<Eigen::Index>(i)];
-    if (idx == 0) K(0, 0) += d;
-    else if (idx == 1) K(1, 1) += d;
-    else if (idx == 2) K(0, 2) += d;
-    else if (idx == 3) K(1, 2) += d;
-    else if (idx == 4) K(0, 1) += d;
-    else if (idx < 5 + L.np) p[idx - 5] += d;
-    else if (idx == 5 + L.np) c.x += d;
-    else if (idx == 5 + L.np + 1) c.y += d;
-    else if (idx == L.warp_index()) warp.kx += d;
-    else warp.ky += d;
-  }
-  if (model) {
-    for (double v : p)
-      if (!std::isfinite(v)) return false;
-    model->set_params(p);
-    model->set_centre(c);
-  }
-  return K(0, 0) > 0 && K(1, 1) > 0;
-}
-
 }  // namespace
 
 LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, DistortionModel* model,
@@ -275,159 +248,167 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
                          (model ? model->name() : std::string("pin-hole")) +
                          " (rays 90 deg or more off the axis, as a 180 deg fisheye sees, have no pin-hole image)");
   }
-  double cost = *c0;
-  res.initial_cost = cost;
-  double lambda = 1e-3;
-  Mat2X Ja;
-  Mat26 Jb;
-  Eigen::Matrix2d Jw = Eigen::Matrix2d::Zero();  // d q / d (kx, ky)
-  std::vector<Mat6> V(nv);
-  std::vector<Vec6> gb(nv);
-  std::vector<Eigen::MatrixXd> W(nv);
-  Eigen::MatrixXd U;
-  Eigen::VectorXd ga;
-  int n_residuals = 0;
-  // Normal equations, block by block, at the current parameters: each view's Jacobian
-  // rows are stacked (weighted by sqrt(w)) and multiplied once per view, which is far
-  // cheaper than rank-2 updates of dynamic-size blocks per corner.
-  Eigen::MatrixXd Jav;                               // 2n x m, the view's intrinsic columns
-  Eigen::Matrix<double, Eigen::Dynamic, 6> Jbv;      // 2n x 6, its pose columns
-  Eigen::VectorXd ev;                                // 2n weighted residuals
-  auto build = [&]() {
-    const ProjectionSetup ps(model);
-    U = Eigen::MatrixXd::Zero(m, m);
-    ga = Eigen::VectorXd::Zero(m);
-    n_residuals = 0;
-    for (int v = 0; v < nv; ++v) {
-      const View& view = obs.views[v];
-      const int n = view.count_present();
-      Jav.resize(2 * n, m);
-      Jbv.resize(2 * n, 6);
-      ev.resize(2 * n);
-      int row = 0;
-      for (int j = 0; j < board.size(); ++j) {
-        const double w = view.weights[j];
-        if (!(w > 0)) continue;
-        const auto q = project(ps, K, poses[v], board.points[j], &Ja, &Jb, &view.points[j], &warp,
-                               options.refine_board_warp ? &Jw : nullptr);
-        if (!q) throw NumericalError("refinement: a corner left the valid domain of the model");
-        const double sw = std::sqrt(w);
-        ev[row] = sw * (q->x - view.points[j].x);
-        ev[row + 1] = sw * (q->y - view.points[j].y);
-        for (int c = 0; c < m; ++c) {
-          const int idx = L.free[c];
-          if (idx >= L.warp_index()) Jav.block<2, 1>(row, c) = sw * Jw.col(idx - L.warp_index());
-          else Jav.block<2, 1>(row, c) = sw * Ja.col(idx);
-        }
-        Jbv.middleRows<2>(row) = sw * Jb;
-        row += 2;
-      }
-      U.noalias() += Jav.transpose() * Jav;
-      ga.noalias() += Jav.transpose() * ev;
-      V[v].noalias() = Jbv.transpose() * Jbv;
-      gb[v].noalias() = Jbv.transpose() * ev;
-      W[v].noalias() = Jav.transpose() * Jbv;
-      n_residuals += row;
+  res.initial_cost = *c0;
+
+  // The block-arrow problem: x_s = the free intrinsic entries, x_b = (rvec, tvec) of view b
+  // with the local update of apply_pose_update(). K, *model and warp follow x_s (applied
+  // when it changes); trial points are evaluated on copies.
+  using Problem = BlockArrowProblemT<6>;
+  auto pose_of = [](const Vec6& x) { return Pose{cv::Vec3d(x[0], x[1], x[2]), cv::Vec3d(x[3], x[4], x[5])}; };
+  auto vec_of = [](const Pose& p) {
+    Vec6 x;
+    x << p.rvec[0], p.rvec[1], p.rvec[2], p.tvec[0], p.tvec[1], p.tvec[2];
+    return x;
+  };
+  const cv::Matx33d K0 = K;
+  const std::vector<double> p0 = model ? model->params() : std::vector<double>{};
+  const cv::Point2d centre0 = model ? model->centre() : cv::Point2d();
+  const BoardWarp warp0 = warp;
+  // x_s -> (K, model, warp): the start with the free entries replaced by x_s.
+  auto intrinsics_of = [&](const Eigen::VectorXd& xs, cv::Matx33d& K2, DistortionModel* m2, BoardWarp& w2) {
+    K2 = K0;
+    w2 = warp0;
+    std::vector<double> p = p0;
+    cv::Point2d c = centre0;
+    for (int i = 0; i < m; ++i) {
+      const int idx = L.free[i];
+      const double v = xs[i];
+      if (idx == 0) K2(0, 0) = v;
+      else if (idx == 1) K2(1, 1) = v;
+      else if (idx == 2) K2(0, 2) = v;
+      else if (idx == 3) K2(1, 2) = v;
+      else if (idx == 4) K2(0, 1) = v;
+      else if (idx < 5 + L.np) p[idx - 5] = v;
+      else if (idx == 5 + L.np) c.x = v;
+      else if (idx == 5 + L.np + 1) c.y = v;
+      else if (idx == L.warp_index()) w2.kx = v;
+      else w2.ky = v;
+    }
+    if (m2) {
+      m2->set_params(p);
+      m2->set_centre(c);
     }
   };
-  for (int it = 0; it < options.max_iterations; ++it) {
-    build();
-    bool accepted = false;
-    double step_rel = 0;
-    for (int tries = 0; tries < 40 && !accepted; ++tries) {
-      // Damped blocks and the Schur complement on the intrinsics.
-      Eigen::MatrixXd S = U;
-      Eigen::VectorXd rhs = -ga;
-      for (int i = 0; i < m; ++i) S(i, i) += lambda * std::max(U(i, i), 1e-12);
-      std::vector<Eigen::LDLT<Mat6>> Vinv(nv);
-      bool ok = true;
-      for (int v = 0; v < nv; ++v) {
-        Mat6 Vd = V[v];
-        for (int i = 0; i < 6; ++i) Vd(i, i) += lambda * std::max(V[v](i, i), 1e-12);
-        Vinv[v].compute(Vd);
-        if (Vinv[v].info() != Eigen::Success) ok = false;
-        if (m > 0) {
-          const Eigen::MatrixXd VinvWt = Vinv[v].solve(W[v].transpose());  // 6 x m
-          S.noalias() -= W[v] * VinvWt;
-          rhs.noalias() += W[v] * Vinv[v].solve(gb[v]);
-        }
-      }
-      if (!ok) throw NumericalError("refinement: singular normal equations (a view with too few corners?)");
-      Eigen::VectorXd da = Eigen::VectorXd::Zero(m);
-      if (m > 0) {
-        Eigen::LDLT<Eigen::MatrixXd> Sl(S);
-        da = Sl.solve(rhs);
-        if (Sl.info() != Eigen::Success || !da.allFinite()) {
-          lambda *= 10;
-          continue;
-        }
-      }
-      cv::Matx33d K2 = K;
-      std::unique_ptr<DistortionModel> model2 = model ? model->clone() : nullptr;
-      BoardWarp warp2 = warp;
-      if (!apply_intrinsic_update(L, da, K2, model2.get(), warp2)) {
-        lambda *= 10;
-        continue;
-      }
-      std::vector<Pose> poses2(nv);
-      double step2 = da.squaredNorm(), scale2 = 0;
-      for (int i = 0; i < m; ++i) {
-        const int idx = L.free[i];
-        const double cur = idx == 0 ? K(0, 0) : idx == 1 ? K(1, 1) : idx == 2 ? K(0, 2) : idx == 3 ? K(1, 2) : 0.0;
-        scale2 += cur * cur;
-      }
-      // Decrease the linear model predicts: -2 g^T d - d^T J^T J d.
-      double predicted = m > 0 ? -2.0 * ga.dot(da) - da.dot(U * da) : 0.0;
-      for (int v = 0; v < nv; ++v) {
-        Vec6 db = Vinv[v].solve(-gb[v] - (m > 0 ? Vec6(W[v].transpose() * da) : Vec6::Zero()));
-        poses2[v] = apply_pose_update(poses[v], db);
-        step2 += db.squaredNorm();
-        scale2 += cv::norm(poses[v].tvec) * cv::norm(poses[v].tvec) + 1.0;
-        predicted -= 2.0 * gb[v].dot(db) + db.dot(V[v] * db) + (m > 0 ? 2.0 * da.dot(W[v] * db) : 0.0);
-      }
-      // Nothing left to gain (at the minimum to rounding): stop here instead of trying
-      // ever larger damping, up to 40 cost evaluations that cannot succeed.
-      if (predicted <= options.cost_tolerance * cost) break;
-      const auto c2 = reprojection_cost(board, obs, K2, model2.get(), poses2, warp2);
-      if (c2 && *c2 <= cost) {
-        const double decrease = cost - *c2;
-        K = K2;
-        if (model) {
-          model->set_params(model2->params());
-          model->set_centre(model2->centre());
-        }
-        poses = poses2;
-        warp = warp2;
-        step_rel = std::sqrt(step2 / std::max(scale2, 1e-300));
-        accepted = true;
-        lambda = std::max(lambda / 3.0, 1e-12);
-        res.iterations = it + 1;
-        const bool small = decrease <= options.cost_tolerance * cost || step_rel <= options.step_tolerance;
-        cost = *c2;
-        if (small) res.converged = true;
-      } else {
-        lambda *= 4.0;
-      }
-    }
-    if (!accepted) {  // no descent at any damping: at a minimum to machine precision
-      res.converged = true;
-      res.iterations = it;
-    }
-    if (res.converged) break;
+  Eigen::VectorXd xs(m);
+  for (int i = 0; i < m; ++i) {
+    const int idx = L.free[i];
+    xs[i] = idx == 0 ? K(0, 0) : idx == 1 ? K(1, 1) : idx == 2 ? K(0, 2) : idx == 3 ? K(1, 2) : idx == 4 ? K(0, 1)
+          : idx < 5 + L.np ? p0[idx - 5] : idx == 5 + L.np ? centre0.x : idx == 5 + L.np + 1 ? centre0.y
+          : idx == L.warp_index() ? warp.kx : warp.ky;
   }
-  res.final_cost = cost;
+  std::vector<Vec6> xb(nv);
+  for (int v = 0; v < nv; ++v) xb[v] = vec_of(poses[v]);
+
+  Eigen::VectorXd applied = xs;
+  auto apply = [&](const Eigen::VectorXd& x) {
+    if (applied == x) return;
+    applied = x;
+    intrinsics_of(x, K, model, warp);
+  };
+  const ProjectionSetup ps(model);
+  Problem prob;
+  prob.n_shared = m;
+  prob.block_sizes.assign(nv, 6);
+  // Each view's Jacobian rows stacked (weighted by sqrt(w)) and multiplied once per view,
+  // far cheaper than rank-2 updates of dynamic-size blocks per corner.
+  prob.residuals = [&](int v, const Eigen::VectorXd& x, const Vec6& xv, Eigen::VectorXd& ev, Eigen::MatrixXd* Jav,
+                       Problem::BlockJacobian* Jbv) {
+    apply(x);
+    const Pose pose = pose_of(xv);
+    const View& view = obs.views[v];
+    const int n = view.count_present();
+    ev.resize(2 * n);
+    if (Jav) Jav->resize(2 * n, m);
+    if (Jbv) Jbv->resize(2 * n, 6);
+    Mat2X Ja;
+    Mat26 Jb;
+    Eigen::Matrix2d Jw = Eigen::Matrix2d::Zero();  // d q / d (kx, ky)
+    const bool jac = Jav || Jbv;
+    int row = 0;
+    for (int j = 0; j < board.size(); ++j) {
+      const double w = view.weights[j];
+      if (!(w > 0)) continue;
+      const auto q = project(ps, K, pose, board.points[j], jac ? &Ja : nullptr, jac ? &Jb : nullptr, &view.points[j],
+                             &warp, jac && options.refine_board_warp ? &Jw : nullptr);
+      if (!q) return false;
+      const double sw = std::sqrt(w);
+      ev[row] = sw * (q->x - view.points[j].x);
+      ev[row + 1] = sw * (q->y - view.points[j].y);
+      if (Jav)
+        for (int c = 0; c < m; ++c) {
+          const int idx = L.free[c];
+          if (idx >= L.warp_index()) Jav->block<2, 1>(row, c) = sw * Jw.col(idx - L.warp_index());
+          else Jav->block<2, 1>(row, c) = sw * Ja.col(idx);
+        }
+      if (Jbv) Jbv->middleRows<2>(row) = sw * Jb;
+      row += 2;
+    }
+    return true;
+  };
+  // F at trial points: J of eq. 9 on copies of K, the model and the warp.
+  std::unique_ptr<DistortionModel> trial = model ? model->clone() : nullptr;
+  std::vector<Pose> trial_poses(nv);
+  prob.cost = [&](const Eigen::VectorXd& x, const std::vector<Vec6>& xv, double& cost) {
+    cv::Matx33d K2;
+    BoardWarp w2;
+    intrinsics_of(x, K2, trial.get(), w2);
+    for (int v = 0; v < nv; ++v) trial_poses[v] = pose_of(xv[v]);
+    const auto c = reprojection_cost(board, obs, K2, trial.get(), trial_poses, w2);
+    if (c) cost = *c;
+    return bool(c);
+  };
+  prob.block_plus = [&](int, const Vec6& x, const Vec6& d, Vec6& out) { out = vec_of(apply_pose_update(pose_of(x), d)); };
+  prob.admissible = [&](const Eigen::VectorXd& x) {
+    for (int i = 0; i < m; ++i)
+      if (L.free[i] >= 5 && L.free[i] < 5 + L.np && !std::isfinite(x[i])) return false;
+    cv::Matx33d K2 = K0;
+    for (int i = 0; i < m; ++i) {
+      if (L.free[i] == 0) K2(0, 0) = x[i];
+      if (L.free[i] == 1) K2(1, 1) = x[i];
+    }
+    return K2(0, 0) > 0 && K2(1, 1) > 0;
+  };
+  // Relative step: against |(fx, fy, cx, cy)|^2 + sum_v (|t_v|^2 + 1).
+  prob.scale2 = [&](const Eigen::VectorXd& x, const std::vector<Vec6>& xv) {
+    double scale2 = 0;
+    for (int i = 0; i < m; ++i) {
+      const double cur = L.free[i] < 4 ? x[i] : 0.0;
+      scale2 += cur * cur;
+    }
+    for (int v = 0; v < nv; ++v) {
+      const double t = cv::norm(cv::Vec3d(xv[v][3], xv[v][4], xv[v][5]));
+      scale2 += t * t + 1.0;
+    }
+    return scale2;
+  };
+  LmSettings lm;
+  lm.max_iterations = options.max_iterations;
+  lm.relative_tolerance = options.cost_tolerance;
+  lm.step_tolerance = options.step_tolerance;
+  lm.damping = LmSettings::Damping::MarquardtFloor;
+  lm.damping_up = 4;
+  lm.damping_up_bad = 10;
+  lm.max_tries = 40;
+  lm.accept_equal = true;
+  lm.stop_on_predicted = true;
+  const LmReport rep = solve_block_arrow(prob, xs, xb, lm, &*c0);
+  if (rep.singular) throw NumericalError("refinement: singular normal equations (a view with too few corners?)");
+  if (rep.not_evaluable) throw NumericalError("refinement: a corner left the valid domain of the model");
+  apply(xs);
+  for (int v = 0; v < nv; ++v) poses[v] = pose_of(xb[v]);
+  res.iterations = rep.steps;
+  res.converged = rep.converged;
+  res.final_cost = rep.cost_after;
   if (options.board_warp) *options.board_warp = warp;
   // Covariance of the free intrinsics: sigma^2 S^-1 with the undamped Schur complement.
   res.free_intrinsics = L.free;
   if (m > 0) {
-    build();
-    Eigen::MatrixXd S = U;
-    for (int v = 0; v < nv; ++v) {
-      Eigen::LDLT<Mat6> Vl(V[v]);
-      S.noalias() -= W[v] * Vl.solve(W[v].transpose());
-    }
-    const int dof = n_residuals - m - 6 * nv;
-    const double sigma2 = dof > 0 ? cost / dof : 0.0;
+    BlockArrowSystem<6> sys;
+    if (!linearise_block_arrow(prob, xs, xb, sys))
+      throw NumericalError("refinement: a corner left the valid domain of the model");
+    const Eigen::MatrixXd S = schur_complement(sys);
+    const int dof = sys.residual_count - m - 6 * nv;
+    const double sigma2 = dof > 0 ? res.final_cost / dof : 0.0;
     res.intrinsics_covariance = sigma2 * S.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
   }
   return res;
