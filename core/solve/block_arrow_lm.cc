@@ -38,6 +38,12 @@ void damp_block(const LmSettings& s, double lambda, const typename BlockArrowPro
 }
 
 template <int B>
+BlockArrowObserver<B>& observer() {
+  static BlockArrowObserver<B> o;
+  return o;
+}
+
+template <int B>
 bool evaluate_cost(const BlockArrowProblemT<B>& p, const Eigen::VectorXd& xs,
                    const std::vector<typename BlockArrowProblemT<B>::BlockVector>& xb, double& cost) {
   if (p.cost) return p.cost(xs, xb, cost) && std::isfinite(cost);
@@ -123,6 +129,7 @@ LmReport solve_block_arrow(const BlockArrowProblemT<B>& p, Eigen::VectorXd& xs,
   using BlockMatrix = typename BlockArrowProblemT<B>::BlockMatrix;
   const int ns = p.n_shared;
   const size_t nb = xb.size();
+  if (observer<B>()) observer<B>()(p, xs, xb);
   LmReport rep;
   double cost;
   if (start_cost) {
@@ -246,6 +253,54 @@ LmReport solve_block_arrow(const BlockArrowProblemT<B>& p, Eigen::VectorXd& xs,
   return rep;
 }
 
+template <int B>
+double block_arrow_jacobian_error(const BlockArrowProblemT<B>& p, const Eigen::VectorXd& xs,
+                                  const std::vector<typename BlockArrowProblemT<B>::BlockVector>& xb) {
+  using BlockVector = typename BlockArrowProblemT<B>::BlockVector;
+  double worst = 0;
+  Eigen::VectorXd r, rp, rm, xs_p, xs_m;
+  Eigen::MatrixXd Js;
+  typename BlockArrowProblemT<B>::BlockJacobian Jb;
+  // Column `J` against (r(+h) - r(-h)) / 2h, h = 1e-6 (1 + |x_k|) (x_k = 0 on a manifold) but
+  // at most what moves the residuals by ~1e-5 (parameters of very different scales); a
+  // column whose step moves the residuals by less than 1e-8 is left out (roundoff would
+  // dominate the difference).
+  auto compare = [&](const Eigen::VectorXd& J, double xk, const std::function<bool(double, Eigen::VectorXd&)>& at) {
+    const double jmax = J.cwiseAbs().maxCoeff();
+    const double h = std::min(1e-6 * (1 + std::abs(xk)), jmax > 0 ? 1e-5 / jmax : 1.0);
+    if (jmax * h < 1e-8) return;
+    if (!at(h, rp) || !at(-h, rm)) return;
+    const Eigen::VectorXd fd = (rp - rm) / (2 * h);
+    worst = std::max(worst, (fd - J).cwiseAbs().maxCoeff() / std::max(jmax, 1e-12));
+  };
+  for (size_t b = 0; b < xb.size(); ++b) {
+    if (!p.residuals(int(b), xs, xb[b], r, &Js, &Jb) || r.size() == 0) continue;
+    for (int k = 0; k < p.n_shared; ++k)
+      compare(Js.col(k), p.shared_plus ? 0.0 : xs[k], [&](double h, Eigen::VectorXd& out) {
+        Eigen::VectorXd d = Eigen::VectorXd::Zero(p.n_shared), x;
+        d[k] = h;
+        if (p.shared_plus) p.shared_plus(xs, d, x);
+        else x = xs + d;
+        return p.residuals(int(b), x, xb[b], out, nullptr, nullptr);
+      });
+    for (int k = 0; k < p.block_sizes[b]; ++k)
+      compare(Jb.col(k), p.block_plus ? 0.0 : xb[b][k], [&](double h, Eigen::VectorXd& out) {
+        BlockVector d = BlockVector::Zero(p.block_sizes[b]), x;
+        d[k] = h;
+        if (p.block_plus) p.block_plus(int(b), xb[b], d, x);
+        else x = xb[b] + d;
+        return p.residuals(int(b), xs, x, out, nullptr, nullptr);
+      });
+  }
+  if (!xb.empty()) p.residuals(0, xs, xb[0], r, nullptr, nullptr);  // callers' caches back at xs
+  return worst;
+}
+
+template <int B>
+void set_block_arrow_observer(BlockArrowObserver<B> o) {
+  observer<B>() = std::move(o);
+}
+
 int polish_block_arrow_nlopt(const BlockArrowProblem& p, Eigen::VectorXd& xs, std::vector<Eigen::VectorXd>& xb,
                              int max_evaluations, const ExtraTerm& extra) {
   const int ns = p.n_shared;
@@ -343,7 +398,10 @@ int polish_block_arrow_nlopt(const BlockArrowProblem& p, Eigen::VectorXd& xs, st
   template Eigen::MatrixXd schur_complement<B>(const BlockArrowSystem<B>&);                                       \
   template LmReport solve_block_arrow<B>(const BlockArrowProblemT<B>&, Eigen::VectorXd&,                          \
                                          std::vector<BlockArrowProblemT<B>::BlockVector>&, const LmSettings&,     \
-                                         const double*);
+                                         const double*);                                                  \
+  template double block_arrow_jacobian_error<B>(const BlockArrowProblemT<B>&, const Eigen::VectorXd&,             \
+                                                const std::vector<BlockArrowProblemT<B>::BlockVector>&);          \
+  template void set_block_arrow_observer<B>(BlockArrowObserver<B>);
 DECAL_BLOCK_ARROW_INSTANCES(Eigen::Dynamic)
 DECAL_BLOCK_ARROW_INSTANCES(6)
 #undef DECAL_BLOCK_ARROW_INSTANCES

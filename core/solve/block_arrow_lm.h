@@ -127,6 +127,21 @@ LmReport solve_block_arrow(const BlockArrowProblemT<B>& p, Eigen::VectorXd& xs,
                            std::vector<typename BlockArrowProblemT<B>::BlockVector>& xb, const LmSettings& settings = {},
                            const double* start_cost = nullptr);
 
+// Largest disagreement between the problem's analytic Jacobians at (xs, xb) and central
+// differences through shared_plus / block_plus, per column relative to the column's
+// largest entry (columns too small to difference above roundoff are left out). For tests.
+template <int B>
+double block_arrow_jacobian_error(const BlockArrowProblemT<B>& p, const Eigen::VectorXd& xs,
+                                  const std::vector<typename BlockArrowProblemT<B>::BlockVector>& xb);
+
+// Test seam: when set, called with every problem solve_block_arrow is given, at its start
+// (e.g. to check each caller's Jacobians on real data). Not thread-safe; empty by default.
+template <int B>
+using BlockArrowObserver = std::function<void(const BlockArrowProblemT<B>&, const Eigen::VectorXd& xs,
+                                              const std::vector<typename BlockArrowProblemT<B>::BlockVector>& xb)>;
+template <int B>
+void set_block_arrow_observer(BlockArrowObserver<B> observer);
+
 // Extra smooth term over the flattened unknowns [x_s, x_0, x_1, ...]: returns its value
 // and adds its gradient to `grad`.
 using ExtraTerm = std::function<double(const Eigen::VectorXd& x, Eigen::VectorXd& grad)>;
