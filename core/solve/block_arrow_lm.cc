@@ -37,6 +37,28 @@ void damp_block(const LmSettings& s, double lambda, const typename BlockArrowPro
   }
 }
 
+// U += J^T J, g += J^T r for a J of R rows, entry by entry (U stays exactly symmetric:
+// each product is computed once).
+template <int R>
+void add_normal_equations(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, Eigen::MatrixXd& U, Eigen::VectorXd& g) {
+  const Eigen::Index n = J.cols();
+  const double* c = J.data();  // column-major: column i at c + R i
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double* cj = c + R * j;
+    double* Uj = &U(0, j);
+    for (Eigen::Index i = 0; i <= j; ++i) {
+      const double* ci = c + R * i;
+      double v = ci[0] * cj[0];
+      for (int k = 1; k < R; ++k) v += ci[k] * cj[k];
+      Uj[i] += v;
+      if (i != j) U(j, i) += v;
+    }
+    double v = cj[0] * r[0];
+    for (int k = 1; k < R; ++k) v += cj[k] * r[k];
+    g[j] += v;
+  }
+}
+
 template <int B>
 BlockArrowObserver<B>& observer() {
   static BlockArrowObserver<B> o;
@@ -92,15 +114,18 @@ bool linearise_block_arrow(const BlockArrowProblemT<B>& p, const Eigen::VectorXd
   typename BlockArrowProblemT<B>::BlockJacobian Jb;
   for (size_t b = 0; b < nb; ++b) {
     if (!p.residuals(int(b), xs, xb[b], r, &Js, &Jb)) return false;
-    sys.U.noalias() += Js.transpose() * Js;
-    sys.g.noalias() += Js.transpose() * r;
-    sys.residual_count += int(r.size());
-    if (p.block_sizes[b] == 0) {  // a group of residuals of the shared unknowns only
-      sys.V[b].resize(0, 0);
-      sys.gb[b].resize(0);
-      sys.W[b].resize(0, 0);
-      continue;
+    // One sample's residuals (1 or 2 rows): products of known depth, not a GEMM call,
+    // which would cost far more than the product.
+    if (r.size() == 2) {
+      add_normal_equations<2>(Js, r, sys.U, sys.g);
+    } else if (r.size() == 1) {
+      add_normal_equations<1>(Js, r, sys.U, sys.g);
+    } else {
+      sys.U.noalias() += Js.transpose() * Js;
+      sys.g.noalias() += Js.transpose() * r;
     }
+    sys.residual_count += int(r.size());
+    if (p.block_sizes[b] == 0) continue;  // a group of residuals of the shared unknowns only
     sys.V[b].noalias() = Jb.transpose() * Jb;
     sys.gb[b].noalias() = Jb.transpose() * r;
     if constexpr (kBlockMajor<B>) sys.W[b].noalias() = Jb.transpose() * Js;

@@ -16,7 +16,6 @@ namespace {
 using Mat2X = IntrinsicsJacobian;
 using Mat26 = Eigen::Matrix<double, 2, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 Eigen::Matrix3d skew3(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;

@@ -22,8 +22,10 @@
 //   [U   W ] [da]   [-g_a]         U = sum J_a^T J_a (m x m), V_i = J_i^T J_i (6 x 6),
 //   [W^T V ] [db] = [-g_b]         W_i = J_a^T J_i
 // solved by the Schur complement on the intrinsics, S = U - sum_i W_i V_i^-1 W_i^T, so one
-// iteration costs O(views * (6^3 + m^2 * 6) + m^3): linear in the number of views.
-// Damping: Marquardt's, (J^T J + lambda diag(J^T J)); a step is accepted when the cost falls.
+// iteration costs O(views * (6^3 + m^2 * 6) + m^3): linear in the number of views
+// (core/solve/block_arrow_lm.h, with fixed-size pose blocks).
+// Damping: Marquardt's, (J^T J + lambda diag(J^T J)); a step is accepted when the cost
+// does not rise.
 #pragma once
 #include <optional>
 #include <vector>
