@@ -123,7 +123,8 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
       if (!dd) return false;
       const cv::Point2d q = apply_K(K0, *dd);
       r.resize(2);
-      r << q.x - s[i].pixel.x, q.y - s[i].pixel.y;
+      r[0] = q.x - s[i].pixel.x;
+      r[1] = q.y - s[i].pixel.y;
       if (J) {
         J->resize(2, Eigen::Index(free.size()));
         for (size_t k = 0; k < free.size(); ++k) J->col(Eigen::Index(k)) = Kl * Jk.col(free[k]);

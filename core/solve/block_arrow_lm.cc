@@ -229,7 +229,7 @@ LmReport solve_block_arrow(const BlockArrowProblemT<B>& p, Eigen::VectorXd& xs,
       double predicted = settings.stop_on_predicted && ns > 0 ? -2.0 * sys.g.dot(ds) - ds.dot(sys.U * ds) : 0.0;
       for (size_t b = 0; b < nb; ++b) {
         if (p.block_sizes[b] == 0) {
-          xb_new[b] = xb[b];
+          if (xb_new[b].size() != 0 || xb[b].size() != 0) xb_new[b] = xb[b];
           continue;
         }
         if constexpr (kBlockMajor<B>) {
