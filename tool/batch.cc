@@ -43,12 +43,13 @@ const char* kUsage =
     "DIR/<name>.ros.yaml, with --save-corners (image folders) DIR/<name>.corners.vnl; a camera's outputs of an\n"
     "earlier run are removed first (a camera that fails leaves none). Then DIR/summary.csv and\n"
     "DIR/summary.json, one row per camera: name, status, exit code, rms, test rms, fx fy cx cy,\n"
-    "seconds, error, model, outliers, opencv fit rms, board_warp kx ky (board's unit); empty\n"
+    "seconds, error, model, outliers, opencv fit rms, board_warp kx ky (board's unit),\n"
+    "uncertainty median px, imager coverage; empty\n"
     "(null) where a camera gave no value. Status: ok, gate-failed, bad-input, numerical-failure,\n"
     "crashed, failed, timeout, interrupted. One camera's failure never stops the others.\n"
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
     "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
-    "--max-rms --board-warp; calibrate's --corners and --test-corners are the data set's\n"
+    "--max-rms --board-warp --max-uncertainty --min-coverage; calibrate's --corners and --test-corners are the data set's\n"
     "corners.vnl and test-corners.vnl (--images DIR for a folder of images; --image-size is then\n"
     "optional), its -o is DIR/<name>.yaml, its --quiet is always given.\n"
     "--timeout S: a camera still running after S seconds is stopped (its process group gets\n"
@@ -66,7 +67,7 @@ const char* kUsage =
 const std::vector<FlagSpec> kForwarded = {
     {"board"},      {"spacing"},    {"object-points"}, {"units"}, {"image-size"}, {"method"},
     {"correction"}, {"refine", 0},  {"no-refine", 0},  {"model"}, {"cai-deg"},    {"focal"},
-    {"focal-weight"}, {"max-rms"},  {"board-warp", 0}};
+    {"focal-weight"}, {"max-rms"},  {"board-warp", 0}, {"max-uncertainty"}, {"min-coverage"}};
 
 // calibrate's extra outputs: a switch of batch, a file (or folder) per camera in the output directory.
 struct PerCameraOutput {

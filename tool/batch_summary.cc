@@ -93,6 +93,10 @@ void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
     cv::Mat warp;
     fs["board_warp"] >> warp;
     if (warp.total() == 2 && warp.depth() == CV_64F) s->board_warp = cv::Vec2d(warp.at<double>(0), warp.at<double>(1));
+    cv::Mat uncertainty;
+    fs["projection_uncertainty_px"] >> uncertainty;
+    if (uncertainty.total() == 3 && uncertainty.depth() == CV_64F) s->uncertainty_median_px = uncertainty.at<double>(1);
+    s->imager_coverage = real("imager_coverage");
   } catch (const cv::Exception&) {
     // an unreadable YAML leaves the numbers absent; the status says what happened
   }
@@ -113,14 +117,15 @@ std::string error_line_of_log(const std::string& log) {
 std::string format_summary_csv(const std::vector<CameraSummary>& cams) {
   std::string out =
       "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error,"
-      "model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky\n";
+      "model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage\n";
   for (const auto& c : cams) {
     const std::optional<double> kx = c.board_warp ? std::optional<double>((*c.board_warp)[0]) : std::nullopt;
     const std::optional<double> ky = c.board_warp ? std::optional<double>((*c.board_warp)[1]) : std::nullopt;
     out += csv_field(c.name) + "," + c.status + "," + csv(c.exit_code) + "," + csv(c.rms_px) + "," +
            csv(c.test_rms_px) + "," + csv(c.fx) + "," + csv(c.fy) + "," + csv(c.cx) + "," + csv(c.cy) + "," +
            seconds_text(c.seconds) + "," + csv_field(c.error) + "," + csv(c.model) + "," + csv(c.outliers) + "," +
-           csv(c.opencv_fit_rms_px) + "," + csv(kx) + "," + csv(ky) + "\n";
+           csv(c.opencv_fit_rms_px) + "," + csv(kx) + "," + csv(ky) + "," + csv(c.uncertainty_median_px) + "," +
+           csv(c.imager_coverage) + "\n";
   }
   return out;
 }
@@ -148,6 +153,8 @@ std::string format_summary_json(const std::vector<CameraSummary>& cams, int jobs
     j["board_warp"] = c.board_warp ? Json::array({json_of(std::optional<double>((*c.board_warp)[0])),
                                                   json_of(std::optional<double>((*c.board_warp)[1]))})
                                    : Json(nullptr);
+    j["uncertainty_median_px"] = json_of(c.uncertainty_median_px);
+    j["imager_coverage"] = json_of(c.imager_coverage);
     list.push_back(std::move(j));
   }
   Json out;

@@ -1,6 +1,7 @@
 // decal calibrate: corner files + board -> calibration YAML,
 // optionally the mrcal .cameramodel, a JSON report and diagnostic plots. Every output is
 // written atomically before the --max-rms gate is judged (exit 1 after writing).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -29,7 +30,7 @@ const char* kUsage =
     "                       [--method decoupled|zhang] [--correction projective|paper] [--refine|--no-refine]\n"
     "                       [--model rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8]\n"
     "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp]\n"
-    "                       [--test-corners FILE] [--max-rms PX]\n"
+    "                       [--test-corners FILE] [--max-rms PX] [--max-uncertainty PX] [--min-coverage F]\n"
     "                       [--cameramodel OUT.cameramodel] [--ros-camera-info OUT.yaml]\n"
     "                       [--report OUT.json] [--plots DIR] [--quiet]\n"
     "\n"
@@ -54,9 +55,14 @@ const char* kUsage =
     "--test-corners FILE: held-out views; each pose by PnP with the intrinsics fixed, the RMS\n"
     "      goes to test_reprojection_error.\n"
     "--max-rms PX: exit 1 when avg_reprojection_error exceeds PX (outputs are still written).\n"
+    "--max-uncertainty PX: exit 1 when the median projection 1-sigma over the observed region\n"
+    "      (projection_uncertainty_px[1]: the corners' noise propagated to the projection of rays,\n"
+    "      as mrcal's projection_uncertainty) exceeds PX. --min-coverage F: exit 1 when\n"
+    "      imager_coverage (fraction of the cells of a 10x10 grid over the image holding a used\n"
+    "      corner) is below F. Outputs are written first, as for --max-rms.\n"
     "--cameramodel: mrcal LENSMODEL_OPENCV8 model of the result. --report: JSON with every\n"
     "      number of the YAML plus per-view RMS, iterations, time. --plots DIR: residual and\n"
-    "      distortion PNGs. --ros-camera-info: ROS camera_info YAML (camera_calibration_parsers'\n"
+    "      distortion PNGs, uncertainty.png. --ros-camera-info: ROS camera_info YAML (camera_calibration_parsers'\n"
     "      format; distortion_model rational_polynomial = the YAML's 8 coefficients, P = [K|0]),\n"
     "      camera_name from OUT.yaml's file name.\n"
     "Prints a summary on stdout unless --quiet. Exit 2 on bad input, 3 on a numerical failure\n"
@@ -95,7 +101,7 @@ int run(const std::vector<std::string>& argv) {
   flags.push_back({"save-corners"});
   flags.push_back({"ros-camera-info"});
   for (const char* f : {"image-size", "o", "method", "correction", "model", "cai-deg", "focal", "focal-weight", "test-corners",
-                        "max-rms", "cameramodel", "report", "plots"})
+                        "max-rms", "max-uncertainty", "min-coverage", "cameramodel", "report", "plots"})
     flags.push_back({f});
   flags.push_back({"refine", 0});
   flags.push_back({"no-refine", 0});
@@ -135,6 +141,15 @@ int run(const std::vector<std::string>& argv) {
   if (a.has("max-rms")) {
     max_rms = a.get_double("max-rms");
     if (!(*max_rms > 0)) throw InputError("--max-rms: must be positive");
+  }
+  std::optional<double> max_uncertainty, min_coverage;
+  if (a.has("max-uncertainty")) {
+    max_uncertainty = a.get_double("max-uncertainty");
+    if (!(*max_uncertainty > 0)) throw InputError("--max-uncertainty: must be positive");
+  }
+  if (a.has("min-coverage")) {
+    min_coverage = a.get_double("min-coverage");
+    if (!(*min_coverage >= 0 && *min_coverage <= 1)) throw InputError("--min-coverage: must be in [0, 1]");
   }
 
   // Detection after every flag is checked (it is the slow part).
@@ -184,6 +199,18 @@ int run(const std::vector<std::string>& argv) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "quality gate failed: RMS %.4f px > --max-rms %.4f px (outputs written)", cal.rms,
                   *max_rms);
+    throw GateFailure(buf);
+  }
+  if (max_uncertainty && !(cal.projection_uncertainty_px && (*cal.projection_uncertainty_px)[1] <= *max_uncertainty)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "quality gate failed: projection uncertainty median %.4f px > --max-uncertainty %.4f px (outputs written)",
+                  cal.projection_uncertainty_px ? (*cal.projection_uncertainty_px)[1] : NAN, *max_uncertainty);
+    throw GateFailure(buf);
+  }
+  if (min_coverage && !(cal.imager_coverage && *cal.imager_coverage >= *min_coverage)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "quality gate failed: imager coverage %.2f < --min-coverage %.2f (outputs written)",
+                  cal.imager_coverage ? *cal.imager_coverage : NAN, *min_coverage);
     throw GateFailure(buf);
   }
   return kExitOk;

@@ -54,6 +54,20 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   o["test_reprojection_error"] = cal.test_rms ? Json(*cal.test_rms) : Json();
   o["board_warp"] = cal.board_warp_refined ? Json{cal.board_warp.kx, cal.board_warp.ky} : Json();
   o["sigma_fx_fy_cx_cy"] = cal.sigma_fxfycxcy ? array_of(*cal.sigma_fxfycxcy) : Json();
+  o["projection_uncertainty_px"] = cal.projection_uncertainty_px ? array_of(*cal.projection_uncertainty_px) : Json();
+  if (cal.uncertainty_map) {
+    const Calibration::UncertaintyMap& m = *cal.uncertainty_map;
+    Json rows = Json::array(), region = Json::array();
+    for (int j = 0; j < m.ny; ++j)
+      rows.push_back(std::vector<double>(m.sigma_px.begin() + j * m.nx, m.sigma_px.begin() + (j + 1) * m.nx));
+    for (const cv::Point2d& p : m.valid_region) region.push_back({p.x, p.y});
+    o["uncertainty_map"] = {{"nx", m.nx}, {"ny", m.ny}, {"noise_px", m.noise_px}, {"sigma_px", rows},
+                            {"valid_intrinsics_region", region}};
+  } else {
+    o["uncertainty_map"] = nullptr;
+  }
+  o["imager_coverage"] = cal.imager_coverage ? Json(*cal.imager_coverage) : Json();
+  o["incidence_range_deg"] = cal.incidence_range_deg ? array_of(*cal.incidence_range_deg) : Json();
   Json views = Json::array();
   for (size_t v = 0; v < cal.poses.size(); ++v) {
     Json view;

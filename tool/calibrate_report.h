@@ -10,6 +10,10 @@
 //    "distortion_coefficients": [k1 k2 p1 p2 k3 k4 k5 k6], "opencv_fit_rms_px", "opencv_fit_max_px",
 //    "avg_reprojection_error", "used_points", "test_reprojection_error": x | null,
 //    "board_warp": [kx, ky] | null, "sigma_fx_fy_cx_cy": [4] | null,
+//    "projection_uncertainty_px": [centre, median, max] | null,
+//    "uncertainty_map": {"nx", "ny", "noise_px", "sigma_px": [ny rows of nx], "valid_intrinsics_region":
+//                        [[x, y], ...]} | null (core/calibrate/uncertainty.h),
+//    "imager_coverage" | null, "incidence_range_deg": [min, max] | null,
 //    "views": [{"image", "rms_px", "outliers", "rvec": [3], "tvec": [3]}, ...],
 //    "correction": {"kind", "cai_radius_px", "cai_points", "moved_points", "objective_before",
 //                   "objective_after", "iterations"} | null,

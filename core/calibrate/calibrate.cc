@@ -10,11 +10,13 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "core/calibrate/coverage.h"
 #include "core/calibrate/decoupled.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/calibrate/opencv_fit.h"
 #include "core/calibrate/outliers.h"
+#include "core/calibrate/uncertainty.h"
 #include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/pinhole/zhang.h"
@@ -93,6 +95,8 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   cal.opencv8 = fit.coeffs;
   cal.opencv_fit_rms_px = fit.rms_px;
   cal.opencv_fit_max_px = fit.max_px;
+  fill_projection_uncertainty(cal, board, obs, options);
+  fill_coverage(cal, board, obs);
   cal.calibration_time = local_time_text();
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cal;

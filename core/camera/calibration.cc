@@ -67,6 +67,8 @@ std::vector<std::optional<cv::Point2d>> Calibration::project_board_points(const 
 
 void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs) {
   cal.per_view_rms.clear();
+  cal.used_weights.clear();
+  for (const auto& view : obs.views) cal.used_weights.push_back(view.weights);
   double total = 0;
   int n_total = 0;
   for (size_t v = 0; v < obs.views.size(); ++v) {

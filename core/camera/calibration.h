@@ -57,6 +57,20 @@ struct Calibration {
   std::optional<CorrectionStats> correction;
   int iterations = 0;                   // of the final optimiser
   double seconds = 0;                   // wall time of the calibration
+  // Weights of the corners the final fit used, per view and board corner (0 = left out:
+  // missing, outlier, or not placeable); filled by fill_reprojection_stats.
+  std::vector<std::vector<double>> used_weights;
+  // Projection uncertainty and coverage (core/calibrate/uncertainty.h, coverage.h), when computed.
+  struct UncertaintyMap {
+    int nx = 0, ny = 0;                   // grid point (i, j) is pixel (i (W-1)/(nx-1), j (H-1)/(ny-1))
+    std::vector<double> sigma_px;         // worst-direction 1-sigma, row-major; NaN where not projectable
+    double noise_px = 0;                  // observation noise sigma (per axis) from the residuals
+    std::vector<cv::Point2d> valid_region;  // closed contour (px) where sigma_px < noise_px
+  };
+  std::optional<cv::Vec3d> projection_uncertainty_px;  // imager centre, median, max over the observed region
+  std::optional<UncertaintyMap> uncertainty_map;
+  std::optional<double> imager_coverage;               // fraction of 10x10 cells with a used corner
+  std::optional<cv::Vec2d> incidence_range_deg;        // min, max angle off the optical axis
 
   // Projection with the native model. nullopt where the model is not valid.
   std::optional<cv::Point2d> project(const cv::Point3d& X_cam) const;

@@ -263,6 +263,57 @@ cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Siz
   return c.img;
 }
 
+// The projection 1-sigma (core/calibrate/uncertainty.h) over the imager, interpolated from its
+// grid; the colour scale saturates at twice the maximum over the observed region. Black dots: the
+// used corners; white line: the valid-intrinsics region; grey: no projection.
+cv::Mat plot_uncertainty(const Calibration& cal, const Observations& obs, cv::Size image) {
+  const Calibration::UncertaintyMap& m = *cal.uncertainty_map;
+  const double vmax = cal.projection_uncertainty_px && (*cal.projection_uncertainty_px)[2] > 0
+                          ? 2 * (*cal.projection_uncertainty_px)[2] : 1.0;
+  Canvas c(cv::Rect2d(-0.5, -0.5, image.width, image.height),
+           "projection 1-sigma of rays (px), centre " + fmt("%.3f", (*cal.projection_uncertainty_px)[0]) +
+               ", median " + fmt("%.3f", (*cal.projection_uncertainty_px)[1]) + ", max " +
+               fmt("%.3f", (*cal.projection_uncertainty_px)[2]) + " over the corners' hull; white: valid region");
+  const double shrink = 0.88;
+  cv::Mat lut(1, 256, CV_8UC1), colours;
+  for (int k = 0; k < 256; ++k) lut.at<uchar>(k) = static_cast<uchar>(k);
+  cv::applyColorMap(lut, colours, cv::COLORMAP_VIRIDIS);
+  auto colour_of = [&](double value) {
+    const int k = std::clamp(static_cast<int>(std::lround(255 * value / vmax)), 0, 255);
+    const auto b = colours.at<cv::Vec3b>(0, k);
+    return cv::Vec3b(b[0], b[1], b[2]);
+  };
+  const int w = static_cast<int>(kPlotWidth * shrink), h = std::min(c.area.rows, static_cast<int>(c.area.rows * shrink));
+  const double sx = w / double(image.width), sy = h / double(image.height);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      // grid coordinates of this canvas pixel, bilinear between the four grid points around it
+      const double gx = std::clamp((x / sx - 0.5) * (m.nx - 1) / std::max(1, image.width - 1), 0.0, m.nx - 1.0);
+      const double gy = std::clamp((y / sy - 0.5) * (m.ny - 1) / std::max(1, image.height - 1), 0.0, m.ny - 1.0);
+      const int i = std::min(static_cast<int>(gx), m.nx - 2), j = std::min(static_cast<int>(gy), m.ny - 2);
+      const double fx = gx - i, fy = gy - j;
+      const auto at = [&](int a, int b) { return m.sigma_px[b * m.nx + a]; };
+      const double v = (1 - fy) * ((1 - fx) * at(i, j) + fx * at(i + 1, j)) + fy * ((1 - fx) * at(i, j + 1) + fx * at(i + 1, j + 1));
+      c.area.at<cv::Vec3b>(y, x) = std::isfinite(v) ? colour_of(v) : cv::Vec3b(210, 210, 210);
+    }
+  const auto to_canvas = [&](const cv::Point2d& q) { return cv::Point2d((q.x + 0.5) * sx, (q.y + 0.5) * sy); };
+  for (size_t v = 0; v < obs.views.size(); ++v)
+    for (size_t i = 0; i < obs.views[v].points.size(); ++i)
+      if ((v < cal.used_weights.size() ? cal.used_weights[v][i] : obs.views[v].weights[i]) > 0)
+        c.dot(to_canvas(obs.views[v].points[i]), 1.2, kBlack);
+  for (size_t k = 1; k < m.valid_region.size(); ++k)
+    c.line(to_canvas(m.valid_region[k - 1]), to_canvas(m.valid_region[k]), kWhite, 2);
+  const int bx = static_cast<int>(kPlotWidth * 0.92), bw = 24;
+  const int by0 = kTitleBand + 10, by1 = c.img.rows - 20;
+  for (int y = by0; y <= by1; ++y) {
+    const cv::Vec3b col = colour_of(vmax * (by1 - y) / double(by1 - by0));
+    cv::line(c.img, cv::Point(bx, y), cv::Point(bx + bw, y), cv::Scalar(col[0], col[1], col[2]));
+  }
+  cv::putText(c.img, fmt(">= %.3g px", vmax), cv::Point(bx - 10, by0 - 2), kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  cv::putText(c.img, "0", cv::Point(bx + bw + 4, by1), kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  return c.img;
+}
+
 }  // namespace
 
 std::vector<std::string> write_plots(const std::string& dir, const Calibration& cal, const Board& board,
@@ -276,11 +327,13 @@ std::vector<std::string> write_plots(const std::string& dir, const Calibration& 
   const auto t = robust_threshold(res, obs);
   const double threshold = t ? t->threshold_px : 1e300;
   const std::string base = (std::filesystem::path(dir) / "").string();
-  const std::vector<std::pair<std::string, cv::Mat>> plots = {
+  std::vector<std::pair<std::string, cv::Mat>> plots = {
       {base + "residuals.png", plot_residuals(obs, res, threshold, image)},
       {base + "residual_magnitude.png", plot_magnitude(obs, res, threshold, image)},
       {base + "distortion.png", plot_distortion(cal, obs, image)},
   };
+  if (cal.uncertainty_map && cal.projection_uncertainty_px)
+    plots.emplace_back(base + "uncertainty.png", plot_uncertainty(cal, obs, image));
   std::vector<std::string> paths;
   for (const auto& [path, img] : plots) {
     write_png(path, img);

@@ -13,6 +13,8 @@
 //                           blue, corrected red; the image outline; the CAI circle (radius
 //                           cai_radius_px about the image centre) when the paper correction
 //                           ran. Corrected points farther than one image size from the centre are left out.
+//   uncertainty.png         the projection 1-sigma of rays (core/calibrate/uncertainty.h) as a heat
+//                           map, the used corners and the valid-intrinsics region (when computed).
 // The canvases are kPlotWidth px wide (the imager, or for distortion.png the region holding
 // the points, scaled to that width). Files are written atomically (core/io/atomic_file.h).
 #pragma once

@@ -5,6 +5,7 @@
 // lengths or errors are written as double (%.16e, exact round trip); counts as int.
 // Keys written only when they apply: distortion_params/_center/_domain (a model is set;
 // _center when the model has one), test_reprojection_error, board_warp (--board-warp),
+// projection_uncertainty_px, imager_coverage, incidence_range_deg (when computed),
 // per_view_outliers (non-empty),
 // correction (the decoupled method). No wall-clock key other than calibration_time, so two
 // writes of the same Calibration differ in that line only.
@@ -221,6 +222,14 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs.writeComment("board bow kx ky (length_unit): z = kx (1 - xn^2) + ky (1 - yn^2), xn yn in [-1, 1] over the corners");
     fs << "board_warp" << row_matrix({cal.board_warp.kx, cal.board_warp.ky});
   }
+  if (cal.projection_uncertainty_px) {
+    const cv::Vec3d& u = *cal.projection_uncertainty_px;
+    fs.writeComment("projection 1-sigma of rays (px): imager centre, median and max over the observed region");
+    fs << "projection_uncertainty_px" << row_matrix({u[0], u[1], u[2]});
+  }
+  if (cal.imager_coverage) fs << "imager_coverage" << *cal.imager_coverage;
+  if (cal.incidence_range_deg)
+    fs << "incidence_range_deg" << row_matrix({(*cal.incidence_range_deg)[0], (*cal.incidence_range_deg)[1]});
   fs << "image_names" << "[";
   for (const auto& name : cal.image_names) fs << name;
   fs << "]";
@@ -325,6 +334,10 @@ Calibration read_calibration_yaml(const std::string& path) {
   cal.opencv_fit_rms_px = y.real("opencv_fit_rms_px", decal).value_or(0.0);
   cal.opencv_fit_max_px = y.real("opencv_fit_max_px", decal).value_or(0.0);
   cal.test_rms = y.real("test_reprojection_error", false);
+  if (auto u = y.matrix("projection_uncertainty_px", false, 1, 3))
+    cal.projection_uncertainty_px = cv::Vec3d(u->at<double>(0), u->at<double>(1), u->at<double>(2));
+  cal.imager_coverage = y.real("imager_coverage", false);
+  if (auto r = y.matrix("incidence_range_deg", false, 1, 2)) cal.incidence_range_deg = cv::Vec2d(r->at<double>(0), r->at<double>(1));
   if (auto names = y.strings("image_names", decal)) {
     if (frames && static_cast<int>(names->size()) != *frames && !names->empty())
       y.fail("image_names", "has " + std::to_string(names->size()) + " names for " + std::to_string(*frames) + " frames");

@@ -57,6 +57,13 @@ std::string format_cameramodel_opencv8(const Calibration& cal) {
       << ", " << g17(cal.K(1, 2));
   for (double v : cal.opencv8) out << ", " << g17(v);
   out << " ],\n";
+  if (cal.uncertainty_map && !cal.uncertainty_map->valid_region.empty()) {
+    out << "    # where the projection 1-sigma (native model) is below the observation noise "
+        << g17(cal.uncertainty_map->noise_px) << " px\n";
+    out << "    'valid_intrinsics_region': [\n";
+    for (const cv::Point2d& p : cal.uncertainty_map->valid_region) out << "    [ " << g17(p.x) << ", " << g17(p.y) << " ],\n";
+    out << "    ],\n";
+  }
   out << "    # rt_cam_ref: the camera is the reference frame\n";
   out << "    'extrinsics': [ 0, 0, 0, 0, 0, 0 ],\n";
   out << "    'imagersize': [ " << cal.image_width << ", " << cal.image_height << " ],\n";

@@ -1,0 +1,35 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/calibrate/coverage.h"
+
+using namespace decal;
+
+TEST_CASE("imager coverage counts the 10x10 cells with a used corner; incidence from the poses", "[coverage]") {
+  const Board board = make_uniform_board(2, 2, 1.0, "mm");  // (0,0) (1,0) (0,1) (1,1)
+  Calibration cal;
+  cal.image_width = 100;
+  cal.image_height = 100;
+  cal.poses = {Pose{{0, 0, 0}, {0, 0, 10}}};
+  Observations obs;
+  obs.width = obs.height = 2;
+  View v;
+  v.name = "a";
+  // cells (0,0), (9,9), (5,0) and (0,5); pixel 9.4 is still cell 0, 9.6 cell 1
+  v.points = {{0, 0}, {99, 99}, {55, 9.4}, {9.6, 55}};
+  v.weights = {1, 1, 1, 1};
+  obs.views = {v};
+  fill_coverage(cal, board, obs);
+  REQUIRE(cal.imager_coverage);
+  CHECK(*cal.imager_coverage == Approx(0.04));
+  REQUIRE(cal.incidence_range_deg);
+  CHECK((*cal.incidence_range_deg)[0] == Approx(0.0).margin(1e-12));
+  CHECK((*cal.incidence_range_deg)[1] == Approx(std::atan(std::sqrt(2.0) / 10) * 180 / M_PI));
+
+  // Only the corners the fit used count: the last one left out.
+  cal.used_weights = {{1, 1, 1, 0}};
+  fill_coverage(cal, board, obs);
+  CHECK(*cal.imager_coverage == Approx(0.03));
+  CHECK((*cal.incidence_range_deg)[1] == Approx(std::atan(1.0 / 10) * 180 / M_PI));
+}
