@@ -43,7 +43,7 @@ assert region.shape[0] >= 4 and region.shape[1] == 2 and (region[0] == region[-1
 assert (region.tolist() == m["valid_intrinsics_region"])
 PY
 
-median=$(/usr/bin/python3 -c "import cv2,sys; print(cv2.FileStorage(sys.argv[1], 0).getNode('projection_uncertainty_px').mat().ravel()[1])" "$T/all.yaml")
+median=$(/usr/bin/python3 -c "import cv2,sys; fs = cv2.FileStorage(sys.argv[1], 0); print(repr(float(fs.getNode('projection_uncertainty_px').mat().ravel()[1])))" "$T/all.yaml")
 # gates: exit 1, outputs written
 gate() {
   rm -f "$T/g.yaml"
