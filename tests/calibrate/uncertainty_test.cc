@@ -2,12 +2,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 
 #include <opencv2/calib3d.hpp>
 
 #include "core/calibrate/calibrate.h"
 #include "core/calibrate/uncertainty.h"
+#include "core/io/calibration_yaml.h"
 #include "core/io/corners_io.h"
 #include "core/sim/simulate.h"
 
@@ -129,6 +131,17 @@ TEST_CASE("fewer views of the OpenCV sample give a larger projection uncertainty
   // The noise is what the residuals say: close to the RMS per axis.
   REQUIRE(c13.uncertainty_map);
   CHECK(c13.uncertainty_map->noise_px == Approx(c13.rms / std::sqrt(2.0)).epsilon(0.1));
+  // The YAML keys read back exactly.
+  const std::string path = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/decal_uncertainty_test.yaml";
+  write_calibration_yaml(path, c13);
+  const Calibration back = read_calibration_yaml(path);
+  std::remove(path.c_str());
+  REQUIRE(back.projection_uncertainty_px);
+  CHECK(*back.projection_uncertainty_px == u13);
+  REQUIRE(back.imager_coverage);
+  CHECK(*back.imager_coverage == *c13.imager_coverage);
+  REQUIRE(back.incidence_range_deg);
+  CHECK(*back.incidence_range_deg == *c13.incidence_range_deg);
   // The valid region: closed, inside the image.
   const auto& region = c13.uncertainty_map->valid_region;
   REQUIRE(region.size() >= 4);
