@@ -57,7 +57,7 @@ std::string format_cameramodel_opencv8(const Calibration& cal) {
       << ", " << g17(cal.K(1, 2));
   for (double v : cal.opencv8) out << ", " << g17(v);
   out << " ],\n";
-  if (cal.uncertainty_map && !cal.uncertainty_map->valid_region.empty()) {
+  if (cal.uncertainty_map) {  // empty: computed, and nowhere below the noise (as mrcal writes it)
     out << "    # where the projection 1-sigma (native model) is below the observation noise "
         << g17(cal.uncertainty_map->noise_px) << " px\n";
     out << "    'valid_intrinsics_region': [\n";
