@@ -19,7 +19,7 @@ if(DECAL_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs aruco)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(Catch2 REQUIRED)
@@ -37,6 +37,9 @@ target_include_directories(decal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${OpenC
 target_link_libraries(decal_core PUBLIC opencv_core opencv_imgproc opencv_calib3d Eigen3::Eigen NLopt::nlopt
                       nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS})
+# aruco (ChArUco detection, core/imaging/charuco.cc) adds only features2d and flann to the
+# libraries every process loads (~0.3 ms per start, measured): linked, not dlopen-ed.
+target_link_libraries(decal_core PRIVATE opencv_aruco)
 add_library(decal_imageio MODULE imageio/decal_imageio.cc)
 target_include_directories(decal_imageio PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(decal_imageio PRIVATE opencv_core opencv_imgcodecs)
@@ -78,11 +81,16 @@ include(Catch)
 file(GLOB_RECURSE DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
 add_executable(decal_tests ${DECAL_TEST_SOURCES})
 target_include_directories(decal_tests PRIVATE tests)
-target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs nlohmann_json::nlohmann_json
+target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs opencv_aruco nlohmann_json::nlohmann_json
                       Catch2::Catch2WithMain)
 target_compile_definitions(decal_tests PRIVATE
   DECAL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DECAL_BINARY="$<TARGET_FILE:decal>")
 add_dependencies(decal_tests decal)
+# The rendered ChArUco images of tests/cli/charuco.sh (found next to the decal binary).
+add_executable(render_charuco tests/support/render_charuco.cc)
+target_include_directories(render_charuco PRIVATE tests)
+target_link_libraries(render_charuco PRIVATE decal_core opencv_aruco opencv_imgcodecs)
+add_dependencies(decal_tests render_charuco)
 catch_discover_tests(decal_tests)
 
 # End-to-end CLI tests: each tests/cli/*.sh gets the decal binary and the source dir.

@@ -56,6 +56,17 @@ Board make_uniform_board(int width, int height, double spacing, const std::strin
   return b;
 }
 
+Board make_charuco_board(int squares_x, int squares_y, double square, double marker, const std::string& unit,
+                         const std::string& dictionary) {
+  if (squares_x < 3 || squares_y < 3 || squares_x > 1000 || squares_y > 1000)
+    throw InputError("--board charuco:WxH: need 3..1000 squares per side");
+  if (!(marker > 0) || !(marker < square))
+    throw InputError("--marker: must be positive and smaller than the square (--spacing)");
+  Board b = make_uniform_board(squares_x - 1, squares_y - 1, square, unit);
+  b.charuco = CharucoLayout{squares_x, squares_y, marker, dictionary};
+  return b;
+}
+
 std::pair<int, int> parse_board_size(const std::string& text, const std::string& flag) {
   const auto x = text.find('x');
   double w = 0, h = 0;

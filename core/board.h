@@ -8,10 +8,21 @@
 //   - lengths are in the board's unit (Board::unit), which the outputs keep.
 #pragma once
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace decal {
+
+// A ChArUco board (OpenCV's aruco): squares_x x squares_y squares, an ArUco marker of
+// `dictionary` in every white square. Its corners are the (squares_x-1) x (squares_y-1) inner
+// ones; corner i of the board is OpenCV's ChArUco corner id i (row-major from the corner
+// next to the black top-left square).
+struct CharucoLayout {
+  int squares_x = 0, squares_y = 0;
+  double marker = 0.0;     // marker side, in the board's unit
+  std::string dictionary;  // OpenCV's name, e.g. DICT_4X4_50
+};
 
 struct Board {
   int width = 0;    // corners per row
@@ -19,6 +30,7 @@ struct Board {
   std::vector<cv::Point3d> points;  // width*height, Z = 0, row-major
   std::string unit = "mm";          // mm | cm | m | in
   double spacing = 0.0;             // nominal spacing in `unit` (0 when given by a points file)
+  std::optional<CharucoLayout> charuco;  // set for ChArUco boards (spacing = the square's side)
 
   int size() const { return width * height; }
   int index(int row, int col) const { return row * width + col; }
@@ -32,6 +44,12 @@ struct Board {
 
 // Equally spaced board: point (row, col) = (col * spacing, row * spacing, 0).
 Board make_uniform_board(int width, int height, double spacing, const std::string& unit);
+
+// ChArUco board of squares_x x squares_y squares (>= 3 each) of side `square`, markers of side
+// `marker` (0 < marker < square): a uniform board of the inner corners with the layout set.
+// The dictionary name is not checked here (core/imaging/charuco.h does). Throws InputError.
+Board make_charuco_board(int squares_x, int squares_y, double square, double marker, const std::string& unit,
+                         const std::string& dictionary);
 
 // "--board WxH" -> (W, H). Throws InputError naming `flag` on bad text.
 std::pair<int, int> parse_board_size(const std::string& text, const std::string& flag = "--board");

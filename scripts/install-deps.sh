@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages decal needs, only when some are missing.
 # Idempotent and quiet when everything is already there.
 set -euo pipefail
-PKGS=(cmake g++ make libopencv-dev libeigen3-dev libnlopt-cxx-dev libmrcal-dev mrcal python3-mrcal
+PKGS=(cmake g++ make libopencv-dev libopencv-contrib-dev libeigen3-dev libnlopt-cxx-dev libmrcal-dev mrcal python3-mrcal
       catch2 nlohmann-json3-dev clang libclang-rt-14-dev)
 missing=()
 for p in "${PKGS[@]}"; do

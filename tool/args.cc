@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/imaging/charuco.h"
 
 namespace decal::tool {
 
@@ -105,10 +106,33 @@ std::vector<double> parse_list(const std::string& text, size_t n, const std::str
 }
 
 std::vector<FlagSpec> board_flag_specs() {
-  return {{"board"}, {"spacing"}, {"object-points"}, {"units"}};
+  return {{"board"}, {"spacing"}, {"object-points"}, {"units"}, {"dictionary"}, {"marker"}};
 }
 
+namespace {
+constexpr const char* kCharucoPrefix = "charuco:";
+
+// --board charuco:WxH (W x H squares) --spacing SQUARE --marker LEN [--dictionary NAME].
+Board charuco_board_from_args(const Args& args) {
+  const std::string cmd = "decal " + args.command() + ": ";
+  const auto [sx, sy] = parse_size(args.get("board").substr(std::string(kCharucoPrefix).size()), "--board charuco:WxH");
+  if (args.has("object-points") || args.has("units"))
+    throw InputError(cmd + "a ChArUco board is equally spaced: give --spacing LEN, not --object-points/--units");
+  if (!args.has("spacing") || !args.has("marker"))
+    throw InputError(cmd + "--board charuco:WxH needs --spacing LEN (the square's side) and --marker LEN (the marker's)");
+  const auto [square, unit] = parse_length(args.get("spacing"));
+  const auto [marker, marker_unit] = parse_length(args.get("marker"), "--marker");
+  Board b = make_charuco_board(sx, sy, square, marker * metres_per_unit(marker_unit) / metres_per_unit(unit), unit,
+                               args.get_or("dictionary", "DICT_4X4_50"));
+  check_charuco_board(b);
+  return b;
+}
+}  // namespace
+
 Board board_from_args(const Args& args) {
+  if (args.get("board").rfind(kCharucoPrefix, 0) == 0) return charuco_board_from_args(args);
+  if (args.has("dictionary") || args.has("marker"))
+    throw InputError("decal " + args.command() + ": --dictionary and --marker go with --board charuco:WxH");
   const auto [w, h] = parse_board_size(args.get("board"));
   if (args.has("object-points")) {
     if (args.has("spacing"))

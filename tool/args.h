@@ -51,7 +51,8 @@ long parse_int(const std::string& text, const std::string& what);
 std::pair<int, int> parse_size(const std::string& text, const std::string& what);  // "640x480"
 std::vector<double> parse_list(const std::string& text, size_t n, const std::string& what);  // "1,2,3"
 
-// BOARD flags: --board WxH and either --spacing LEN or --object-points FILE [--units U].
+// BOARD flags: --board WxH and either --spacing LEN or --object-points FILE [--units U];
+// or --board charuco:WxH (squares) --spacing SQUARE --marker LEN [--dictionary NAME].
 std::vector<FlagSpec> board_flag_specs();
 Board board_from_args(const Args& args);
 

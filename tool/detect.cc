@@ -31,9 +31,11 @@ int run(const std::vector<std::string>& argv) {
   spec.push_back({"quiet", 0});
   const Args a("detect", argv, spec, /*allow_positionals=*/true);
   a.require("o");
-  // Detection needs only the corner counts: a unit spacing stands in for a missing --spacing.
-  const auto [w, h] = parse_board_size(a.get("board"));
-  const bool given = a.has("spacing") || a.has("object-points") || a.has("units");
+  // Detection needs only the corner counts: a unit spacing stands in for a missing --spacing
+  // (a ChArUco board needs its sizes: their ratio places the corners).
+  const bool charuco = a.get("board").rfind("charuco:", 0) == 0;
+  const bool given = charuco || a.has("spacing") || a.has("object-points") || a.has("units");
+  const auto [w, h] = given ? std::make_pair(0, 0) : parse_board_size(a.get("board"));
   const Board board = given ? board_from_args(a) : make_uniform_board(w, h, 1.0, "mm");
   if (a.positionals().empty()) throw InputError("decal detect: no IMAGE given (see 'decal help detect')");
   const Observations obs = detect_images(a.positionals(), board, a.has("quiet"));

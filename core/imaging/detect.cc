@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/imaging/charuco.h"
 #include "core/imaging/image_io.h"
 
 namespace decal {
@@ -195,6 +196,19 @@ Observations detect_images(const std::vector<std::string>& paths, const Board& b
     const cv::Mat gray = read_image_gray(path);
     if (gray.empty()) throw InputError(path, 0, "cannot read image");
     if (sizes) sizes->push_back(gray.size());
+    if (board.charuco) {  // partial views kept, their missing corners at weight 0
+      View v = detect_charuco(gray, board);
+      if (charuco_view_usable(v, board)) {
+        v.name = path;
+        obs.views.push_back(std::move(v));
+      } else {
+        if (!quiet)
+          std::cerr << "decal: warning: " << path << ": " << v.count_present() << " ChArUco corners found (at least "
+                    << kMinCharucoCorners << " over 2 rows and 2 columns needed), skipped\n";
+        obs.skipped.push_back(path);
+      }
+      continue;
+    }
     if (auto q = detect_chessboard(gray, board)) {
       View v;
       v.name = path;

@@ -50,7 +50,8 @@ std::vector<cv::Point2d> orient_grid(const std::vector<cv::Point2d>& points, con
 // the identity. 4 for W != H, 8 for W == H.
 std::vector<std::vector<int>> grid_relabellings(int width, int height);
 
-// Runs detect_chessboard on each image file. Images where the board is not found go to
+// Runs detect_chessboard (detect_charuco for a ChArUco board: views with fewer corners than
+// charuco_view_usable asks are skipped) on each image file. Images where the board is not found go to
 // Observations::skipped with a warning on stderr (unless `quiet`). An image that cannot be
 // read throws InputError naming it. View names are the paths as given. `sizes`, when given,
 // receives each image's size, in the order of `paths`.
