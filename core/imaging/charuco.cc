@@ -1,8 +1,10 @@
 #include "core/imaging/charuco.h"
 
+#include <algorithm>
 #include <utility>
 
 #include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 
@@ -47,6 +49,46 @@ cv::Ptr<cv::aruco::CharucoBoard> opencv_board(const Board& board) {
                                          dictionary(l.dictionary));
 }
 
+// Smallest distance from corner i to its present row/column neighbours; 0 when it has none.
+double neighbour_spacing(const View& view, const Board& board, int i) {
+  const int r = i / board.width, c = i % board.width;
+  double d = 0;
+  const int dr[] = {0, 0, 1, -1}, dc[] = {1, -1, 0, 0};
+  for (int k = 0; k < 4; ++k) {
+    const int rr = r + dr[k], cc = c + dc[k];
+    if (rr < 0 || rr >= board.height || cc < 0 || cc >= board.width || !view.present(rr * board.width + cc)) continue;
+    const double n = cv::norm(view.points[rr * board.width + cc] - view.points[i]);
+    d = d == 0 ? n : std::min(d, n);
+  }
+  return d;
+}
+
+// OpenCV 4.6's own refinement in interpolateCornersCharuco lands about (+0.5, +0.5) px off
+// (measured on rendered views: mean error 0.48 px along each axis, max 0.9 px), so every
+// corner is refined again by cornerSubPix. Its half window stays inside the white gap between
+// the corner and the markers' black borders, (square - marker) / 2 on each side: 0.6 x that
+// gap in pixels, 2..11 px (wider windows reach the markers: 0.4 px errors at 1.1 x the gap).
+// A corner that the refinement moves farther than its window is dropped.
+void refine_corners(const cv::Mat& gray, const Board& board, View& view) {
+  const double gap_ratio = (board.spacing - board.charuco->marker) / 2 / board.spacing;
+  const View start = view;
+  for (int i = 0; i < board.size(); ++i) {
+    if (!start.present(i)) continue;
+    const double spacing = neighbour_spacing(start, board, i);
+    if (!(spacing > 0)) {  // an isolated corner: nothing tells its window
+      view.weights[i] = 0.0;
+      continue;
+    }
+    const int half = std::clamp(static_cast<int>(0.6 * gap_ratio * spacing), 2, 11);
+    std::vector<cv::Point2f> p = {cv::Point2f(static_cast<float>(start.points[i].x), static_cast<float>(start.points[i].y))};
+    cv::cornerSubPix(gray, p, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 1e-4));
+    const cv::Point2d q(p[0].x, p[0].y);
+    if (cv::norm(q - start.points[i]) > half) view.weights[i] = 0.0;
+    else view.points[i] = q;
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> aruco_dictionary_names() {
@@ -88,6 +130,7 @@ View detect_charuco(const cv::Mat& gray, const Board& board) {
     view.points[ids[k]] = cv::Point2d(corners[k].x, corners[k].y);
     view.weights[ids[k]] = 1.0;
   }
+  refine_corners(gray, board, view);
   return view;
 }
 

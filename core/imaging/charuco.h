@@ -1,7 +1,8 @@
 // ChArUco corner detection with OpenCV 4.6's aruco module: the markers are found and decoded
 // (cv::aruco::detectMarkers, then refineDetectedMarkers with the board's layout), each inner
-// corner is placed by the local homography of its two neighbouring markers and refined by
-// cornerSubPix (cv::aruco::interpolateCornersCharuco). A corner counts when both of its
+// corner is placed by the local homography of its two neighbouring markers
+// (cv::aruco::interpolateCornersCharuco) and refined by cornerSubPix (charuco.cc: the window
+// stays between the corner and the markers). A corner counts when both of its
 // markers were decoded, so a board reaching out of the frame gives its visible corners and
 // the others are missing (weight 0, written "- - -" in corners.vnl).
 #pragma once
