@@ -48,7 +48,7 @@ const char* kUsage =
     "crashed, failed, timeout, interrupted. One camera's failure never stops the others.\n"
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
     "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
-    "--max-rms --board-warp; calibrate's --corners and --test-corners are the data set's\n"
+    "--max-rms --board-warp --marker --dictionary; calibrate's --corners and --test-corners are the data set's\n"
     "corners.vnl and test-corners.vnl (--images DIR for a folder of images; --image-size is then\n"
     "optional), its -o is DIR/<name>.yaml, its --quiet is always given.\n"
     "--timeout S: a camera still running after S seconds is stopped (its process group gets\n"
@@ -66,7 +66,8 @@ const char* kUsage =
 const std::vector<FlagSpec> kForwarded = {
     {"board"},      {"spacing"},    {"object-points"}, {"units"}, {"image-size"}, {"method"},
     {"correction"}, {"refine", 0},  {"no-refine", 0},  {"model"}, {"cai-deg"},    {"focal"},
-    {"focal-weight"}, {"max-rms"},  {"board-warp", 0}};
+    {"focal-weight"}, {"max-rms"},  {"board-warp", 0},
+    {"marker"}, {"dictionary"}};  // ChArUco boards
 
 // calibrate's extra outputs: a switch of batch, a file (or folder) per camera in the output directory.
 struct PerCameraOutput {

@@ -13,6 +13,8 @@ namespace {
 const char* kUsage =
     "usage: decal detect --board WxH [--object-points FILE [--units U]]\n"
     "                    -o corners.vnl [--quiet] IMAGE...\n"
+    "       decal detect --board charuco:WxH --spacing LEN --marker LEN [--dictionary NAME]\n"
+    "                    -o corners.vnl [--quiet] IMAGE...\n"
     "\n"
     "Finds the chessboard's W x H inner corners in each image with OpenCV\n"
     "(findChessboardCorners + cornerSubPix, findChessboardCornersSB as fallback) and writes\n"
@@ -23,7 +25,12 @@ const char* kUsage =
     "An image without the board gets a 'FILE - - -' row and a warning; an image that\n"
     "cannot be read is an error (exit 2). --quiet drops the warnings.\n"
     "The spacing does not matter here (--spacing is accepted and ignored); --object-points\n"
-    "only for boards whose corner layout is mirrored (it decides the handedness).\n";
+    "only for boards whose corner layout is mirrored (it decides the handedness).\n"
+    "ChArUco (--board charuco:WxH, W x H squares, --spacing the square's side, --marker the\n"
+    "marker's, --dictionary OpenCV's name, default DICT_4X4_50): OpenCV's aruco markers, the\n"
+    "(W-1) x (H-1) inner corners in OpenCV's corner-id order, sub-pixel refined. Partial views\n"
+    "are kept, their missing corners written '- - -'; a view with fewer than 8 corners over 2\n"
+    "rows and 2 columns gets a 'FILE - - -' row and a warning.\n";
 
 int run(const std::vector<std::string>& argv) {
   auto spec = board_flag_specs();
@@ -46,7 +53,7 @@ int run(const std::vector<std::string>& argv) {
   return kExitOk;
 }
 
-const bool registered = register_command({"detect", "chessboard corners from images -> corners.vnl", kUsage, run});
+const bool registered = register_command({"detect", "chessboard or ChArUco corners from images -> corners.vnl", kUsage, run});
 
 }  // namespace
 }  // namespace decal::tool
