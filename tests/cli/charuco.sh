@@ -38,6 +38,18 @@ awk -v a="$fx" -v b="$truth_fx" 'BEGIN{ d = (a - b) / b; exit !(d < 0.01 && d > 
   || fail "fx $fx, truth $truth_fx"
 grep -q '12 views' "$T/out.txt" || fail "not every view used: $(cat "$T/out.txt")"
 
+# batch forwards the ChArUco flags (a camera folder of the images)
+mkdir -p "$T/line/cam1"
+cp "$T"/img/*.png "$T/line/cam1/"
+"$DECAL" batch --quiet --out-dir "$T/out" "${BOARD[@]}" "$T/line/cam1" > /dev/null || fail "batch exited $?"
+bfx=$(awk -F, 'NR==2{print $6}' "$T/out/summary.csv")
+awk -v a="$bfx" -v b="$fx" 'BEGIN{ exit !(a - b < 1e-3 && b - a < 1e-3) }' || fail "batch fx $bfx, calibrate's $fx"
+
+# the marker in another unit: the same corners
+"$DECAL" detect --board charuco:10x8 --spacing 30mm --marker 2.2cm "$T/img/view10.png" -o "$T/cm.vnl"
+"$DECAL" detect "${BOARD[@]}" "$T/img/view10.png" -o "$T/mm.vnl"
+cmp -s <(grep -v '^##' "$T/cm.vnl") <(grep -v '^##' "$T/mm.vnl") || fail "--marker 2.2cm differs from 22mm"
+
 # another dictionary: no view found -> warnings, every image "- - -", calibrate refuses (exit 2)
 "$DECAL" detect "${BOARD[@]}" --dictionary DICT_5X5_100 "$T"/img/view0[1-3].png -o "$T/none.vnl" 2> "$T/err2.txt" \
   || fail "detect with another dictionary exited $?"
