@@ -38,7 +38,7 @@ target_link_libraries(decal_core PUBLIC opencv_core opencv_imgproc opencv_calib3
                       nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS})
 # aruco (ChArUco detection, core/imaging/charuco.cc) adds only features2d and flann to the
-# libraries every process loads (~0.3 ms per start, measured): linked, not dlopen-ed.
+# libraries every process loads (below the noise of 400 starts, < 0.5 ms each): linked, not dlopen-ed.
 target_link_libraries(decal_core PRIVATE opencv_aruco)
 add_library(decal_imageio MODULE imageio/decal_imageio.cc)
 target_include_directories(decal_imageio PRIVATE ${OpenCV_INCLUDE_DIRS})
