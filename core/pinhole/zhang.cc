@@ -224,7 +224,10 @@ std::vector<double> linear_distortion_guess(const Board& board, const Observatio
       const cv::Point2d x(X[0] / X[2], X[1] / X[2]);
       Matrix2Xd D;
       if (!diff->distort_with_jacobians(x, nullptr, &D, nullptr)) continue;
-      const cv::Point2d q = apply_K(init.K, x);
+      // the model at zero parameters (the identity, or e.g. the equidistant law of a fisheye model)
+      const auto x0 = zero->distort(x);
+      if (!x0) continue;
+      const cv::Point2d q = apply_K(init.K, *x0);
       const Eigen::Vector2d r(obs.views[v].points[j].x - q.x, obs.views[v].points[j].y - q.y);
       Eigen::MatrixXd A(2, m);
       for (int c = 0; c < m; ++c) A.col(c) = Kl * D.col(free[c]);

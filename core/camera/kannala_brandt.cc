@@ -1,0 +1,117 @@
+#include "core/camera/kannala_brandt.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace decal {
+
+namespace {
+// Below this radius OpenCV takes x_d = x (theta_d / r = 1); so does decal, to match it.
+constexpr double kTinyRadius = 1e-8;
+}  // namespace
+
+double KannalaBrandtModel::theta_d(double t) const {
+  const double t2 = t * t;
+  return t * (1 + t2 * (k_[0] + t2 * (k_[1] + t2 * (k_[2] + t2 * k_[3]))));
+}
+
+double KannalaBrandtModel::d_theta_d(double t) const {
+  const double t2 = t * t;
+  return 1 + t2 * (3 * k_[0] + t2 * (5 * k_[1] + t2 * (7 * k_[2] + t2 * 9 * k_[3])));
+}
+
+void KannalaBrandtModel::set_params(const std::vector<double>& p) {
+  if (p.size() != 4) throw InputError("kannala-brandt: expected 4 parameters, got " + std::to_string(p.size()));
+  for (double v : p)
+    if (!std::isfinite(v)) throw InputError("kannala-brandt: parameters must be finite");
+  k_ = p;
+  // First zero of dtheta_d/dtheta in (0, pi/2): a scan fine enough for a degree-8 polynomial,
+  // then bisection.
+  theta_max_ = M_PI / 2;
+  const int steps = 2000;
+  double lo = 0;
+  for (int i = 1; i <= steps; ++i) {
+    const double t = M_PI / 2 * i / steps;
+    if (!(d_theta_d(t) > 0)) {
+      double hi = t;
+      for (int b = 0; b < 100 && hi - lo > 1e-16; ++b) {
+        const double mid = 0.5 * (lo + hi);
+        (d_theta_d(mid) > 0 ? lo : hi) = mid;
+      }
+      theta_max_ = lo;
+      break;
+    }
+    lo = t;
+  }
+}
+
+std::optional<cv::Point2d> KannalaBrandtModel::distort(const cv::Point2d& ideal) const {
+  return distort_with_jacobians(ideal, nullptr, nullptr, nullptr);
+}
+
+std::optional<cv::Point2d> KannalaBrandtModel::distort_with_jacobians(const cv::Point2d& in,
+                                                                      Eigen::Matrix2d* d_out_d_in,
+                                                                      Matrix2Xd* d_out_d_params,
+                                                                      Eigen::Matrix2d* d_out_d_centre) const {
+  const double x = in.x, y = in.y;
+  if (!std::isfinite(x) || !std::isfinite(y) || domain() != Domain::Normalized) return std::nullopt;
+  const double r = std::sqrt(x * x + y * y);
+  const double t = std::atan(r);
+  if (!(t < theta_max_)) return std::nullopt;
+  const bool tiny = r <= kTinyRadius;
+  const double td = theta_d(t);
+  const double s = tiny ? 1.0 : td / r;       // x_d = s x
+  const double t_over_r = tiny ? 1.0 : t / r;
+  if (d_out_d_in) {
+    // dx_d/dx = s I + (ds/dr / r) x x^T,  ds/dr = (theta_d' / (1 + r^2) - s) / r
+    const double g = tiny ? 2 * (k_[0] - 1.0 / 3.0) : (d_theta_d(t) / (1 + r * r) - s) / (r * r);
+    Eigen::Matrix2d& J = *d_out_d_in;
+    J(0, 0) = s + g * x * x;
+    J(0, 1) = J(1, 0) = g * x * y;
+    J(1, 1) = s + g * y * y;
+  }
+  if (d_out_d_params) {
+    // dx_d/dk_i = x theta^(2i+1) / r
+    Matrix2Xd& J = *d_out_d_params;
+    J.resize(2, 4);
+    const double t2 = t * t;
+    double f = t_over_r;
+    for (int i = 0; i < 4; ++i) {
+      f *= t2;
+      J(0, i) = x * f;
+      J(1, i) = y * f;
+    }
+  }
+  if (d_out_d_centre) d_out_d_centre->setZero();
+  return cv::Point2d(x * s, y * s);
+}
+
+std::optional<cv::Point2d> KannalaBrandtModel::undistort(const cv::Point2d& distorted) const {
+  const double xd = distorted.x, yd = distorted.y;
+  if (!std::isfinite(xd) || !std::isfinite(yd) || domain() != Domain::Normalized) return std::nullopt;
+  const double rho = std::sqrt(xd * xd + yd * yd);
+  if (rho <= kTinyRadius) return distorted;  // distort() is the identity there
+  // theta_d increases on [0, theta_max): a unique root when rho is below its value there.
+  if (!(rho < theta_d(theta_max_))) return std::nullopt;
+  double lo = 0, hi = theta_max_;
+  double t = std::min(rho, 0.5 * (lo + hi));
+  if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+  bool converged = false;
+  for (int it = 0; it < 200 && !converged; ++it) {
+    const double f = theta_d(t) - rho;
+    if (f == 0) break;
+    (f > 0 ? hi : lo) = t;
+    double next = t - f / d_theta_d(t);
+    if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);  // bisection when Newton leaves the bracket
+    converged = std::abs(next - t) <= 1e-14 * std::max(1.0, t) || hi - lo <= 1e-15;
+    t = next;
+  }
+  if (!converged && !(theta_d(t) == rho)) return std::nullopt;
+  if (!(t < M_PI / 2)) return std::nullopt;
+  const double r = std::tan(t);
+  if (!std::isfinite(r)) return std::nullopt;
+  return cv::Point2d(xd * r / rho, yd * r / rho);
+}
+
+}  // namespace decal

@@ -1,0 +1,55 @@
+// Kannala-Brandt fisheye distortion with 4 coefficients: OpenCV's cv::fisheye law.
+//
+// Normalized domain only, no centre (x = (X/Z, Y/Z); q = K * distort(x)):
+//   r = |x|,  theta = atan(r),
+//   theta_d = theta (1 + k1 theta^2 + k2 theta^4 + k3 theta^6 + k4 theta^8),
+//   x_d = x theta_d / r          (x_d = x at r = 0)
+// exactly cv::fisheye::projectPoints' formula (with OpenCV's alpha = skew / fx, the same
+// K then reproduces it). At k = 0 the map is the equidistant law theta_d = theta, not the
+// identity.
+//
+// Valid domain: theta in [0, theta_max), where theta_max is the first angle at which
+// dtheta_d/dtheta = 1 + 3 k1 theta^2 + ... + 9 k4 theta^8 reaches 0, or pi/2 when it stays
+// positive up to there. This form takes normalized coordinates X/Z, so it cannot represent
+// rays at or past 90 degrees off the axis, even where the lens sees them. distort() refuses
+// theta >= theta_max; undistort() refuses |x_d| >= theta_d(theta_max).
+//
+// distort() is exact. undistort() solves theta_d(theta) = |x_d| by Newton's method kept inside
+// a bracket of [0, theta_max) (bisection when a step leaves it), to |dtheta| <= 1e-14; then
+// x = x_d tan(theta) / |x_d|.
+#pragma once
+#include <cmath>
+
+#include "core/camera/differentiable.h"
+#include "core/camera/model.h"
+
+namespace decal {
+
+class KannalaBrandtModel : public DistortionModel, public DifferentiableDistortion {
+ public:
+  KannalaBrandtModel() : k_(4, 0.0) {}
+  std::string name() const override { return "kannala-brandt"; }
+  std::vector<std::string> param_names() const override { return {"k1", "k2", "k3", "k4"}; }
+  std::unique_ptr<DistortionModel> clone() const override { return std::make_unique<KannalaBrandtModel>(*this); }
+  std::vector<double> params() const override { return k_; }
+  void set_params(const std::vector<double>& p) override;
+  bool has_centre() const override { return false; }
+
+  std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const override;
+  std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;
+  // d_out_d_params is 2x4; d_out_d_centre is zero (no centre).
+  std::optional<cv::Point2d> distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
+                                                    Matrix2Xd* d_out_d_params,
+                                                    Eigen::Matrix2d* d_out_d_centre) const override;
+
+  // The bound of the valid domain (radians, <= pi/2) and theta_d there.
+  double theta_max() const { return theta_max_; }
+  double theta_d(double theta) const;
+  double d_theta_d(double theta) const;  // dtheta_d / dtheta
+
+ private:
+  std::vector<double> k_;  // k1 k2 k3 k4
+  double theta_max_ = M_PI / 2;
+};
+
+}  // namespace decal
