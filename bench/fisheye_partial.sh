@@ -2,7 +2,8 @@
 # "Real fisheye law, partial boards": a simulated 1280x800 camera whose lens is OpenCV's fisheye
 # (Kannala-Brandt) fit of a real camera (samples/fisheye-jy, fitted here by cv::fisheye::calibrate),
 # 30 views of a 10x7 board, half of them partly out of frame, sigma 0.2 px; calibrated by decal's
-# default, `--method zhang --model opencv8` and cv::fisheye::calibrate (the truth's own family),
+# default, `--method zhang --model opencv8`, `--method zhang --model kannala-brandt` (the truth's
+# family) and cv::fisheye::calibrate (the truth's own family),
 # each scored by the projection difference to the true lens over the observed region after the
 # best rotation (bench/fisheye_partial_eval.cc).
 # usage: bench/fisheye_partial.sh [BUILD_DIR] [SEED]   (needs the decal and fisheye_partial_eval targets)
@@ -27,4 +28,7 @@ else echo "decal default: exit $? ($(tail -1 "$tmp/err1"))"; fi
 if "$build/decal" calibrate "${common[@]}" --method zhang --model opencv8 -o "$tmp/zhang8.yaml" 2>"$tmp/err2"; then
   models+=("decal zhang opencv8=$tmp/zhang8.yaml")
 else echo "decal zhang opencv8: exit $? ($(tail -1 "$tmp/err2"))"; fi
+if "$build/decal" calibrate "${common[@]}" --method zhang --model kannala-brandt -o "$tmp/zhangkb.yaml" 2>"$tmp/err3"; then
+  models+=("decal zhang kannala-brandt=$tmp/zhangkb.yaml")
+else echo "decal zhang kannala-brandt: exit $? ($(tail -1 "$tmp/err3"))"; fi
 "$build/fisheye_partial_eval" --truth "$tmp/sim/truth.yaml" --corners "$tmp/sim/corners.vnl" "${models[@]}"
