@@ -211,6 +211,13 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs << "distortion_params" << row_matrix(m.params());
     if (m.has_centre()) fs << "distortion_center" << row_matrix({m.centre().x, m.centre().y});
     fs << "distortion_domain" << to_string(m.domain());
+    if (m.name() == "kannala-brandt") {
+      // The native model is cv::fisheye's law: its K and D exactly (no fit).
+      fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model; cv::fisheye::projectPoints "
+                      "takes alpha = K(0,1)/K(0,0); undistortImage and undistortPoints ignore K(0,1)");
+      fs << "fisheye_camera_matrix" << cv::Mat(cal.K);
+      fs << "fisheye_distortion_coefficients" << row_matrix(m.params());
+    }
   } else {
     fs << "distortion_model" << std::string("none");
   }
