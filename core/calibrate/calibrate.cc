@@ -17,6 +17,7 @@
 #include "core/calibrate/outliers.h"
 #include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
+#include "core/pinhole/equidistant_start.h"
 #include "core/pinhole/zhang.h"
 
 namespace decal {
@@ -28,12 +29,18 @@ namespace {
 Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
                             const std::string& model_name, bool board_warp) {
   auto model = make_distortion_model(model_name, {}, method_domain(Method::Zhang));
-  const ZhangInit init = zhang_closed_form(board, obs);
-  std::vector<int> free;
-  const int linear = model_info(model_name).linear_guess_params;
-  const int n_linear = linear >= 0 ? linear : static_cast<int>(model->params().size());
-  for (int i = 0; i < n_linear; ++i) free.push_back(i);
-  model->set_params(linear_distortion_guess(board, obs, init, *model, free));
+  const ModelInfo& info = model_info(model_name);
+  ZhangInit init;
+  if (info.equidistant_start) {
+    init = equidistant_start(board, obs, image_size, *model);  // sets the model's parameters too
+  } else {
+    init = zhang_closed_form(board, obs);
+    std::vector<int> free;
+    const int linear = info.linear_guess_params;
+    const int n_linear = linear >= 0 ? linear : static_cast<int>(model->params().size());
+    for (int i = 0; i < n_linear; ++i) free.push_back(i);
+    model->set_params(linear_distortion_guess(board, obs, init, *model, free));
+  }
   Calibration cal;
   cal.K = init.K;
   cal.poses = init.poses;

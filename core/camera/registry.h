@@ -30,6 +30,9 @@ struct ModelInfo {
   // Valid domain, for help texts and error messages.
   std::string valid_domain;
   std::function<std::unique_ptr<DistortionModel>()> make;
+  // Zhang's method: start from the equidistant law (core/pinhole/equidistant_start.h) instead
+  // of the pin-hole closed form; for fisheye models whose zero-parameter law is equidistant.
+  bool equidistant_start = false;
 };
 
 // Every model, in a fixed order.

@@ -1,0 +1,154 @@
+#include "core/pinhole/equidistant_start.h"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/camera/differentiable.h"
+#include "core/error.h"
+#include "core/solve/refine_lm.h"
+
+namespace decal {
+
+namespace {
+
+constexpr double kMaxThetaForPnP = 85.0 * M_PI / 180.0;
+constexpr double kTruncatePx = 20.0;
+constexpr double kMaxThetaForModel = 80.0 * M_PI / 180.0;
+
+struct Candidate {
+  double cost = std::numeric_limits<double>::infinity();
+  std::vector<Pose> poses;
+};
+
+cv::Point2d project_equidistant(double f, const cv::Point2d& c, const cv::Vec3d& X) {
+  const double rxy = std::hypot(X[0], X[1]);
+  if (rxy == 0) return c;
+  const double r = f * std::atan2(rxy, X[2]);
+  return {c.x + r * X[0] / rxy, c.y + r * X[1] / rxy};
+}
+
+Candidate score(double f, const cv::Point2d& c, const Board& board, const Observations& obs) {
+  Candidate out;
+  double cost = 0;
+  for (const auto& view : obs.views) {
+    std::vector<cv::Point3d> P;
+    std::vector<cv::Point2d> x;
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const cv::Point2d d = view.points[j] - c;
+      const double rho = std::hypot(d.x, d.y), theta = rho / f;
+      if (theta > kMaxThetaForPnP) continue;
+      const double s = rho > 0 ? std::tan(theta) / rho : 1.0 / f;
+      P.push_back(board.points[j]);
+      x.push_back(d * s);
+    }
+    if (P.size() < 4) return {};
+    cv::Vec3d rvec, tvec;
+    bool ok = false;
+    try {
+      ok = cv::solvePnP(P, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE) ||
+           cv::solvePnP(P, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok || !std::isfinite(cv::norm(rvec)) || !std::isfinite(cv::norm(tvec))) return {};
+    cv::Matx33d R;
+    cv::Rodrigues(rvec, R);
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const cv::Point3d& p = board.points[j];
+      const cv::Vec3d X = R * cv::Vec3d(p.x, p.y, p.z) + tvec;
+      const cv::Point2d e = project_equidistant(f, c, X) - view.points[j];
+      cost += std::min(e.dot(e), kTruncatePx * kTruncatePx);
+    }
+    out.poses.push_back({rvec, tvec});
+  }
+  out.cost = cost;
+  return out;
+}
+
+// Golden section on t in [a, b] of cost(t); keeps the best candidate seen in `best` / `best_t`.
+template <class F>
+void golden(double a, double b, int iterations, F cost, Candidate& best, double& best_t) {
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  for (int it = 0; it < iterations; ++it) {
+    const double m1 = b - g * (b - a), m2 = a + g * (b - a);
+    Candidate c1 = cost(m1), c2 = cost(m2);
+    const bool left = c1.cost < c2.cost;
+    if (c1.cost < best.cost) best = c1, best_t = m1;
+    if (c2.cost < best.cost) best = c2, best_t = m2;
+    (left ? b : a) = left ? m2 : m1;
+  }
+}
+
+}  // namespace
+
+ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Size image_size, DistortionModel& model) {
+  cv::Point2d c((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  const double half_diagonal = 0.5 * std::hypot(image_size.width, image_size.height);
+  const int n_grid = 26;
+  double log_f = 0;
+  Candidate best;
+  std::vector<double> grid(n_grid);
+  for (int i = 0; i < n_grid; ++i) {
+    const double theta_edge = (20.0 + 100.0 * i / (n_grid - 1)) * M_PI / 180.0;
+    grid[i] = std::log(half_diagonal / theta_edge);
+    Candidate cand = score(std::exp(grid[i]), c, board, obs);
+    if (cand.cost < best.cost) {
+      best = std::move(cand);
+      log_f = grid[i];
+    }
+  }
+  if (!std::isfinite(best.cost))
+    throw NumericalError("equidistant start: no focal length gives every view a pose (too few corners within 85 "
+                         "degrees of the axis)");
+  // then coordinate descent: log f between the grid neighbours, the principal point within 10 %
+  // of the image of the centre (it aliases with the poses, so each coordinate alone)
+  const double step = std::abs(grid[1] - grid[0]);
+  const double span_x = 0.1 * image_size.width, span_y = 0.1 * image_size.height;
+  golden(log_f - step, log_f + step, 12, [&](double t) { return score(std::exp(t), c, board, obs); }, best, log_f);
+  golden(c.x - span_x, c.x + span_x, 12, [&](double t) { return score(std::exp(log_f), {t, c.y}, board, obs); },
+         best, c.x);
+  golden(c.y - span_y, c.y + span_y, 12, [&](double t) { return score(std::exp(log_f), {c.x, t}, board, obs); },
+         best, c.y);
+  const double f = std::exp(log_f);
+  ZhangInit init;
+  init.K = cv::Matx33d(f, 0, c.x, 0, f, c.y, 0, 0, 1);
+  init.poses = std::move(best.poses);
+  // The model at zero parameters (the equidistant law), refined loosely on the corners the start
+  // puts within kMaxThetaForModel: near 90 degrees the start's law may put a corner past what the
+  // model can hold, and the full refinement that follows needs every corner inside it.
+  model.set_params(std::vector<double>(model.params().size(), 0.0));
+  LmOptions lo;
+  lo.fix_skew = true;
+  lo.max_iterations = 30;
+  lo.cost_tolerance = 1e-8;
+  const auto* diff = dynamic_cast<const DifferentiableDistortion*>(&model);
+  // Rounds: the corners within 80 degrees first, then those the refined model can hold, until
+  // it holds all (or 4 rounds; the full refinement then names a corner it cannot).
+  for (int round = 0; round < 4; ++round) {
+    Observations inner = obs;
+    bool all = true;
+    for (size_t v = 0; v < inner.views.size(); ++v) {
+      cv::Matx33d R;
+      cv::Rodrigues(init.poses[v].rvec, R);
+      for (int j = 0; j < board.size(); ++j) {
+        if (!obs.views[v].present(j)) continue;
+        const cv::Point3d& p = board.points[j];
+        const cv::Vec3d X = R * cv::Vec3d(p.x, p.y, p.z) + init.poses[v].tvec;
+        const bool held = X[2] > 0 && diff && diff->distort_with_jacobians({X[0] / X[2], X[1] / X[2]}, nullptr, nullptr);
+        const bool inside = round > 0 || std::atan2(std::hypot(X[0], X[1]), X[2]) <= kMaxThetaForModel;
+        all = all && held;
+        if (!held || !inside) inner.views[v].weights[j] = 0.0;
+      }
+    }
+    if (all && round > 0) break;
+    refine_lm(board, inner, init.K, &model, init.poses, lo);
+  }
+  return init;
+}
+
+}  // namespace decal
