@@ -45,6 +45,7 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
   cal.K = init.K;
   cal.poses = init.poses;
   LmOptions lo;
+  lo.fix_skew = info.zero_skew;  // the start has skew 0
   BoardWarp warp = BoardWarp::for_board(board);
   if (board_warp) {
     lo.board_warp = &warp;

@@ -34,9 +34,9 @@ std::vector<ModelInfo> build_registry() {
   r.push_back({"poly-r-r2", "radial polynomial 1 + k1 r + k2 r^2 (analytic inverse)", {Method::Decoupled, Method::Zhang}, true, true, -1, "the radii where r f(r) increases",
                factory<PolyRR2Model>()});
   r.push_back({"opencv8", "OpenCV's rational model k1 k2 p1 p2 k3 k4 k5 k6 (normalized coordinates)", zhang, false, true, 5, "where 1 + k4 r^2 + k5 r^4 + k6 r^6 > 0", factory<OpenCV8Model>()});
-  // kannala-brandt starts at k = 0 from the equidistant start (its law at k = 0).
+  // kannala-brandt: from the equidistant start (its law at k = 0), skew 0 as cv::fisheye needs.
   r.push_back({"kannala-brandt", "Kannala-Brandt fisheye k1 k2 k3 k4 (OpenCV's cv::fisheye, normalized coordinates)", zhang, false, true, 0,
-               "angles below 90 degrees where theta_d(theta) increases", factory<KannalaBrandtModel>(), true});
+               "angles below 90 degrees where theta_d(theta) increases", factory<KannalaBrandtModel>(), true, true});
   return r;
 }
 

@@ -33,6 +33,9 @@ struct ModelInfo {
   // Zhang's method: start from the equidistant law (core/pinhole/equidistant_start.h) instead
   // of the pin-hole closed form; for fisheye models whose zero-parameter law is equidistant.
   bool equidistant_start = false;
+  // Zhang's method: skew held at 0 (cv::fisheye's undistortion functions ignore K(0,1), so a
+  // fisheye K with skew would not undistort exactly there).
+  bool zero_skew = false;
 };
 
 // Every model, in a fixed order.

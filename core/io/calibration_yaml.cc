@@ -5,7 +5,8 @@
 // lengths or errors are written as double (%.16e, exact round trip); counts as int.
 // Keys written only when they apply: distortion_params/_center/_domain (a model is set;
 // _center when the model has one), test_reprojection_error, board_warp (--board-warp),
-// per_view_outliers (non-empty),
+// per_view_outliers (non-empty), fisheye_camera_matrix / fisheye_distortion_coefficients (model
+// kannala-brandt: cv::fisheye K and D, exactly),
 // correction (the decoupled method). No wall-clock key other than calibration_time, so two
 // writes of the same Calibration differ in that line only.
 //
@@ -213,8 +214,8 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs << "distortion_domain" << to_string(m.domain());
     if (m.name() == "kannala-brandt") {
       // The native model is cv::fisheye's law: its K and D exactly (no fit).
-      fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model; cv::fisheye::projectPoints "
-                      "takes alpha = K(0,1)/K(0,0); undistortImage and undistortPoints ignore K(0,1)");
+      fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model (cv::fisheye::projectPoints "
+                      "takes alpha = K(0,1)/K(0,0); its undistortion functions ignore K(0,1))");
       fs << "fisheye_camera_matrix" << cv::Mat(cal.K);
       fs << "fisheye_distortion_coefficients" << row_matrix(m.params());
     }

@@ -35,6 +35,7 @@ mapfile -t FD < <(matrix fisheye_distortion_coefficients "$out")
 [ "${#FK[@]}" = 9 ] && [ "${#FD[@]}" = 4 ] || fail "fisheye keys missing or of the wrong size"
 [ "${K[*]}" = "${FK[*]}" ] || fail "fisheye_camera_matrix ${FK[*]} is not camera_matrix ${K[*]}"
 [ "${k[*]}" = "${FD[*]}" ] || fail "fisheye_distortion_coefficients ${FD[*]} are not distortion_params ${k[*]}"
+[ "${K[1]}" = "0." ] || fail "skew ${K[1]}, expected 0 (cv::fisheye undistorts without it)"
 near fx "${K[0]}" 558.478 0.5
 near fy "${K[4]}" 560.507 0.5
 near cx "${K[2]}" 620.46 0.5
