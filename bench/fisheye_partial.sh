@@ -2,8 +2,8 @@
 # "Real fisheye law, partial boards": a simulated 1280x800 camera whose lens is OpenCV's fisheye
 # (Kannala-Brandt) fit of a real camera (samples/fisheye-jy, fitted here by cv::fisheye::calibrate),
 # 30 views of a 10x7 board, half of them partly out of frame, sigma 0.2 px; calibrated by decal's
-# default, `--method zhang --model opencv8`, `--method zhang --model kannala-brandt` (the truth's
-# family) and cv::fisheye::calibrate (the truth's own family),
+# default, `--method zhang --model opencv8`, `--method zhang --model kannala-brandt` and
+# cv::fisheye::calibrate (the last two: the truth's own family),
 # each scored by the projection difference to the true lens over the observed region after the
 # best rotation (bench/fisheye_partial_eval.cc).
 # usage: bench/fisheye_partial.sh [BUILD_DIR] [SEED]   (needs the decal and fisheye_partial_eval targets)
