@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "core/camera/registry.h"
 #include "core/calibrate/opencv_fit.h"
 #include "core/camera/rational.h"
 #include "core/correction/projective.h"
