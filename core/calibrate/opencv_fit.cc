@@ -80,17 +80,10 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   const auto s = opencv_fit_samples(cal, obs, 2);
   OpenCV8Model m;
   const DistortionModel* d = cal.distortion.get();
-  const bool normalized_at_0 = d && d->domain() == DistortionModel::Domain::Normalized && d->centre() == cv::Point2d(0, 0);
   if (!d) {
     fit.exact = true;
-  } else if (d->name() == "opencv8") {
-    m.set_params(d->params());
-    fit.exact = true;
-  } else if (normalized_at_0 && (d->name() == "poly-r2" || d->name() == "poly-r2-r4")) {
-    std::vector<double> c(8, 0.0);
-    c[0] = d->params()[0];
-    if (d->params().size() > 1) c[1] = d->params()[1];
-    m.set_params(c);
+  } else if (const auto same = d->opencv8_equivalent()) {  // the native map is a special case of OpenCV's
+    m.set_params(*same);
     fit.exact = true;
   }
   if (fit.exact) {

@@ -34,6 +34,7 @@ class KannalaBrandtModel : public DistortionModel, public DifferentiableDistorti
   std::vector<double> params() const override { return k_; }
   void set_params(const std::vector<double>& p) override;
   bool has_centre() const override { return false; }
+  std::optional<std::vector<double>> fisheye_equivalent() const override { return k_; }
 
   std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const override;
   std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;

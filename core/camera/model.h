@@ -55,6 +55,8 @@ class DistortionModel {
   // OpenCV's 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6) of exactly this map, when it has them:
   // a Normalized-domain model centred at 0 whose formula is a special case of OpenCV's.
   virtual std::optional<std::vector<double>> opencv8_equivalent() const { return std::nullopt; }
+  // cv::fisheye's 4 coefficients (k1 k2 k3 k4; ROS's "equidistant") of exactly this map.
+  virtual std::optional<std::vector<double>> fisheye_equivalent() const { return std::nullopt; }
 
  protected:
   cv::Point2d centre_{0.0, 0.0};

@@ -27,6 +27,7 @@ std::vector<ModelInfo> build_registry() {
   // and a common rotation of the poses, and its quadratic terms alias with that rotation at
   // second order, so a joint refinement lets the principal point drift by pixels: held as fitted.
   r.push_back({"rational", "Claus-Fitzgibbon rational function (3x6 lifting) about a fixed centre", decoupled, false, false, -1, "the disc about the centre where no ray folds", factory<RationalModel>()});
+  r.back().correction_gauge = {3, 4, 5, 9, 10, 11, 15, 16, 17};  // A's linear, translation, projective columns
   r.push_back({"poly-r2", "radial polynomial 1 + k1 r^2", {Method::Decoupled, Method::Zhang}, true, true, -1,
                "the radii where r f(r) increases", factory<PolyR2Model>()});
   r.push_back({"poly-r2-r4", "radial polynomial 1 + k1 r^2 + k2 r^4", {Method::Decoupled, Method::Zhang},

@@ -36,6 +36,9 @@ struct ModelInfo {
   // Zhang's method: skew held at 0 (cv::fisheye's undistortion functions ignore K(0,1), so a
   // fisheye K with skew would not undistort exactly there).
   bool zero_skew = false;
+  // Projective correction with this family: parameters held at their identity value, the
+  // part of the map the per-view homographies would otherwise absorb.
+  std::vector<int> correction_gauge;
 };
 
 // Every model, in a fixed order.

@@ -481,7 +481,10 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
       make_distortion_model(options.family, {}, DistortionModel::Domain::Pixel, base.model->centre());
   auto* diff = dynamic_cast<const DifferentiableDistortion*>(model.get());
   if (!diff) throw InputError("projective correction: family '" + options.family + "' has no analytic Jacobians");
-  const bool rational = options.family == "rational";
+  const ModelInfo& info = model_info(options.family);
+  // A family with a gauge keeps the division centre (its centre is a gauge too) and the gauge
+  // parameters at the identity, which the model's default parameters are.
+  const bool gauged = !info.correction_gauge.empty();
   // Start: the family fitted to the division correction's pairs.
   std::vector<cv::Point2d> qd_all, qo_all;
   for (size_t v = 0; v < obs.views.size(); ++v)
@@ -490,16 +493,11 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
         qd_all.push_back(obs.views[v].points[i]);
         qo_all.push_back(base.corrected.views[v].points[i]);
       }
-  std::vector<int> fixed;
-  if (rational) {
-    // identity to first order at the centre: linear, translation and projective parts fixed
-    fixed = {3, 4, 5, 9, 10, 11, 15, 16, 17};
-    model->set_params({0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1});
-  }
+  const std::vector<int> fixed = info.correction_gauge;
   DistortionFitOptions fo;
-  fo.fit_centre = !rational;
+  fo.fit_centre = info.fit_centre;
   fo.fixed_params = fixed;
-  if (rational) {
+  if (gauged) {
     // the closed form ignores the gauge; fit the free entries from the identity instead
     std::unique_ptr<DistortionModel> m2 = model->clone();
     DistortionFitResult fr = fit_distortion_lm(*m2, qd_all, qo_all, fo);
@@ -513,7 +511,7 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
   for (int k = 0; k < int(p0.size()); ++k)
     if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free.push_back(k);
   const int nf = int(free.size());
-  const bool free_centre = !rational && options.free_centre;
+  const bool free_centre = info.fit_centre && options.free_centre;
   const cv::Point2d c0 = model->centre();
 
   const Normaliser nz = Normaliser::of(board, image_size);

@@ -14,7 +14,7 @@
 // Reader: a file with decal_version is decal's own and must have every key the writer
 // always writes. A file without it (plain OpenCV calibration output) needs only
 // image_width, image_height and camera_matrix; its distortion_coefficients (4, 5, 8, or
-// 12/14 with zeros past the 8th) become the model "opencv8" when that model is
+// 12/14 with zeros past the 8th) become the model of OpenCV's coefficients when that model is
 // registered, else the calibration has no native distortion model.
 #include "core/io/calibration_yaml.h"
 
@@ -154,12 +154,6 @@ std::vector<double> opencv8_from(const YamlReader& y, const cv::Mat& d) {
   return out;
 }
 
-bool is_registered(const std::string& name) {
-  for (const auto& n : distortion_model_names())
-    if (n == name) return true;
-  return false;
-}
-
 }  // namespace
 
 std::string format_calibration_yaml(const Calibration& cal) {
@@ -217,12 +211,12 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs << "distortion_params" << row_matrix(m.params());
     if (m.has_centre()) fs << "distortion_center" << row_matrix({m.centre().x, m.centre().y});
     fs << "distortion_domain" << to_string(m.domain());
-    if (m.name() == "kannala-brandt") {
+    if (const auto fisheye = m.fisheye_equivalent()) {
       // The native model is cv::fisheye's law: its K and D exactly (no fit).
       fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model (cv::fisheye::projectPoints "
                       "takes alpha = K(0,1)/K(0,0); its undistortion functions ignore K(0,1))");
       fs << "fisheye_camera_matrix" << cv::Mat(cal.K);
-      fs << "fisheye_distortion_coefficients" << row_matrix(m.params());
+      fs << "fisheye_distortion_coefficients" << row_matrix(*fisheye);
     }
   } else {
     fs << "distortion_model" << std::string("none");
@@ -414,8 +408,8 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
     cv::Point2d centre(0, 0);
     if (auto c = y.matrix("distortion_center", false, 1, 2)) centre = {c->at<double>(0), c->at<double>(1)};
     rebuild(*model, p, domain, centre);
-  } else if (!model && is_registered("opencv8")) {
-    rebuild("opencv8", cal.opencv8, "normalized", {0, 0});
+  } else if (!model) {
+    rebuild(opencv_coefficients_model(), cal.opencv8, "normalized", {0, 0});
   }
 
   if (const cv::FileNode c = y.node("correction"); !c.isNone()) {

@@ -49,11 +49,12 @@ std::string format_ros_camera_info(const Calibration& cal, const std::string& ca
   s += "image_height: " + std::to_string(cal.image_height) + "\n";
   s += "camera_name: " + ros_camera_name(camera_name) + "\n";
   s += matrix("camera_matrix", 3, 3, {K(0, 0), K(0, 1), K(0, 2), K(1, 0), K(1, 1), K(1, 2), K(2, 0), K(2, 1), K(2, 2)});
-  if (cal.distortion && cal.distortion->name() == "kannala-brandt") {
+  const auto fisheye = cal.distortion ? cal.distortion->fisheye_equivalent() : std::nullopt;
+  if (fisheye) {
     // ROS's equidistant model is cv::fisheye's law, D = [k1 k2 k3 k4]: the native model exactly.
-    const std::vector<double> D = cal.distortion->params();
+    const std::vector<double>& D = *fisheye;
     s += "distortion_model: equidistant\n";
-    s += "# distortion_coefficients: decal's kannala-brandt model k1 k2 k3 k4 (exact)\n";
+    s += "# distortion_coefficients: decal's " + cal.distortion->name() + " model k1 k2 k3 k4 (exact)\n";
     s += matrix("distortion_coefficients", 1, static_cast<int>(D.size()), D);
   } else {
     s += "distortion_model: rational_polynomial\n";
