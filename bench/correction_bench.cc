@@ -11,7 +11,7 @@
 //                                       error (<= 65 deg), fitted f = sqrt(phi), CPU time per
 //                                       correction, mean (max) over seeds 1..SEEDS (default 5);
 //                                       the last cases put the principal point 5 px and 33 px
-//                                       (the issue-5 set-up) from the distortion centre (J_FL
+//                                       (the accuracy table's set-up) from the distortion centre (J_FL
 //                                       assumes them equal)
 //
 // Accuracy: corrected corners q_o vs the simulator's ideal pin-hole corners K [R t] p, over
@@ -54,7 +54,7 @@ double cpu_seconds() {
 }
 
 // pp_offset: 0 = principal point and distortion centre at the image centre; 1 = the
-// principal point 5 px off (3, 4); 2 = the issue-5 set-up, pp (318, 243), centre (295, 267): 33 px.
+// principal point 5 px off (3, 4); 2 = the accuracy table's set-up, pp (318, 243), centre (295, 267): 33 px.
 Simulation simulated(Lens lens, double f, double sigma, unsigned seed, int views, int pp_offset = 0) {
   const Board board = make_uniform_board(11, 15, 19.8, "mm");
   SimulationSpec spec = default_spec(lens, f, 640, 480, board);

@@ -5,7 +5,7 @@
 //                    [--repeat N]
 // Prints one line: "rms_px=R fx=.. fy=.. cx=.. cy=.. seconds=S" where S is the median wall
 // time of the N calibrateCamera calls (reading the file excluded; default N = 1).
-// --lu adds CALIB_USE_LU (DEPENDENCIES.md: much faster than the default SVD).
+// --lu adds CALIB_USE_LU (much faster than the default SVD).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

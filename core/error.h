@@ -1,4 +1,4 @@
-// Error types of decal and the exit codes they map to (DESIGN.md "Exit codes").
+// Error types of decal and the exit codes they map to (README, "Exit codes and errors").
 //
 //   InputError      -> exit 2: bad usage or bad input. what() is one line
 //                      "FILE:LINE: problem" (or "problem" when no file is involved).

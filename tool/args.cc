@@ -21,7 +21,7 @@ Args::Args(const std::string& command, const std::vector<std::string>& argv,
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& arg = argv[i];
     if (arg == "-o" || (arg.size() > 2 && arg.compare(0, 2, "--") == 0)) {
-      // "--flag=value" is "--flag value"; "-o OUT" (DESIGN.md) is the flag "o"
+      // "--flag=value" is "--flag value"; "-o OUT" is the flag "o"
       const size_t eq = arg == "-o" ? std::string::npos : arg.find('=');
       const std::string a = arg.substr(0, eq);
       const std::string name = a == "-o" ? "o" : a.substr(2);

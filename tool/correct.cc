@@ -1,4 +1,4 @@
-// decal correct: the decoupled method's point correction alone (DESIGN.md "Command line"):
+// decal correct: the decoupled method's point correction alone:
 // detected corners -> corrected (pin-hole) corners, written as corners.vnl, plus an optional
 // JSON report (tool/correct_report.h).
 #include <cmath>
@@ -42,8 +42,6 @@ const char* kUsage =
     "corrections), iterations, time, warnings.\n"
     "Exit 2 on bad input, 3 on a numerical failure (e.g. every view nearly fronto-parallel).\n";
 
-// --focal-weight is an addition to DESIGN.md's CLI contract (issue 4 item 2: J_FL as a
-// regulariser of the projective correction).
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
   for (const char* f : {"corners", "image-size", "o", "correction", "cai-deg", "focal", "focal-weight", "report"}) flags.push_back({f});

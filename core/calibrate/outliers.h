@@ -9,7 +9,7 @@
 //     |e_i| > max(k * sigma, min_threshold_px),   k = 5 by default,
 // which for Gaussian inliers (|e|/sigma Rayleigh) wrongly rejects exp(-k^2/2) = 3.7e-6 of
 // them. The floor keeps noise-free data (sigma ~ 1e-9) from losing corners to round-off.
-// mrcal-calibrate-cameras does the same kind of k-sigma rejection (DEPENDENCIES.md).
+// mrcal-calibrate-cameras does the same kind of k-sigma rejection.
 #pragma once
 #include <functional>
 #include <optional>

@@ -84,7 +84,7 @@ struct Calibration {
 };
 
 // Per-view and overall RMS of the unweighted 2-D reprojection residuals over the present
-// corners of `obs` (avg_reprojection_error = sqrt(sum |e|^2 / N), DESIGN.md; paper 1 eq. 36).
+// corners of `obs` (avg_reprojection_error = sqrt(sum |e|^2 / N); paper 1 eq. 36).
 // Throws NumericalError naming the view when a corner does not project.
 void fill_reprojection_stats(Calibration& cal, const Board& board, const Observations& obs);
 

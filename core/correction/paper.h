@@ -51,7 +51,7 @@
 // Stopping criteria (options), per view solve: relative change of J_v below ftol_rel, or every
 // coordinate changing by less than xtol_px, or max_evaluations evaluations of J_v; over the
 // whole correction: coupling_ftol / coupling_rounds, and max_seconds. NLopt's roundoff_limited /
-// forced_stop keep the last x (DEPENDENCIES.md); the best point evaluated is kept in every
+// forced_stop keep the last x, not the best; the best point evaluated is kept in every
 // solve; NLopt's generic failure (L-BFGS's line search giving up where J_FL jumps, measured on
 // a floating view) keeps the best point too. "iterations" counts evaluations of one view's J_v
 // and its gradient, summed over views, rounds and focal rounds (one evaluation of the whole J

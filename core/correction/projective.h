@@ -1,5 +1,5 @@
 // The projective point correction of the decoupled method (`--correction projective`,
-// the default; issue 4 item 2).
+// the default).
 //
 // Idea (Ricolfe-Viala 2013 §III, the constraints imposed exactly): an ideal pin-hole image
 // of a planar board is a homography image of the board, so it satisfies the cross-ratio,
@@ -70,7 +70,7 @@
 // sigma 0.5: 0.43 -> 0.34 px, equisolid f = 320 sigma 0.1: 0.083 -> 0.064 px, sqrt(phi)
 // within 0.15 % of f; w = 10 is no better than w = 1. It HURTS as soon as they differ, because
 // the principal point is assumed at c and J_FL drags c (the distortion centre) towards it:
-// 5 px apart: 0.086 -> 1.8 px; 33 px apart (the issue-5 set-up): 0.084 -> 10 px. Hence off by
+// 5 px apart: 0.086 -> 1.8 px; 33 px apart (the accuracy table's set-up): 0.084 -> 10 px. Hence off by
 // default. Cost: +0-12 ms on 25-35 ms (more LM iterations when it fights the data).
 // Only the division family supports it (others: InputError).
 #pragma once

@@ -1,5 +1,5 @@
 // How far corrected corners are from the simulator's ideal pin-hole corners K [R t] p: the
-// measure of issue 4's accuracy table (bench/correction_bench.cc) and its tests.
+// measure of the point-correction accuracy table (bench/correction_bench.cc) and its tests.
 //   raw = RMS |q_o - q_ideal|;
 //   sim = the same after the one similarity q -> a q + b (a complex: scale and rotation about
 //         the image, b a translation) fitted by least squares over all the corners: the

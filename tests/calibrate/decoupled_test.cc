@@ -256,7 +256,7 @@ TEST_CASE("projective correction leaves out corners near 90 deg of an equidistan
   // Equidistant f = 200 at 640x480: the simulator places corners up to ~90 deg incidence,
   // where the pin-hole image is at infinity. Those corners are excluded (stretch > 50x);
   // the rest are corrected to 0.24 px RMS up to 65 deg (measured, seed 1: 2.4 sigma, short
-  // of issue 4's 2 sigma; the 3-coefficient division map is not exact for this lens).
+  // of the correction's 2 sigma target; the 3-coefficient division map is not exact for this lens).
   const Simulation sim = paper_simulation(Lens::Equidistant, 200, 0.1, 1);
   const Board b = paper_board();
   const Observations obs = observations_of(sim.train, b);

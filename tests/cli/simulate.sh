@@ -1,5 +1,5 @@
 #!/bin/bash
-# decal simulate end to end: the command of issue 2's "Done when" twice into different
+# decal simulate end to end: the same command twice into different
 # directories gives byte-identical files; another seed differs; bad values exit 2 with no
 # output; a lens that cannot image the board exits 3.
 # usage: simulate.sh DECAL_BINARY SOURCE_DIR

@@ -1,4 +1,4 @@
-// Issue 4's accuracy targets of the projective correction on `decal simulate` data (640x480,
+// The accuracy targets of the projective correction (README, "Point correction") on `decal simulate` data (640x480,
 // 11x15 board, 15 views, principal point and distortion centre at the image centre):
 // corrected corners vs the simulator's ideal ones up to the gauge's similarity
 // (core/sim/ideal_errors.h, incidence <= 65 deg), 3 seeds each (bench/correction_bench.cc
@@ -34,7 +34,7 @@ double mean_sim_error(Lens lens, double f, double sigma) {
 
 }  // namespace
 
-TEST_CASE("projective correction meets issue 4's targets: <= 1.5 sigma stereographic, <= 2 sigma fisheye",
+TEST_CASE("projective correction meets its targets: <= 1.5 sigma stereographic, <= 2 sigma fisheye",
           "[decoupled][accuracy]") {
   // measured (5 seeds, bench/correction_bench accuracy): 0.035 0.18 0.086 0.43 0.15 0.083 px
   CHECK(mean_sim_error(Lens::Stereographic, 750, 0.1) <= 0.15);

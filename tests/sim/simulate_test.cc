@@ -363,7 +363,7 @@ TEST_CASE("bad simulation specs are input errors and an impossible lens a numeri
                   NumericalError);
 }
 
-TEST_CASE("every lens simulates the issue 5 set-ups with the corners inside the image", "[sim]") {
+TEST_CASE("every lens simulates the accuracy table's set-ups with the corners inside the image", "[sim]") {
   struct Case { Lens lens; double f; };
   for (const Case c : {Case{Lens::Stereographic, 250}, Case{Lens::Equisolid, 320},
                        Case{Lens::Equidistant, 300}, Case{Lens::Orthographic, 450},

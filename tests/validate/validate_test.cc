@@ -268,7 +268,7 @@ TEST_CASE("missing mrcal and non-uniform boards are input errors", "[validate]")
   CHECK_THROWS_WITH(run_mrcal_calibrate(req, MrcalTools{}), Catch::Contains("--object-points"));
 }
 
-TEST_CASE("the report carries every key of the issue", "[validate]") {
+TEST_CASE("the report carries every key validate documents", "[validate]") {
   ValidationResult r;
   r.mrcal_lensmodel = "LENSMODEL_OPENCV8";
   r.imager.rms = 0.25;
