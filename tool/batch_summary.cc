@@ -1,4 +1,5 @@
 #include "tool/batch_summary.h"
+#include "core/io/read_file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -61,13 +62,11 @@ std::string status_of_exit(int exit_code) {
 }
 
 void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return;
-  std::ostringstream text;
-  text << in.rdbuf();
+  const auto text = read_whole_file(path);
+  if (!text) return;
   try {
     // Parsed from memory: cv::FileStorage reads what follows a '?' in a file name as options.
-    cv::FileStorage fs(text.str(), cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return;
     auto real = [&](const char* key) -> std::optional<double> {
       const cv::FileNode n = fs[key];

@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 
+#include "core/io/read_file.h"
 #include "core/io/atomic_file.h"
 #include "core/io/corners_io.h"
 #include "core/error.h"
@@ -31,14 +32,6 @@ total = int(np.prod(oi['observations_board'].shape[:-1]))
 print("%.17g %d %d %.17g" % (np.sqrt(np.sum(r * r) / len(r)), len(r), total - len(r),
                             oi['calibration_object_spacing']))
 )PY";
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string g17(double v) {
   char buf[64];
@@ -117,10 +110,7 @@ std::string shell_quote(const std::vector<std::string>& argv) {
 std::optional<ResidualStats> cameramodel_residuals(const std::string& path, const MrcalTools& tools,
                                                    std::string* why) {
   {  // Skip starting Python (~1 s) for files without a stored solve.
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (text.str().find("optimization_inputs") == std::string::npos) {
+    if (read_whole_file(path).value_or("").find("optimization_inputs") == std::string::npos) {
       if (why) *why = path + ": no optimization_inputs";
       return std::nullopt;
     }
@@ -157,7 +147,7 @@ std::optional<ResidualStats> cameramodel_residuals(const std::string& path, cons
 
 MrcalFit read_mrcal_fit(const std::string& path, const MrcalTools& tools, std::string* why) {
   MrcalFit f;
-  f.model_text = slurp(path);
+  f.model_text = read_whole_file_or_throw(path);
   f.projector = make_mrcal_projector(f.model_text, path);
   f.calobject_warp = parse_calobject_warp(f.model_text);
   f.source = path;
@@ -218,7 +208,7 @@ MrcalFit run_mrcal_calibrate(const MrcalRunRequest& req, const MrcalTools& tools
     if (!probe) throw InputError("mrcal-calibrate-cameras wrote no camera-0.cameramodel: " + mrcal_message(r));
   }
   MrcalFit f;
-  f.model_text = slurp(model_path);
+  f.model_text = read_whole_file_or_throw(model_path);
   f.projector = make_mrcal_projector(f.model_text, "mrcal-calibrate-cameras' camera-0.cameramodel");
   f.calobject_warp = parse_calobject_warp(f.model_text);
   f.object_spacing = spacing_m;

@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "core/io/read_file.h"
 #include "core/io/cameramodel_io.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"
@@ -89,14 +90,6 @@ class MrcalProjector : public Projector {
   bool has_core_ = false, behind_ok_ = false;
 };
 
-std::string read_whole_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // libmrcal's parser prints its complaint on stderr; decal's contract is one error line, so
 // the complaint is captured (fd 2 -> a pipe for the call) and put into the error message.
 mrcal_cameramodel_t* read_cameramodel_quietly(const std::string& text, std::string* message) {
@@ -150,7 +143,7 @@ std::unique_ptr<Projector> make_mrcal_projector(const std::string& text, const s
 }
 
 LoadedModel load_model(const std::string& path) {
-  const std::string text = read_whole_file(path);
+  const std::string text = read_whole_file_or_throw(path);
   const size_t first = text.find_first_not_of(" \t\r\n");
   LoadedModel out;
   out.path = path;

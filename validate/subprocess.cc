@@ -16,6 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/io/read_file.h"
 #include "core/error.h"
 
 namespace decal::validate {
@@ -24,12 +25,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kGraceSeconds = 2;  // from SIGTERM to SIGKILL of a stopped program
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // SIGTERM, SIGINT, SIGHUP, except those this process ignores (nohup): those stay ignored.
 sigset_t termination_signals() {
@@ -168,8 +163,8 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
 
   ProcessResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out_path);
-  r.err = slurp(err_path);
+  r.out = read_whole_file(out_path).value_or("");
+  r.err = read_whole_file(err_path).value_or("");
   std::remove(out_path.c_str());
   std::remove(err_path.c_str());
   if (stopped_by != 0) throw InputError(program_name(argv) + ": interrupted by " + signal_name(stopped_by));

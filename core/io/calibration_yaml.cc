@@ -24,6 +24,7 @@
 #include <sstream>
 #include <optional>
 
+#include "core/io/read_file.h"
 #include "core/io/atomic_file.h"
 #include "core/io/nesting_depth.h"
 #include "core/board.h"
@@ -268,11 +269,7 @@ void write_calibration_yaml(const std::string& path, const Calibration& cal) {
 Calibration read_calibration_yaml(const std::string& path) {
   // Read the text ourselves: FileStorage logs its own message on stderr for a missing file,
   // and the CLI promises a single line.
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open calibration file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_calibration_yaml(text.str(), path);
+  return parse_calibration_yaml(read_whole_file_or_throw(path, "cannot open calibration file"), path);
 }
 
 namespace {

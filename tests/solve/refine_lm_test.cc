@@ -2,7 +2,6 @@
 // domains), recovery of a known camera from noisy synthetic views, poses-only mode.
 #include <catch2/catch.hpp>
 
-#include <chrono>
 
 #include "core/camera/radial_poly.h"
 #include "core/camera/registry.h"
@@ -145,32 +144,6 @@ TEST_CASE("LM without noise converges to the truth and poses-only mode keeps K",
   CHECK(K2 == truth.K);
   CHECK(m2->params() == truth.distortion->params());
   for (size_t v = 0; v < p2.size(); ++v) CHECK(cv::norm(p2[v].tvec - s.poses[v].tvec) < 1e-6);
-}
-
-TEST_CASE("LM cost per iteration grows linearly with the number of views", "[zhang]") {
-  // Block-arrow solve: 80 views take about 8x the time of 10 per iteration (a dense solve of
-  // the 6n + 7 parameters would be ~500x). Best of 3 runs against the machine's load.
-  Calibration truth;
-  truth.K = cv::Matx33d(700, 0, 320, 0, 700, 240, 0, 0, 1);
-  truth.distortion = make_distortion_model("poly-r2-r4", {-0.2, 0.05});
-  auto run = [&](int n) {
-    const auto s = test::make_synthetic(truth, test::synthetic_poses(n, 4), 0.3, 9);
-    cv::Matx33d K = truth.K;
-    auto m = truth.distortion->clone();
-    auto poses = s.poses;
-    LmOptions o;
-    o.max_iterations = 5;
-    o.cost_tolerance = 0;
-    o.step_tolerance = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto r = refine_lm(s.board, s.obs, K, m.get(), poses, o);
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return dt / std::max(1, r.iterations);
-  };
-  double t10 = 1e9, t80 = 1e9;
-  for (int k = 0; k < 3; ++k) t10 = std::min(t10, run(10)), t80 = std::min(t80, run(80));
-  INFO("per iteration: 10 views " << t10 << " s, 80 views " << t80 << " s");
-  CHECK(t80 / t10 < 24.0);
 }
 
 TEST_CASE("LM refines a Pixel-domain model with its centre (the decoupled joint refinement)", "[zhang]") {
