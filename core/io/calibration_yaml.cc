@@ -27,6 +27,7 @@
 #include "core/io/read_file.h"
 #include "core/io/atomic_file.h"
 #include "core/io/nesting_depth.h"
+#include "core/io/yaml_shape.h"
 #include "core/board.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
@@ -289,6 +290,7 @@ Calibration parse_calibration_yaml(const std::string& text, const std::string& p
   // before cv::FileStorage: its XML parser crashes on NUL bytes, its parser recurses once per level
   if (text.find('\0') != std::string::npos) throw InputError(path, 0, "contains a NUL byte: not a text file");
   refuse_deep_nesting(text, path);
+  refuse_misindented_yaml(text, path);
   cv::FileStorage fs;
   try {
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))

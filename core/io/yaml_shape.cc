@@ -1,0 +1,35 @@
+#include "core/io/yaml_shape.h"
+
+#include "core/error.h"
+
+namespace decal {
+
+void refuse_misindented_yaml(const std::string& text, const std::string& path) {
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text[first] == '<' || text[first] == '{') return;  // XML, JSON
+  long base = -1;
+  int line_no = 0;
+  for (size_t pos = 0; pos < text.size();) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    ++line_no;
+    const size_t content = text.find_first_not_of(" \t\r", pos);
+    if (content < end) {
+      const char c = text[content];
+      const bool marker = text.compare(content, 3, "---") == 0 || text.compare(content, 3, "...") == 0;
+      if (c != '#' && c != '%' && !marker) {
+        const long indent = static_cast<long>(content - pos);
+        if (base < 0) {
+          base = indent;
+        } else if (indent < base) {
+          throw InputError(path, line_no,
+                           "indented less than the first key (column " + std::to_string(base + 1) +
+                               "): not a YAML mapping cv::FileStorage can read");
+        }
+      }
+    }
+    pos = end + 1;
+  }
+}
+
+}  // namespace decal

@@ -1,0 +1,15 @@
+// A pre-check of the block structure of a YAML text before cv::FileStorage parses it:
+// OpenCV 4.6's YAML parser loops forever on some texts whose lines are indented less than
+// their first key (found by fuzzing, e.g. "%YAML:1.0\n n: 1\nm  -\n "). Such a text is not
+// valid YAML either (a line left of its mapping's indentation ends no open mapping), so it is
+// refused before the parser sees it.
+#pragma once
+#include <string>
+
+namespace decal {
+
+// Throws InputError "PATH:LINE: indented less than the first key ..." for a YAML text (one
+// not starting with '<' or '{') with a content line left of its first key's column.
+void refuse_misindented_yaml(const std::string& text, const std::string& path);
+
+}  // namespace decal

@@ -1,0 +1,25 @@
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "core/error.h"
+#include "core/io/calibration_yaml.h"
+#include "core/io/yaml_shape.h"
+
+using namespace decal;
+
+TEST_CASE("a YAML text indented left of its first key is refused before OpenCV parses it", "[yaml]") {
+  // OpenCV 4.6's parser loops forever on this one (found by fuzzing)
+  const std::string loops = "%YAML:1.0\n n: 1\nm  -\n ";
+  try {
+    parse_calibration_yaml(loops, "x.yaml");
+    FAIL("not refused");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("x.yaml:3: indented less than the first key") != std::string::npos);
+  }
+  // what cv::FileStorage writes, comments, directives and document markers pass
+  CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\n---\n# c\na: 1\nb: !!opencv-matrix\n   rows: 1\n", "y"));
+  CHECK_NOTHROW(refuse_misindented_yaml("  a: 1\n  b: 2\n", "y"));
+  CHECK_NOTHROW(refuse_misindented_yaml("<?xml version=\"1.0\"?>\n  <a>1</a>\n<b/>", "y"));
+  CHECK_THROWS_AS(refuse_misindented_yaml("  a: 1\nb: 2\n", "y"), InputError);
+}
