@@ -1,4 +1,5 @@
 #include "tool/process_pool.h"
+#include "core/child_signals.h"
 
 #include <fcntl.h>
 #include <sched.h>
@@ -24,16 +25,6 @@ using Clock = std::chrono::steady_clock;
 
 // SIGTERM, SIGINT, SIGHUP, except those this process ignores (nohup's SIGHUP, SIGINT of a
 // background job): those stay ignored, here and in the children.
-sigset_t termination_signals() {
-  sigset_t s;
-  sigemptyset(&s);
-  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
-    struct sigaction current = {};
-    if (::sigaction(sig, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
-    sigaddset(&s, sig);
-  }
-  return s;
-}
 
 std::string fs_parent(const std::string& path) {
   const auto slash = path.rfind('/');
@@ -133,16 +124,9 @@ PoolRun run_processes(const std::vector<ChildJob>& jobs, const PoolOptions& opti
   // The pool waits (sigtimedwait) for a child's end or a termination signal: both blocked.
   // The children get the mask without them, and SIGCHLD's default action (not SIG_IGN,
   // which would reap them behind the pool's back).
-  sigset_t waited = termination_signals();
-  sigaddset(&waited, SIGCHLD);
-  sigset_t previous_mask;
-  ::pthread_sigmask(SIG_BLOCK, &waited, &previous_mask);
-  sigset_t child_mask = previous_mask;
-  for (int s : {SIGTERM, SIGINT, SIGHUP, SIGCHLD})
-    if (sigismember(&waited, s)) sigdelset(&child_mask, s);
-  struct sigaction default_chld = {}, previous_chld = {};
-  default_chld.sa_handler = SIG_DFL;
-  ::sigaction(SIGCHLD, &default_chld, &previous_chld);
+  ChildWaitSignals signals;
+  const sigset_t& waited = signals.waited();
+  const sigset_t& child_mask = signals.child_mask();
 
   std::map<pid_t, Running> running;
   size_t next = 0;
@@ -278,8 +262,7 @@ PoolRun run_processes(const std::vector<ChildJob>& jobs, const PoolOptions& opti
     enforce_deadlines();
   }
 
-  ::sigaction(SIGCHLD, &previous_chld, nullptr);
-  ::pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
+  signals.restore();
   return run;
 }
 

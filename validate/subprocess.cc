@@ -16,6 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/child_signals.h"
 #include "core/io/read_file.h"
 #include "core/error.h"
 
@@ -27,16 +28,6 @@ constexpr double kGraceSeconds = 2;  // from SIGTERM to SIGKILL of a stopped pro
 
 
 // SIGTERM, SIGINT, SIGHUP, except those this process ignores (nohup): those stay ignored.
-sigset_t termination_signals() {
-  sigset_t s;
-  sigemptyset(&s);
-  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
-    struct sigaction current = {};
-    if (::sigaction(sig, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
-    sigaddset(&s, sig);
-  }
-  return s;
-}
 
 std::string signal_name(int sig) {
   if (sig == SIGTERM) return "SIGTERM";
@@ -74,20 +65,10 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   cargv.push_back(nullptr);
 
   // Waited for with sigtimedwait: the program's end, or a termination signal of ours.
-  sigset_t waited = termination_signals();
-  sigaddset(&waited, SIGCHLD);
-  sigset_t previous_mask;
-  ::pthread_sigmask(SIG_BLOCK, &waited, &previous_mask);
-  sigset_t child_mask = previous_mask;
-  for (int s : {SIGTERM, SIGINT, SIGHUP, SIGCHLD})
-    if (sigismember(&waited, s)) sigdelset(&child_mask, s);
-  struct sigaction default_chld = {}, previous_chld = {};
-  default_chld.sa_handler = SIG_DFL;
-  ::sigaction(SIGCHLD, &default_chld, &previous_chld);
-  auto restore = [&]() {
-    ::sigaction(SIGCHLD, &previous_chld, nullptr);
-    ::pthread_sigmask(SIG_SETMASK, &previous_mask, nullptr);
-  };
+  ChildWaitSignals signals;
+  const sigset_t& waited = signals.waited();
+  const sigset_t& child_mask = signals.child_mask();
+  auto restore = [&]() { signals.restore(); };
   // A termination signal that came before the start: the program is not started at all.
   const timespec zero{0, 0};
   for (int sig; (sig = ::sigtimedwait(&waited, nullptr, &zero)) > 0;)
