@@ -176,7 +176,7 @@ std::string format_calibration_yaml(const Calibration& cal) {
 
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   // --- keys of OpenCV's calibration sample
-  fs << "calibration_time" << (cal.calibration_time.empty() ? local_time_text() : cal.calibration_time);
+  cv::write(fs, "calibration_time", cal.calibration_time.empty() ? local_time_text() : cal.calibration_time);
   fs << "nr_of_frames" << static_cast<int>(n);
   fs << "nframes" << static_cast<int>(n);
   fs << "image_width" << cal.image_width;
@@ -201,18 +201,18 @@ std::string format_calibration_yaml(const Calibration& cal) {
   fs << "extrinsic_parameters" << extrinsics;
 
   // --- decal's own keys
-  fs << "decal_version" << std::string(DECAL_VERSION);
-  fs << "method" << cal.method;
-  fs << "length_unit" << cal.length_unit;
+  cv::write(fs, "decal_version", std::string(DECAL_VERSION));
+  cv::write(fs, "method", cal.method);
+  cv::write(fs, "length_unit", cal.length_unit);
   if (cal.distortion) {
     const DistortionModel& m = *cal.distortion;
-    fs << "distortion_model" << m.name();
+    cv::write(fs, "distortion_model", m.name());
     std::string names;
     for (const auto& p : m.param_names()) names += " " + p;
     fs.writeComment("distortion_params:" + names);
     fs << "distortion_params" << row_matrix(m.params());
     if (m.has_centre()) fs << "distortion_center" << row_matrix({m.centre().x, m.centre().y});
-    fs << "distortion_domain" << to_string(m.domain());
+    cv::write(fs, "distortion_domain", to_string(m.domain()));
     if (const auto fisheye = m.fisheye_equivalent()) {
       // The native model is cv::fisheye's law: its K and D exactly (no fit).
       fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model (cv::fisheye::projectPoints "
@@ -221,7 +221,7 @@ std::string format_calibration_yaml(const Calibration& cal) {
       fs << "fisheye_distortion_coefficients" << row_matrix(*fisheye);
     }
   } else {
-    fs << "distortion_model" << std::string("none");
+    cv::write(fs, "distortion_model", std::string("none"));
   }
   fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px;
   fs << "opencv_fit_max_px" << cal.opencv_fit_max_px;
@@ -239,8 +239,8 @@ std::string format_calibration_yaml(const Calibration& cal) {
   if (cal.incidence_range_deg)
     fs << "incidence_range_deg" << row_matrix({(*cal.incidence_range_deg)[0], (*cal.incidence_range_deg)[1]});
   fs << "image_names" << "[";
-  // cv::write, not fs << name: operator<< takes a text starting with '[' or '{' for the
-  // start of a structure. cv::write quotes every name that YAML would read otherwise.
+  // Every text through cv::write, not fs << text: operator<< takes a text starting with '[' or
+  // '{' for the start of a structure. cv::write quotes every text YAML would read otherwise.
   for (const auto& name : cal.image_names) cv::write(fs, cv::String(), name);
   fs << "]";
   if (!cal.per_view_outliers.empty()) {
@@ -251,7 +251,7 @@ std::string format_calibration_yaml(const Calibration& cal) {
   if (cal.correction) {
     const CorrectionStats& c = *cal.correction;
     fs << "correction" << "{";
-    fs << "kind" << c.kind;
+    cv::write(fs, "kind", c.kind);
     fs << "cai_radius_px" << c.cai_radius_px;
     fs << "cai_points" << c.cai_points;
     fs << "moved_points" << c.moved_points;

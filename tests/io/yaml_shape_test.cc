@@ -23,3 +23,15 @@ TEST_CASE("a YAML text indented left of its first key is refused before OpenCV p
   CHECK_NOTHROW(refuse_misindented_yaml("<?xml version=\"1.0\"?>\n  <a>1</a>\n<b/>", "y"));
   CHECK_THROWS_AS(refuse_misindented_yaml("  a: 1\nb: 2\n", "y"), InputError);
 }
+
+TEST_CASE("texts that YAML reads as structure are written quoted and read back", "[yaml]") {
+  Calibration c;
+  c.image_width = 640;
+  c.image_height = 480;
+  c.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  c.method = "]hang";
+  c.calibration_time = "{not a map";
+  const Calibration r = parse_calibration_yaml(format_calibration_yaml(c), "round.yaml");
+  CHECK(r.method == "]hang");
+  CHECK(r.calibration_time == "{not a map");
+}
