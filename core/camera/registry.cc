@@ -19,25 +19,32 @@ std::function<std::unique_ptr<DistortionModel>()> factory() {
 }
 
 std::vector<ModelInfo> build_registry() {
-  const std::vector<Method> decoupled{Method::Decoupled}, zhang{Method::Zhang};
+  const std::vector<Method> decoupled{Method::Decoupled}, zhang{Method::Zhang}, both{Method::Decoupled, Method::Zhang};
+  const std::string monotonic = "the radii where r f(r) increases";
+  // Fields: name, summary, methods, fit_centre, refine_jointly, linear_guess_params,
+  // valid_domain, make, equidistant_start, zero_skew, correction_gauge.
   std::vector<ModelInfo> r;
-  r.push_back({"division", "Fitzgibbon's division model about a centre, 1-3 coefficients", decoupled, true,
-               true, -1, "the disc about the centre where the map stays one-to-one", factory<DivisionModel>()});
+  r.push_back({"division", "Fitzgibbon's division model about a centre, 1-3 coefficients", decoupled, true, true, -1,
+               "the disc about the centre where the map stays one-to-one", factory<DivisionModel>(), false, false, {}});
   // rational: its centre is a gauge of the map, its linear and projective parts are absorbed by K
   // and a common rotation of the poses, and its quadratic terms alias with that rotation at
   // second order, so a joint refinement lets the principal point drift by pixels: held as fitted.
-  r.push_back({"rational", "Claus-Fitzgibbon rational function (3x6 lifting) about a fixed centre", decoupled, false, false, -1, "the disc about the centre where no ray folds", factory<RationalModel>()});
-  r.back().correction_gauge = {3, 4, 5, 9, 10, 11, 15, 16, 17};  // A's linear, translation, projective columns
-  r.push_back({"poly-r2", "radial polynomial 1 + k1 r^2", {Method::Decoupled, Method::Zhang}, true, true, -1,
-               "the radii where r f(r) increases", factory<PolyR2Model>()});
-  r.push_back({"poly-r2-r4", "radial polynomial 1 + k1 r^2 + k2 r^4", {Method::Decoupled, Method::Zhang},
-               true, true, -1, "the radii where r f(r) increases", factory<PolyR2R4Model>()});
-  r.push_back({"poly-r-r2", "radial polynomial 1 + k1 r + k2 r^2 (analytic inverse)", {Method::Decoupled, Method::Zhang}, true, true, -1, "the radii where r f(r) increases",
-               factory<PolyRR2Model>()});
-  r.push_back({"opencv8", "OpenCV's rational model k1 k2 p1 p2 k3 k4 k5 k6 (normalized coordinates)", zhang, false, true, 5, "where 1 + k4 r^2 + k5 r^4 + k6 r^6 > 0", factory<OpenCV8Model>()});
+  // Its gauge in the correction: A's linear, translation and projective columns.
+  r.push_back({"rational", "Claus-Fitzgibbon rational function (3x6 lifting) about a fixed centre", decoupled, false,
+               false, -1, "the disc about the centre where no ray folds", factory<RationalModel>(), false, false,
+               {3, 4, 5, 9, 10, 11, 15, 16, 17}});
+  r.push_back({"poly-r2", "radial polynomial 1 + k1 r^2", both, true, true, -1, monotonic, factory<PolyR2Model>(), false,
+               false, {}});
+  r.push_back({"poly-r2-r4", "radial polynomial 1 + k1 r^2 + k2 r^4", both, true, true, -1, monotonic,
+               factory<PolyR2R4Model>(), false, false, {}});
+  r.push_back({"poly-r-r2", "radial polynomial 1 + k1 r + k2 r^2 (analytic inverse)", both, true, true, -1, monotonic,
+               factory<PolyRR2Model>(), false, false, {}});
+  r.push_back({"opencv8", "OpenCV's rational model k1 k2 p1 p2 k3 k4 k5 k6 (normalized coordinates)", zhang, false, true,
+               5, "where 1 + k4 r^2 + k5 r^4 + k6 r^6 > 0", factory<OpenCV8Model>(), false, false, {}});
   // kannala-brandt: from the equidistant start (its law at k = 0), skew 0 as cv::fisheye needs.
-  r.push_back({"kannala-brandt", "Kannala-Brandt fisheye k1 k2 k3 k4 (OpenCV's cv::fisheye, normalized coordinates)", zhang, false, true, 0,
-               "angles below 90 degrees where theta_d(theta) increases", factory<KannalaBrandtModel>(), true, true});
+  r.push_back({"kannala-brandt", "Kannala-Brandt fisheye k1 k2 k3 k4 (OpenCV's cv::fisheye, normalized coordinates)",
+               zhang, false, true, 0, "angles below 90 degrees where theta_d(theta) increases",
+               factory<KannalaBrandtModel>(), true, true, {}});
   return r;
 }
 
