@@ -90,11 +90,13 @@ CornersReadOptions corner_checks(cv::Size image_size, const std::string& method,
   return opt;
 }
 
-// Detections from --images: at least 3 views, as read_all_corners demands of corner files.
+// Detections from --images: as many views as the corner-file reader demands of corner files.
 const Observations& enough_views(const Observations& obs) {
-  if (obs.views.size() < 3)
+  const int needed = CornersReadOptions{}.min_views;
+  if (static_cast<int>(obs.views.size()) < needed)
     throw InputError("--images: the board was found in " + std::to_string(obs.views.size()) + " of " +
-                     std::to_string(obs.views.size() + obs.skipped.size()) + " images; calibration needs at least 3");
+                     std::to_string(obs.views.size() + obs.skipped.size()) + " images; calibration needs at least " +
+                     std::to_string(needed));
   return obs;
 }
 
