@@ -20,6 +20,11 @@ cv::Point2d apply_K_inverse(const cv::Matx33d& K, const cv::Point2d& q) {
 }
 
 std::optional<cv::Point2d> Calibration::project(const cv::Point3d& X) const {
+  if (distortion && distortion->domain() == DistortionModel::Domain::Normalized && distortion->sees_past_90()) {
+    const auto m = distortion->project_ray(cv::Vec3d(X.x, X.y, X.z));
+    if (!m) return std::nullopt;
+    return apply_K(K, *m);
+  }
   if (!(X.z > 0)) return std::nullopt;
   const cv::Point2d x(X.x / X.z, X.y / X.z);
   if (!distortion) return apply_K(K, x);
@@ -41,6 +46,14 @@ std::optional<cv::Point2d> Calibration::unproject(const cv::Point2d& q) const {
   auto qo = distortion->undistort(q);
   if (!qo) return std::nullopt;
   return apply_K_inverse(K, *qo);
+}
+
+std::optional<cv::Vec3d> Calibration::unproject_ray(const cv::Point2d& q) const {
+  if (distortion && distortion->domain() == DistortionModel::Domain::Normalized)
+    return distortion->unproject_ray(apply_K_inverse(K, q));
+  const auto x = unproject(q);
+  if (!x) return std::nullopt;
+  return cv::normalize(cv::Vec3d(x->x, x->y, 1.0));
 }
 
 std::optional<cv::Point2d> Calibration::project_board(const Pose& pose, const cv::Point3d& P) const {

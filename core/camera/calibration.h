@@ -3,7 +3,8 @@
 //
 // Projection of a camera-frame point X (board -> camera by the view's pose):
 //   x = (X/Z, Y/Z)
-//   Normalized-domain distortion: q = K * distort(x)
+//   Normalized-domain distortion: q = K * distort(x); for models that see past 90 degrees
+//                                 q = K * project_ray(X) (core/camera/model.h)
 //   Pixel-domain distortion:      q = distort(K * x)
 // with K = [fx skew cx; 0 fy cy; 0 0 1]. Pixel (0,0) is the centre of the top-left pixel.
 #pragma once
@@ -74,8 +75,11 @@ struct Calibration {
 
   // Projection with the native model. nullopt where the model is not valid.
   std::optional<cv::Point2d> project(const cv::Point3d& X_cam) const;
-  // Pixel -> normalized ideal coordinates (X/Z, Y/Z). nullopt outside the valid domain.
+  // Pixel -> normalized ideal coordinates (X/Z, Y/Z). nullopt outside the valid domain
+  // (and for rays at or past 90 degrees off the axis, which have none).
   std::optional<cv::Point2d> unproject(const cv::Point2d& q) const;
+  // Pixel -> unit ray in the camera frame, past 90 degrees too for models that see there.
+  std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& q) const;
   // Project board point through view pose.
   std::optional<cv::Point2d> project_board(const Pose& pose, const cv::Point3d& P) const;
   // project_board of every point, one rotation matrix for all.

@@ -39,6 +39,23 @@ class DifferentiableDistortion {
     (void)near;
     return distort_with_jacobians(in, d_out_d_in, d_out_d_params, d_out_d_centre);
   }
+  // Normalized-domain models: project_ray (core/camera/model.h) with its Jacobians, w.r.t.
+  // the direction X (2x3) and the parameters (2xN). The default goes through x = X/Z and
+  // distort_with_jacobians (Z > 0); models that see past 90 degrees override it.
+  virtual std::optional<cv::Point2d> project_ray_with_jacobians(const Eigen::Vector3d& X,
+                                                                Eigen::Matrix<double, 2, 3>* d_out_d_X,
+                                                                Matrix2Xd* d_out_d_params) const {
+    if (!(X[2] > 0)) return std::nullopt;
+    const double iz = 1.0 / X[2];
+    Eigen::Matrix2d din;
+    const auto m = distort_with_jacobians({X[0] * iz, X[1] * iz}, d_out_d_X ? &din : nullptr, d_out_d_params);
+    if (m && d_out_d_X) {
+      Eigen::Matrix<double, 2, 3> dx_dX;
+      dx_dX << iz, 0, -X[0] * iz * iz, 0, iz, -X[1] * iz * iz;
+      *d_out_d_X = din * dx_dX;
+    }
+    return m;
+  }
 };
 
 // For a model whose exact direction is undistort U(q_d; p, c): the Jacobians of

@@ -26,13 +26,13 @@ void KannalaBrandtModel::set_params(const std::vector<double>& p) {
   for (double v : p)
     if (!std::isfinite(v)) throw InputError("kannala-brandt: parameters must be finite");
   k_ = p;
-  // First zero of dtheta_d/dtheta in (0, pi/2): a scan fine enough for a degree-8 polynomial,
+  // First zero of dtheta_d/dtheta in (0, pi): a scan fine enough for a degree-8 polynomial,
   // then bisection.
-  theta_max_ = M_PI / 2;
-  const int steps = 2000;
+  theta_max_ = M_PI;
+  const int steps = 4000;
   double lo = 0;
   for (int i = 1; i <= steps; ++i) {
-    const double t = M_PI / 2 * i / steps;
+    const double t = M_PI * i / steps;
     if (!(d_theta_d(t) > 0)) {
       double hi = t;
       for (int b = 0; b < 100 && hi - lo > 1e-16; ++b) {
@@ -87,13 +87,9 @@ std::optional<cv::Point2d> KannalaBrandtModel::distort_with_jacobians(const cv::
   return cv::Point2d(x * s, y * s);
 }
 
-std::optional<cv::Point2d> KannalaBrandtModel::undistort(const cv::Point2d& distorted) const {
-  const double xd = distorted.x, yd = distorted.y;
-  if (!std::isfinite(xd) || !std::isfinite(yd) || domain() != Domain::Normalized) return std::nullopt;
-  const double rho = std::sqrt(xd * xd + yd * yd);
-  if (rho <= kTinyRadius) return distorted;  // distort() is the identity there
+std::optional<double> KannalaBrandtModel::theta_of(double rho) const {
   // theta_d increases on [0, theta_max): a unique root when rho is below its value there.
-  if (!(rho < theta_d(theta_max_))) return std::nullopt;
+  if (!(rho > 0 && rho < theta_d(theta_max_))) return std::nullopt;
   double lo = 0, hi = theta_max_;
   double t = std::min(rho, 0.5 * (lo + hi));
   if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
@@ -108,10 +104,70 @@ std::optional<cv::Point2d> KannalaBrandtModel::undistort(const cv::Point2d& dist
     t = next;
   }
   if (!converged && !(theta_d(t) == rho)) return std::nullopt;
-  if (!(t < M_PI / 2)) return std::nullopt;
-  const double r = std::tan(t);
+  return t;
+}
+
+std::optional<cv::Point2d> KannalaBrandtModel::undistort(const cv::Point2d& distorted) const {
+  const double xd = distorted.x, yd = distorted.y;
+  if (!std::isfinite(xd) || !std::isfinite(yd) || domain() != Domain::Normalized) return std::nullopt;
+  const double rho = std::sqrt(xd * xd + yd * yd);
+  if (rho <= kTinyRadius) return distorted;  // distort() is the identity there
+  const auto t = theta_of(rho);
+  if (!t || !(*t < M_PI / 2)) return std::nullopt;
+  const double r = std::tan(*t);
   if (!std::isfinite(r)) return std::nullopt;
   return cv::Point2d(xd * r / rho, yd * r / rho);
+}
+
+std::optional<cv::Vec3d> KannalaBrandtModel::unproject_ray(const cv::Point2d& m) const {
+  if (!std::isfinite(m.x) || !std::isfinite(m.y) || domain() != Domain::Normalized) return std::nullopt;
+  const double rho = std::sqrt(m.x * m.x + m.y * m.y);
+  if (rho <= kTinyRadius) return cv::normalize(cv::Vec3d(m.x, m.y, 1.0));
+  const auto t = theta_of(rho);
+  if (!t) return std::nullopt;
+  const double s = std::sin(*t) / rho;
+  return cv::Vec3d(m.x * s, m.y * s, std::cos(*t));
+}
+
+std::optional<cv::Point2d> KannalaBrandtModel::project_ray(const cv::Vec3d& X) const {
+  return project_ray_with_jacobians(Eigen::Vector3d(X[0], X[1], X[2]), nullptr, nullptr);
+}
+
+std::optional<cv::Point2d> KannalaBrandtModel::project_ray_with_jacobians(const Eigen::Vector3d& X,
+                                                                          Eigen::Matrix<double, 2, 3>* d_out_d_X,
+                                                                          Matrix2Xd* d_out_d_params) const {
+  if (!X.allFinite() || domain() != Domain::Normalized) return std::nullopt;
+  const double x = X[0], y = X[1], z = X[2];
+  const double r2 = x * x + y * y, r = std::sqrt(r2), rho2 = r2 + z * z;
+  // Near the axis in front, X/Z is well conditioned and OpenCV's small-radius rule applies.
+  if (z > 0 && r <= kTinyRadius * z) return DifferentiableDistortion::project_ray_with_jacobians(X, d_out_d_X, d_out_d_params);
+  if (!(r > 0)) return std::nullopt;  // on the axis behind the camera
+  const double t = std::atan2(r, z);
+  if (!(t < theta_max_)) return std::nullopt;
+  const double td = theta_d(t), s = td / r;  // m = s (x, y)
+  if (d_out_d_X) {
+    // ds/dX = (theta_d' dtheta/dX r - theta_d dr/dX) / r^2, dtheta/dX = (z x / r, z y / r, -r) / rho^2
+    const double dtd = d_theta_d(t);
+    const Eigen::Vector3d dt_dX(z * x / (r * rho2), z * y / (r * rho2), -r / rho2);
+    const Eigen::Vector3d dr_dX(x / r, y / r, 0);
+    const Eigen::RowVector3d ds_dX = ((dtd * r) * dt_dX - td * dr_dX).transpose() / r2;
+    Eigen::Matrix<double, 2, 3>& J = *d_out_d_X;
+    J << s, 0, 0, 0, s, 0;
+    J.row(0) += x * ds_dX;
+    J.row(1) += y * ds_dX;
+  }
+  if (d_out_d_params) {
+    Matrix2Xd& J = *d_out_d_params;
+    J.resize(2, 4);
+    const double t2 = t * t;
+    double f = t / r;
+    for (int i = 0; i < 4; ++i) {
+      f *= t2;
+      J(0, i) = x * f;
+      J(1, i) = y * f;
+    }
+  }
+  return cv::Point2d(x * s, y * s);
 }
 
 }  // namespace decal

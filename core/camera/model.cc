@@ -4,6 +4,17 @@
 
 namespace decal {
 
+std::optional<cv::Point2d> DistortionModel::project_ray(const cv::Vec3d& X) const {
+  if (!(X[2] > 0)) return std::nullopt;
+  return distort({X[0] / X[2], X[1] / X[2]});
+}
+
+std::optional<cv::Vec3d> DistortionModel::unproject_ray(const cv::Point2d& m) const {
+  const auto x = undistort(m);
+  if (!x) return std::nullopt;
+  return cv::normalize(cv::Vec3d(x->x, x->y, 1.0));
+}
+
 std::string to_string(DistortionModel::Domain d) {
   return d == DistortionModel::Domain::Pixel ? "pixel" : "normalized";
 }

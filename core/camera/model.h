@@ -12,6 +12,13 @@
 // (never a sentinel value). One direction is exact, the other is either analytic or
 // iterated to better than 1e-9 (in the domain's units).
 //
+// Rays. A Normalized-domain model is a camera model on directions: project_ray(X) maps a
+// camera-frame direction X (any length) to the distorted normalized point m, q = K m, and
+// unproject_ray(m) gives the unit ray back. For most models that is X/Z through distort(),
+// valid for Z > 0 only; the fisheye families (sees_past_90() true) define the map on the
+// angle off the axis and hold rays at and past 90 degrees where the lens sees them (Z <= 0
+// included), which no pin-hole plane can represent.
+//
 // The list of models and what the pipeline knows about each is core/camera/registry.h.
 #pragma once
 #include <memory>
@@ -51,6 +58,11 @@ class DistortionModel {
   virtual std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const = 0;
   // distorted -> ideal
   virtual std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const = 0;
+
+  // Rays (Normalized domain; see above). The defaults go through X/Z and distort().
+  virtual bool sees_past_90() const { return false; }
+  virtual std::optional<cv::Point2d> project_ray(const cv::Vec3d& X) const;
+  virtual std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& m) const;
 
   // OpenCV's 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6) of exactly this map, when it has them:
   // a Normalized-domain model centred at 0 whose formula is a special case of OpenCV's.

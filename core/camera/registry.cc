@@ -43,7 +43,7 @@ std::vector<ModelInfo> build_registry() {
                5, "where 1 + k4 r^2 + k5 r^4 + k6 r^6 > 0", factory<OpenCV8Model>(), false, false, {}});
   // kannala-brandt: from the equidistant start (its law at k = 0), skew 0 as cv::fisheye needs.
   r.push_back({"kannala-brandt", "Kannala-Brandt fisheye k1 k2 k3 k4 (OpenCV's cv::fisheye, normalized coordinates)",
-               zhang, false, true, 0, "angles below 90 degrees where theta_d(theta) increases",
+               zhang, false, true, 0, "rays where theta_d(theta) increases, at and past 90 degrees too",
                factory<KannalaBrandtModel>(), true, true, {}});
   return r;
 }
@@ -83,6 +83,12 @@ std::vector<std::string> model_names_for(Method method) {
   for (const auto& m : model_registry())
     if (model_allows(m, method)) names.push_back(m.name);
   return names;
+}
+
+std::vector<std::pair<Method, std::string>> auto_candidates() {
+  // The decoupled method's best family, OpenCV's rational model, and the fisheye family on rays
+  // (the only one that holds corners at and past 90 degrees).
+  return {{Method::Decoupled, "division"}, {Method::Zhang, "opencv8"}, {Method::Zhang, "kannala-brandt"}};
 }
 
 std::string default_model(Method method) {

@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/camera/model.h"
@@ -47,6 +48,8 @@ const std::vector<ModelInfo>& model_registry();
 const ModelInfo& model_info(const std::string& name);
 std::vector<std::string> distortion_model_names();            // sorted
 std::vector<std::string> model_names_for(Method method);      // registry order
+// The (method, model) pairs --model auto chooses among, in registry order.
+std::vector<std::pair<Method, std::string>> auto_candidates();
 // The model a method uses when --model is not given.
 std::string default_model(Method method);
 bool model_allows(const ModelInfo& info, Method method);

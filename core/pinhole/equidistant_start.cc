@@ -139,7 +139,7 @@ ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Siz
         if (!obs.views[v].present(j)) continue;
         const cv::Point3d& p = board.points[j];
         const cv::Vec3d X = R * cv::Vec3d(p.x, p.y, p.z) + init.poses[v].tvec;
-        const bool held = X[2] > 0 && diff && diff->distort_with_jacobians({X[0] / X[2], X[1] / X[2]}, nullptr, nullptr);
+        const bool held = diff && diff->project_ray_with_jacobians({X[0], X[1], X[2]}, nullptr, nullptr);
         const bool inside = round > 0 || std::atan2(std::hypot(X[0], X[1]), X[2]) <= kMaxThetaForModel;
         all = all && held;
         if (!held || !inside) inner.views[v].weights[j] = 0.0;

@@ -55,14 +55,37 @@ struct ProjectionSetup {
   int np = 0;
   bool normalized = false;  // Domain::Normalized (else Pixel)
   bool centre = false;      // has_centre()
+  bool rays = false;        // Normalized and sees_past_90(): projected on rays, not X/Z
   // Callers project every corner of a view in turn: the last rotation matrix is kept
   // rather than one cv::Rodrigues per point (it was a quarter of a calibration's time).
   mutable cv::Vec3d cached_rvec{std::numeric_limits<double>::quiet_NaN(), 0, 0};
   mutable cv::Matx33d R;
   explicit ProjectionSetup(const DistortionModel* m)
       : model(m), diff(differentiable(m)), np(num_model_params(m)),
-        normalized(m && m->domain() == DistortionModel::Domain::Normalized), centre(m && m->has_centre()) {}
+        normalized(m && m->domain() == DistortionModel::Domain::Normalized), centre(m && m->has_centre()),
+        rays(normalized && m->sees_past_90()) {}
 };
+
+// The Jacobians every projection shares, from dq/d(intrinsics) and dq/dX (X = R P + t).
+void finish_projection(const Mat2X& dq_da, const Eigen::Matrix<double, 2, 3>& dq_dX, const Eigen::Vector3d& RP,
+                       const cv::Matx33d& Rc, const cv::Point3d& P_flat, Mat2X* d_q_d_intrinsics, Mat26* d_q_d_pose,
+                       const BoardWarp* warp, Eigen::Matrix2d* d_q_d_warp) {
+  if (d_q_d_intrinsics) *d_q_d_intrinsics = dq_da;
+  if (d_q_d_pose) {
+    // X(omega, dt) = exp([omega]x) R P + t + dt:  dX/domega = -[R P]x, dX/ddt = I.
+    Eigen::Matrix<double, 3, 6> dX;
+    dX.block<3, 3>(0, 0) = -skew3(RP);
+    dX.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
+    *d_q_d_pose = dq_dX * dX;
+  }
+  if (d_q_d_warp && warp) {
+    // dX/dk = R e_z * basis: the board point moves along the board's z axis
+    const cv::Vec2d b = warp->basis(P_flat);
+    const Eigen::Vector2d dq_dz = dq_dX * Eigen::Vector3d(Rc(0, 2), Rc(1, 2), Rc(2, 2));
+    d_q_d_warp->col(0) = b[0] * dq_dz;
+    d_q_d_warp->col(1) = b[1] * dq_dz;
+  }
+}
 
 // P_flat is bowed by `warp` (when given) before it is projected; d_q_d_warp (2x2) is then
 // d q / d (kx, ky).
@@ -83,11 +106,6 @@ std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d&
                            Rc(1, 0) * P.x + Rc(1, 1) * P.y + Rc(1, 2) * P.z,
                            Rc(2, 0) * P.x + Rc(2, 1) * P.y + Rc(2, 2) * P.z);
   const Eigen::Vector3d X = RP + Eigen::Vector3d(pose.tvec[0], pose.tvec[1], pose.tvec[2]);
-  if (!(X[2] > 0)) return std::nullopt;
-  const double iz = 1.0 / X[2];
-  const cv::Point2d x(X[0] * iz, X[1] * iz);
-  Eigen::Matrix<double, 2, 3> dx_dX;
-  dx_dX << iz, 0, -X[0] * iz * iz, 0, iz, -X[1] * iz * iz;
   const double fx = K(0, 0), s = K(0, 1), fy = K(1, 1);
   Eigen::Matrix2d Kl;
   Kl << fx, s, 0, fy;
@@ -95,8 +113,30 @@ std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d&
   Eigen::Matrix2d Din = Eigen::Matrix2d::Identity(), Dc = Eigen::Matrix2d::Zero();
   Matrix2Xd Dk(2, np);
   cv::Point2d q;
-  Eigen::Matrix2d dq_dx;
   Mat2X dq_da = Mat2X::Zero(2, 5 + np + 2);
+  // dq/dX: through x = X/Z for the pin-hole-plane models, directly for models on rays
+  Eigen::Matrix<double, 2, 3> dq_dX;
+  if (ps.rays) {
+    Eigen::Matrix<double, 2, 3> dm_dX = Eigen::Matrix<double, 2, 3>::Zero();
+    const auto m = diff->project_ray_with_jacobians(X, want ? &dm_dX : nullptr, want ? &Dk : nullptr);
+    if (!m) return std::nullopt;
+    q = apply_K(K, *m);
+    dq_dX = Kl * dm_dX;
+    dq_da.col(0) << m->x, 0;
+    dq_da.col(1) << 0, m->y;
+    dq_da.col(2) << 1, 0;
+    dq_da.col(3) << 0, 1;
+    dq_da.col(4) << m->y, 0;
+    if (want) dq_da.block(0, 5, 2, np) = Kl * Dk;
+    finish_projection(dq_da, dq_dX, RP, Rc, P_flat, d_q_d_intrinsics, d_q_d_pose, warp, d_q_d_warp);
+    return q;
+  }
+  if (!(X[2] > 0)) return std::nullopt;
+  const double iz = 1.0 / X[2];
+  const cv::Point2d x(X[0] * iz, X[1] * iz);
+  Eigen::Matrix<double, 2, 3> dx_dX;
+  dx_dX << iz, 0, -X[0] * iz * iz, 0, iz, -X[1] * iz * iz;
+  Eigen::Matrix2d dq_dx;
   if (!model) {
     q = apply_K(K, x);
     dq_dx = Kl;
@@ -145,21 +185,8 @@ std::optional<cv::Point2d> project(const ProjectionSetup& ps, const cv::Matx33d&
     dq_da.col(2) << 1, 0;
     dq_da.col(3) << 0, 1;
   }
-  if (d_q_d_intrinsics) *d_q_d_intrinsics = dq_da;
-  if (d_q_d_pose) {
-    // X(omega, dt) = exp([omega]x) R P + t + dt:  dX/domega = -[R P]x, dX/ddt = I.
-    Eigen::Matrix<double, 3, 6> dX;
-    dX.block<3, 3>(0, 0) = -skew3(RP);
-    dX.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity();
-    *d_q_d_pose = dq_dx * dx_dX * dX;
-  }
-  if (d_q_d_warp && warp) {
-    // dX/dk = R e_z * basis: the board point moves along the board's z axis
-    const cv::Vec2d b = warp->basis(P_flat);
-    const Eigen::Vector2d dq_dz = dq_dx * dx_dX * Eigen::Vector3d(Rc(0, 2), Rc(1, 2), Rc(2, 2));
-    d_q_d_warp->col(0) = b[0] * dq_dz;
-    d_q_d_warp->col(1) = b[1] * dq_dz;
-  }
+  dq_dX = dq_dx * dx_dX;
+  finish_projection(dq_da, dq_dX, RP, Rc, P_flat, d_q_d_intrinsics, d_q_d_pose, warp, d_q_d_warp);
   return q;
 }
 

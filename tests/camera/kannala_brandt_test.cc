@@ -87,7 +87,7 @@ TEST_CASE("kannala-brandt: undistort inverts distort and agrees with cv::fisheye
   CHECK(worst < 1e-7);
 }
 
-TEST_CASE("kannala-brandt: valid domain ends where theta_d stops increasing, or at 90 degrees",
+TEST_CASE("kannala-brandt: valid domain ends where theta_d stops increasing, or at 180 degrees",
           "[camera][kannala-brandt]") {
   // theta_d = theta (1 - 0.3 theta^2): dtheta_d/dtheta = 1 - 0.9 theta^2 = 0 at theta = 1/sqrt(0.9)
   const auto m = model({-0.3, 0, 0, 0});
@@ -103,14 +103,69 @@ TEST_CASE("kannala-brandt: valid domain ends where theta_d stops increasing, or 
   CHECK(std::atan(u->x) < tmax);
   CHECK_FALSE(m.undistort({rho_max * (1 + 1e-9), 0}));
   CHECK_FALSE(m.undistort({0, 2.0}));
+  CHECK_FALSE(m.unproject_ray({0, rho_max * (1 + 1e-9)}));
 
-  // equidistant (k = 0): theta_d = theta up to 90 degrees, and no further in this form
+  // equidistant (k = 0): theta_d = theta up to 180 degrees on rays; X/Z holds below 90 only
   const auto e = model({0, 0, 0, 0});
-  CHECK(e.theta_max() == Approx(M_PI / 2).epsilon(1e-15));
+  CHECK(e.theta_max() == Approx(M_PI).epsilon(1e-15));
   const auto far = e.undistort({0, 1.5});
   REQUIRE(far);
   CHECK(far->y == Approx(std::tan(1.5)).epsilon(1e-13));
   CHECK_FALSE(e.undistort({M_PI / 2, 0}));
   CHECK_FALSE(e.undistort({0, 3.0}));
   CHECK(*e.undistort({0, 0}) == cv::Point2d(0, 0));
+  const auto behind = e.unproject_ray({0, 3.0});  // 3 rad = 171.9 degrees off the axis
+  REQUIRE(behind);
+  CHECK((*behind)[2] == Approx(std::cos(3.0)).epsilon(1e-13));
+  CHECK((*behind)[1] == Approx(std::sin(3.0)).epsilon(1e-13));
+  CHECK_FALSE(e.unproject_ray({0, M_PI}));
+  CHECK_FALSE(e.project_ray({0, 0, -1}));  // the axis behind: no direction in the image
+}
+
+TEST_CASE("kannala-brandt on rays: past 90 degrees, round trip and Jacobians by differences",
+          "[camera][kannala-brandt]") {
+  const auto m = model(kJy);  // increasing up to theta_max, beyond 90 degrees
+  REQUIRE(m.theta_max() > 1.8);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> U(0, 1);
+  double worst_trip = 0, worst_jx = 0, worst_jp = 0, worst_plane = 0;
+  for (int i = 0; i < 300; ++i) {
+    const double t = (i == 0 ? 0.0 : 1.8 * U(rng)), phi = 2 * M_PI * U(rng), len = 0.5 + 3 * U(rng);
+    const Eigen::Vector3d X = len * Eigen::Vector3d(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t));
+    Eigen::Matrix<double, 2, 3> Jx;
+    Matrix2Xd Jp;
+    const auto q = m.project_ray_with_jacobians(X, &Jx, &Jp);
+    REQUIRE(q);
+    const auto back = m.unproject_ray(*q);
+    REQUIRE(back);
+    worst_trip = std::max(worst_trip, cv::norm(*back - cv::normalize(cv::Vec3d(X[0], X[1], X[2]))));
+    // below 90 degrees the ray form is the X/Z form
+    if (X[2] > 0) {
+      const auto d = m.distort({X[0] / X[2], X[1] / X[2]});
+      REQUIRE(d);
+      worst_plane = std::max(worst_plane, cv::norm(*d - *q));
+    }
+    if (i == 0) continue;  // the axis: the X/Z branch, its Jacobians are distort's
+    for (int k = 0; k < 3; ++k) {
+      const double h = 1e-6 * len;
+      Eigen::Vector3d a = X, b = X;
+      a[k] += h;
+      b[k] -= h;
+      const cv::Point2d d = (*m.project_ray_with_jacobians(a, nullptr, nullptr) - *m.project_ray_with_jacobians(b, nullptr, nullptr)) / (2 * h);
+      worst_jx = std::max(worst_jx, std::hypot(d.x - Jx(0, k), d.y - Jx(1, k)));
+    }
+    for (int k = 0; k < 4; ++k) {
+      const double h = 1e-7;
+      auto pa = kJy, pb = kJy;
+      pa[k] += h;
+      pb[k] -= h;
+      const cv::Point2d d = (*model(pa).project_ray_with_jacobians(X, nullptr, nullptr) -
+                             *model(pb).project_ray_with_jacobians(X, nullptr, nullptr)) / (2 * h);
+      worst_jp = std::max(worst_jp, std::hypot(d.x - Jp(0, k), d.y - Jp(1, k)));
+    }
+  }
+  CHECK(worst_trip < 1e-12);
+  CHECK(worst_plane < 1e-12);
+  CHECK(worst_jx < 1e-6);
+  CHECK(worst_jp < 1e-6);
 }
