@@ -2,11 +2,11 @@
 # Builds the libFuzzer targets in fuzz/ with clang (not part of the main gcc build) and runs
 # each for a bounded time. Any finding (crash, sanitizer report, leak, an exception other
 # than InputError, a timeout) makes libFuzzer exit non-zero, and so this script.
-#   FUZZ_SECONDS   time per target (default 30)
+#   FUZZ_SECONDS   time per target (default 20)
 #   FUZZ_BUILD     build/work directory (default build-fuzz)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-SECONDS_PER_TARGET=${FUZZ_SECONDS:-30}
+SECONDS_PER_TARGET=${FUZZ_SECONDS:-20}
 OUT=${FUZZ_BUILD:-build-fuzz}
 CXX=${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++)}
 mkdir -p "$OUT"

@@ -16,5 +16,6 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_su
 # instrumented Eigen-heavy files take three times longer to compile (zhang.cc 119 s vs 39 s).
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DDECAL_SANITIZE=ON >/dev/null
-cmake --build "$BUILD" -j"$JOBS"
+# What the suite runs (the other bench/ helpers are not part of it).
+cmake --build "$BUILD" -j"$JOBS" --target decal decal_tests render_charuco accuracy_eval
 ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS"

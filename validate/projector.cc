@@ -23,15 +23,14 @@ class DecalProjector : public Projector {
   explicit DecalProjector(const Calibration& cal) : cal_(cal) {}
 
   std::optional<cv::Point2d> project(const cv::Vec3d& v) const override {
-    if (!(v[2] > 0)) return std::nullopt;  // pin-hole based: only the front half-space
-    auto q = cal_.project(cv::Point3d(v[0], v[1], v[2]));
+    auto q = cal_.project(cv::Point3d(v[0], v[1], v[2]));  // the front half-space only, unless the model sees past 90
     if (!q || !std::isfinite(q->x) || !std::isfinite(q->y)) return std::nullopt;
     return q;
   }
   std::optional<cv::Vec3d> unproject(const cv::Point2d& q) const override {
-    auto x = cal_.unproject(q);
-    if (!x || !std::isfinite(x->x) || !std::isfinite(x->y)) return std::nullopt;
-    return cv::normalize(cv::Vec3d(x->x, x->y, 1.0));
+    auto v = cal_.unproject_ray(q);
+    if (!v || !std::isfinite((*v)[0]) || !std::isfinite((*v)[1]) || !std::isfinite((*v)[2])) return std::nullopt;
+    return v;
   }
   cv::Size imager_size() const override { return {cal_.image_width, cal_.image_height}; }
   std::string lensmodel() const override {

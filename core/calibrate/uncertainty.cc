@@ -264,13 +264,15 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
   out.noise_px = std::sqrt(sigma2);
   const cv::Matx22d nan2(kNaN, kNaN, kNaN, kNaN);
   for (const cv::Point2d& pixel : pixels) {
-    const auto x = cal.unproject(pixel);
-    if (!x) {
+    const auto v = cal.unproject_ray(pixel);
+    if (!v) {
       out.fixed_ray.push_back(nan2);
       out.implied_rotation.push_back(nan2);
       continue;
     }
-    const cv::Point3d ray(x->x, x->y, 1.0);
+    // in front: the point (X/Z, Y/Z, 1) of the ray; at or past 90 degrees the unit ray
+    const double scale = (*v)[2] > 0 ? 1.0 / (*v)[2] : 1.0;
+    const cv::Point3d ray((*v)[0] * scale, (*v)[1] * scale, (*v)[2] * scale);
     Eigen::MatrixXd Jq = Eigen::MatrixXd::Zero(2, mw + 3);
     bool ok = true;
     for (int k = 0; k < m && ok; ++k) {

@@ -45,8 +45,6 @@ RationalModel::RationalModel() {
   A_.setZero();
   A_(0, 3) = A_(1, 4) = A_(2, 5) = 1.0;
   domain_ = Domain::Pixel;
-  rmax_pixel_ = compute_valid_radius(1000.0);
-  rmax_normalized_ = compute_valid_radius(1.0);
 }
 
 std::vector<std::string> RationalModel::param_names() const {
@@ -67,8 +65,16 @@ void RationalModel::set_params(const std::vector<double>& p) {
 
 void RationalModel::set_A(const MatrixA& A) {
   A_ = A;
-  rmax_pixel_ = compute_valid_radius(1000.0);
-  rmax_normalized_ = compute_valid_radius(1.0);
+  rmax_pixel_.reset();
+  rmax_normalized_.reset();
+}
+
+double RationalModel::valid_radius() const {
+  // computed when first asked (a scan of 180 rays): models are built and re-parametrised far
+  // more often than their domain is asked for
+  std::optional<double>& r = domain() == Domain::Pixel ? rmax_pixel_ : rmax_normalized_;
+  if (!r) r = compute_valid_radius(domain() == Domain::Pixel ? 1000.0 : 1.0);
+  return *r;
 }
 
 double RationalModel::compute_valid_radius(double L) const {

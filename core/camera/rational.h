@@ -65,7 +65,7 @@ class RationalModel : public DistortionModel, public DifferentiableDistortion {
                                                     Eigen::Matrix2d* d_out_d_centre = nullptr) const override;
 
   double norm_length() const { return domain() == Domain::Pixel ? 1000.0 : 1.0; }
-  double valid_radius() const { return domain() == Domain::Pixel ? rmax_pixel_ : rmax_normalized_; }
+  double valid_radius() const;
 
   // The map evaluated without the valid-region test (for the fit's fold check).
   // nullopt only where n3 <= 0.
@@ -74,7 +74,7 @@ class RationalModel : public DistortionModel, public DifferentiableDistortion {
  private:
   double compute_valid_radius(double L) const;
   MatrixA A_;
-  double rmax_pixel_ = 0.0, rmax_normalized_ = 0.0;
+  mutable std::optional<double> rmax_pixel_, rmax_normalized_;
 };
 
 }  // namespace decal

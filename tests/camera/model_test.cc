@@ -96,6 +96,18 @@ TEST_CASE("every model: analytic Jacobians of distort match central differences"
       REQUIRE(diff);
       const double s = scale_of(t);
       const size_t np = t.params.size();
+      // the models one step either side of each parameter (a step relative to each coefficient's
+      // size, as the coefficients span 12 decades), built once: some models' set_params scan
+      // their valid domain
+      std::vector<double> steps(np);
+      std::vector<std::pair<std::unique_ptr<DistortionModel>, std::unique_ptr<DistortionModel>>> moved(np);
+      for (size_t i = 0; i < np; ++i) {
+        steps[i] = 1e-6 * std::max(std::abs(t.params[i]), 1e-3 / std::pow(s, 2));
+        std::vector<double> xp = t.params, xm = t.params;
+        xp[i] += steps[i];
+        xm[i] -= steps[i];
+        moved[i] = {make_distortion_model(name, xp, t.domain, t.centre), make_distortion_model(name, xm, t.domain, t.centre)};
+      }
       for (int k = 0; k < 10; ++k) {
         const cv::Point2d in = t.centre + cv::Point2d(U(rng), U(rng)) * s;
         Eigen::Matrix2d J_in, J_c;
@@ -104,19 +116,9 @@ TEST_CASE("every model: analytic Jacobians of distort match central differences"
         auto f_in = [&](const Eigen::VectorXd& x) { return vec(m->distort({x[0], x[1]})); };
         const Eigen::MatrixXd n_in = central_difference(f_in, Eigen::Vector2d(in.x, in.y), 2, 1e-6 * s);
         CHECK((n_in - J_in).norm() < 1e-6 * J_in.norm());
-        auto f_p = [&](const Eigen::VectorXd& x) {
-          auto mm = make_distortion_model(name, std::vector<double>(x.data(), x.data() + x.size()), t.domain, t.centre);
-          return vec(mm->distort(in));
-        };
-        // a step relative to each coefficient's size, as the coefficients span 12 decades
         Eigen::MatrixXd n_p(2, np);
-        for (size_t i = 0; i < np; ++i) {
-          const double h = 1e-6 * std::max(std::abs(t.params[i]), 1e-3 / std::pow(s, 2));
-          Eigen::VectorXd xp = Eigen::Map<const Eigen::VectorXd>(t.params.data(), np), xm = xp;
-          xp[i] += h;
-          xm[i] -= h;
-          n_p.col(i) = (f_p(xp) - f_p(xm)) / (2 * h);
-        }
+        for (size_t i = 0; i < np; ++i)
+          n_p.col(i) = (vec(moved[i].first->distort(in)) - vec(moved[i].second->distort(in))) / (2 * steps[i]);
         for (size_t i = 0; i < np; ++i) {
           INFO("parameter " << m->param_names()[i]);
           CHECK((n_p.col(i) - J_p.col(i)).norm() <= 1e-5 * (J_p.col(i).norm() + 0.1 * J_p.norm()) + 1e-9 * s);
