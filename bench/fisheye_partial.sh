@@ -6,21 +6,32 @@
 # cv::fisheye::calibrate (the last two: the truth's own family),
 # each scored by the projection difference to the true lens over the observed region after the
 # best rotation (bench/fisheye_partial_eval.cc).
-# usage: bench/fisheye_partial.sh [BUILD_DIR] [SEED]   (needs the decal and fisheye_partial_eval targets)
+# usage: bench/fisheye_partial.sh [BUILD_DIR] [SEED] [FX MAX_INCIDENCE_DEG]
+#   (needs the decal and fisheye_partial_eval targets). FX and MAX_INCIDENCE_DEG: the same law with
+#   that focal length (px) and a field stop, e.g. 380 100 for corners up to 100 degrees off the axis.
+#   Extra decal calibrate flags for every decal run: DECAL_FLAGS.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(dirname "$here")
 build=${1:-$src/build}
 seed=${2:-1}
+fx=${3:-}
+max_inc=${4:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 lens=$("$build/fisheye_partial_eval" --fit-real "$src/samples/fisheye-jy/corners.vnl" --board 8x6 \
        --spacing 0.0244 --image-size 1280x800)
+wide=()
+if [ -n "$fx" ]; then
+  lens=$(echo "$lens" | sed "s/--fx [^ ]*/--fx $fx/; s/--fy [^ ]*/--fy $fx/")
+  wide=(--max-incidence-deg "$max_inc")
+fi
 # shellcheck disable=SC2086
-"$build/decal" simulate --lens kannala-brandt $lens --image-size 1280x800 --board 10x7 --spacing 30mm \
+"$build/decal" simulate --lens kannala-brandt $lens "${wide[@]}" --image-size 1280x800 --board 10x7 --spacing 30mm \
   --images 30 --test-images 0 --partial 0.5 --noise 0.2 --seed "$seed" --out "$tmp/sim"
-echo "decal simulate --lens kannala-brandt $lens --image-size 1280x800 --board 10x7 --spacing 30mm --images 30 --test-images 0 --partial 0.5 --noise 0.2 --seed $seed"
-common=(--corners "$tmp/sim/corners.vnl" --board 10x7 --spacing 30mm --image-size 1280x800 --quiet)
+echo "decal simulate --lens kannala-brandt $lens ${wide[*]} --image-size 1280x800 --board 10x7 --spacing 30mm --images 30 --test-images 0 --partial 0.5 --noise 0.2 --seed $seed"
+# shellcheck disable=SC2206
+common=(--corners "$tmp/sim/corners.vnl" --board 10x7 --spacing 30mm --image-size 1280x800 --quiet ${DECAL_FLAGS:-})
 models=()
 if "$build/decal" calibrate "${common[@]}" -o "$tmp/default.yaml" 2>"$tmp/err1"; then
   models+=("decal default=$tmp/default.yaml")

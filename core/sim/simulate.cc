@@ -151,13 +151,10 @@ std::optional<Placed> draw_pose(const SimulationSpec& spec, const Camera& cam,
   const double tau = rng.uniform(spec.min_tilt_deg, spec.max_tilt_deg) * kDeg;
   const double psi = rng.uniform(0, 2 * kPi);
   const double spin = rng.uniform(-kMaxSpinDeg, kMaxSpinDeg) * kDeg;
-  const Eigen::Matrix3d R0 =
+  Eigen::Matrix3d R0 =
       (Eigen::AngleAxisd(tau, Eigen::Vector3d(std::cos(psi), std::sin(psi), 0)) *
        Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ()))
           .toRotationMatrix();
-  const Eigen::AngleAxisd aa(R0);
-  const Eigen::Vector3d rv = aa.angle() * aa.axis();
-  const cv::Vec3d rvec(rv.x(), rv.y(), rv.z());
 
   // A partial view: its bbox sticks out of its region's edge(s) by a fraction `out` of its size.
   double out = 0;
@@ -184,6 +181,17 @@ std::optional<Placed> draw_pose(const SimulationSpec& spec, const Camera& cam,
     ty = e.y;
   }
 
+  // With a field stop (a lens near or past 90 degrees), a board aimed further off the axis than a
+  // board facing the camera's axis can be seen is tilted about the ray to its target instead.
+  if (!cam.classic && spec.max_incidence_deg > 0) {
+    const auto r0 = ray_through(spec, cam, {tx, ty});
+    if (r0 && std::acos(std::clamp(r0->z(), -1.0, 1.0)) > kMaxViewAngleDeg * kDeg)
+      R0 = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), *r0).toRotationMatrix() * R0;
+  }
+  const Eigen::AngleAxisd aa(R0);
+  const Eigen::Vector3d rv = aa.angle() * aa.axis();
+  const cv::Vec3d rvec(rv.x(), rv.y(), rv.z());
+
   Eigen::Vector3d centroid(0, 0, 0);
   for (const cv::Point3d& P : board.points) centroid += Eigen::Vector3d(P.x, P.y, P.z);
   centroid /= board.points.size();
@@ -199,7 +207,11 @@ std::optional<Placed> draw_pose(const SimulationSpec& spec, const Camera& cam,
   for (int it = 0; it < kPlacementIterations; ++it) {
     t.x = std::clamp(t.x, 0.0, W - 1);
     t.y = std::clamp(t.y, 0.0, H - 1);
-    const auto r = ray_through(spec, cam, t);
+    auto r = ray_through(spec, cam, t);
+    if (!r && spec.max_incidence_deg > 0) {  // the centroid past the field stop: just inside it
+      t = pull_in_to(cam.lens, 0.99 * cam.lens.max_incidence, spec.principal_point, t);
+      r = ray_through(spec, cam, t);
+    }
     if (!r) return std::nullopt;
     ray = *r;
     placed = project_board(cam, board, centroid, rvec, d * ray);
