@@ -51,7 +51,7 @@ const char* kUsage =
     "      accuracy table in README.md); --no-refine stops at the decoupled estimate.\n"
     "  --method zhang: Zhang 2000 closed form (with skew) + LM on the reprojection error with\n"
     "      --model poly-r2-r4 (default) | poly-r2 | poly-r-r2 (Ma-Chen-Moore, analytic inverse) | opencv8\n"
-    "      | kannala-brandt (OpenCV's fisheye law, rays below 90 deg, skew 0, started from the\n"
+    "      | kannala-brandt (OpenCV's fisheye law on rays, past 90 deg too, skew 0, started from the\n"
     "      equidistant law; the YAML adds its exact fisheye_camera_matrix and\n"
     "      fisheye_distortion_coefficients for cv::fisheye).\n"
     "  --focal-weight W (decoupled, --correction projective; default 0 = off): the paper's\n"

@@ -49,6 +49,12 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   o["distortion_coefficients"] = cal.opencv8;
   o["opencv_fit_rms_px"] = cal.opencv_fit_rms_px;
   o["opencv_fit_max_px"] = cal.opencv_fit_max_px;
+  if (const auto& f = cal.fisheye_fit) {
+    o["fisheye_camera_matrix"] = {f->K(0, 0), f->K(0, 1), f->K(0, 2), f->K(1, 0), f->K(1, 1), f->K(1, 2), 0.0, 0.0, 1.0};
+    o["fisheye_distortion_coefficients"] = f->D;
+    o["fisheye_fit_rms_px"] = f->rms_px;
+    o["fisheye_fit_max_px"] = f->max_px;
+  }
   o["avg_reprojection_error"] = cal.rms;
   o["used_points"] = cal.used_points;
   o["test_reprojection_error"] = cal.test_rms ? Json(*cal.test_rms) : Json();

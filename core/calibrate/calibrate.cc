@@ -12,6 +12,7 @@
 
 #include "core/calibrate/coverage.h"
 #include "core/calibrate/decoupled.h"
+#include "core/calibrate/fisheye_fit.h"
 #include "core/calibrate/fit_check.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
@@ -109,6 +110,7 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   cal.opencv_fit_max_px = fit.max_px;
   fill_projection_uncertainty(cal, board, obs, options);
   fill_coverage(cal, board, obs);
+  cal.fisheye_fit = fit_fisheye(cal, obs);
   cal.calibration_time = local_time_text();
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cal;

@@ -36,6 +36,15 @@ struct Calibration {
   cv::Matx33d K = cv::Matx33d::eye();             // K(0,1) is the skew
   std::shared_ptr<DistortionModel> distortion;     // native model (may be null = none)
 
+  // cv::fisheye's K (no skew) and D = k1 k2 k3 k4 for the lens (core/calibrate/fisheye_fit.h)
+  struct FisheyeFit {
+    cv::Matx33d K = cv::Matx33d::eye();
+    std::vector<double> D = std::vector<double>(4, 0.0);
+    double rms_px = 0, max_px = 0;  // over the observed region
+    bool exact = false;             // the native model's own (kannala-brandt), not fitted
+  };
+  std::optional<FisheyeFit> fisheye_fit;
+
   // OpenCV's 8-coefficient model (k1 k2 p1 p2 k3 k4 k5 k6) fitted to the native one
   std::vector<double> opencv8 = std::vector<double>(8, 0.0);
   double opencv_fit_rms_px = 0, opencv_fit_max_px = 0;

@@ -6,8 +6,8 @@
 // Keys written only when they apply: distortion_params/_center/_domain (a model is set;
 // _center when the model has one), test_reprojection_error, board_warp (--board-warp),
 // projection_uncertainty_px, imager_coverage, incidence_range_deg (when computed),
-// per_view_outliers (non-empty), fisheye_camera_matrix / fisheye_distortion_coefficients (model
-// kannala-brandt: cv::fisheye K and D, exactly),
+// per_view_outliers (non-empty), fisheye_camera_matrix / fisheye_distortion_coefficients /
+// fisheye_fit_rms_px / fisheye_fit_max_px (core/calibrate/fisheye_fit.h),
 // correction (the decoupled method). No wall-clock key other than calibration_time, so two
 // writes of the same Calibration differ in that line only.
 //
@@ -213,15 +213,20 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs << "distortion_params" << row_matrix(m.params());
     if (m.has_centre()) fs << "distortion_center" << row_matrix({m.centre().x, m.centre().y});
     cv::write(fs, "distortion_domain", to_string(m.domain()));
-    if (const auto fisheye = m.fisheye_equivalent()) {
-      // The native model is cv::fisheye's law: its K and D exactly (no fit).
-      fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model (cv::fisheye::projectPoints "
-                      "takes alpha = K(0,1)/K(0,0); its undistortion functions ignore K(0,1))");
-      fs << "fisheye_camera_matrix" << cv::Mat(cal.K);
-      fs << "fisheye_distortion_coefficients" << row_matrix(*fisheye);
-    }
   } else {
     cv::write(fs, "distortion_model", std::string("none"));
+  }
+  if (const auto& f = cal.fisheye_fit) {
+    if (f->exact)
+      fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model (cv::fisheye::projectPoints "
+                      "takes alpha = K(0,1)/K(0,0); its undistortion functions ignore K(0,1))");
+    else
+      fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4) fitted to the native model over the observed region "
+                      "(rays below 90 degrees); fit RMS and max in px");
+    fs << "fisheye_camera_matrix" << cv::Mat(f->K);
+    fs << "fisheye_distortion_coefficients" << row_matrix(f->D);
+    fs << "fisheye_fit_rms_px" << f->rms_px;
+    fs << "fisheye_fit_max_px" << f->max_px;
   }
   fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px;
   fs << "opencv_fit_max_px" << cal.opencv_fit_max_px;
@@ -373,6 +378,15 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
   cal.opencv_fit_rms_px = y.real("opencv_fit_rms_px", decal).value_or(0.0);
   cal.opencv_fit_max_px = y.real("opencv_fit_max_px", decal).value_or(0.0);
   cal.test_rms = y.real("test_reprojection_error", false);
+  if (auto fk = y.matrix("fisheye_camera_matrix", false, 3, 3)) {
+    Calibration::FisheyeFit f;
+    for (int i = 0; i < 9; ++i) f.K.val[i] = fk->at<double>(i);
+    if (auto fd = y.matrix("fisheye_distortion_coefficients", true, 1, 4))
+      for (int i = 0; i < 4; ++i) f.D[i] = fd->at<double>(i);
+    f.rms_px = y.real("fisheye_fit_rms_px", false).value_or(0.0);
+    f.max_px = y.real("fisheye_fit_max_px", false).value_or(0.0);
+    cal.fisheye_fit = f;
+  }
   if (auto u = y.matrix("projection_uncertainty_px", false, 1, 3))
     cal.projection_uncertainty_px = cv::Vec3d(u->at<double>(0), u->at<double>(1), u->at<double>(2));
   cal.imager_coverage = y.real("imager_coverage", false);
