@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "core/camera/division.h"
+#include "core/camera/double_sphere.h"
+#include "core/camera/eucm.h"
 #include "core/camera/kannala_brandt.h"
 #include "core/camera/opencv8.h"
 #include "core/camera/radial_poly.h"
@@ -45,6 +47,15 @@ std::vector<ModelInfo> build_registry() {
   r.push_back({"kannala-brandt", "Kannala-Brandt fisheye k1 k2 k3 k4 (OpenCV's cv::fisheye, normalized coordinates)",
                zhang, false, true, 0, "rays where theta_d(theta) increases, at and past 90 degrees too",
                factory<KannalaBrandtModel>(), true, true, {}});
+  // double-sphere, eucm: fisheye laws on rays, from the equidistant start (their parameters fitted
+  // to its law), skew 0 as kannala-brandt.
+  r.push_back({"double-sphere", "Usenko-Demmel-Cremers double sphere xi alpha (normalized coordinates, on rays)",
+               zhang, false, true, 0,
+               "xi in [-1, 1], alpha in [0, 1]; rays with z > -w2 |X| (past 90 degrees when w2 > 0)",
+               factory<DoubleSphereModel>(), true, true, {}});
+  r.push_back({"eucm", "Khomenko et al. enhanced unified camera model alpha beta (normalized coordinates, on rays)",
+               zhang, false, true, 0, "alpha in [0, 1], beta > 0; rays with z > -w d (past 90 degrees for alpha > 0)",
+               factory<EucmModel>(), true, true, {}});
   return r;
 }
 

@@ -39,6 +39,8 @@ std::map<std::string, std::vector<TestCase>> test_cases() {
       {"poly-r-r2", {{N, {-0.02, -0.15}, {0, 0}}, {P, {-0.02 / s, -0.15 / (s * s)}, {310, 250}}}},
       {"opencv8", {{N, {-0.28, 0.09, 0.0012, -0.0007, -0.012, 0.05, 0.01, 0.002}, {0, 0}}}},
       {"kannala-brandt", {{N, {-0.02, 0.01, -0.004, 0.0005}, {0, 0}}}},
+      {"double-sphere", {{N, {-0.2, 0.6}, {0, 0}}, {N, {0.3, 0.4}, {0, 0}}}},
+      {"eucm", {{N, {0.6, 1.1}, {0, 0}}, {N, {0.4, 0.8}, {0, 0}}}},
   };
 }
 
@@ -86,9 +88,9 @@ TEST_CASE("every model: distort and undistort are inverse over its working regio
 }
 
 TEST_CASE("every model: analytic Jacobians of distort match central differences", "[camera]") {
-  std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(-0.45, 0.45);
-  for (const auto& [name, list] : test_cases())
+  for (const auto& [name, list] : test_cases()) {
+    std::mt19937 rng(11);  // per model: a model added to the table moves no other model's points
     for (const auto& t : list) {
       INFO("model " << name << " domain " << to_string(t.domain));
       const auto m = build(name, t);
@@ -130,6 +132,7 @@ TEST_CASE("every model: analytic Jacobians of distort match central differences"
         }
       }
     }
+  }
 }
 
 TEST_CASE("every model: outside its valid domain it refuses, never answers wrongly", "[camera]") {
