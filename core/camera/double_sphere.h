@@ -19,8 +19,9 @@
 // Both directions are closed form (unprojection: the paper's eq. 47); each refuses what the
 // other cannot give back. distort()/undistort() are the same map on X/Z (z > 0 only).
 //
-// Default parameters xi = 0, alpha = 0.5: 2 tan(theta / 2), a wide law that holds every ray but
-// the one straight behind (the start basalt uses too), not the pin-hole.
+// Default parameters xi = -0.2, alpha = 0.6, a typical wide lens's (the paper's fits are near
+// them), not the pin-hole: where fits start. Not xi = 0: there the model aliases to first
+// order (f, xi, alpha) ~ (f (1 + e), e, alpha + (2 alpha - 1) e), a saddle of most fits.
 #pragma once
 #include "core/camera/differentiable.h"
 #include "core/camera/model.h"
@@ -53,7 +54,7 @@ class DoubleSphereModel : public DistortionModel, public DifferentiableDistortio
   double w2() const;
 
  private:
-  double xi_ = 0.0, alpha_ = 0.5;
+  double xi_ = -0.2, alpha_ = 0.6;
   bool params_in_range() const;
 };
 

@@ -4,9 +4,11 @@
 #include <limits>
 #include <optional>
 
+#include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
 #include "core/camera/differentiable.h"
+#include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/refine_lm.h"
 
@@ -17,6 +19,7 @@ namespace {
 constexpr double kMaxThetaForPnP = 85.0 * M_PI / 180.0;
 constexpr double kTruncatePx = 20.0;
 constexpr double kMaxThetaForModel = 80.0 * M_PI / 180.0;
+constexpr double kMaxThetaForLaw = 170.0 * M_PI / 180.0;  // the widest span the model's law is fitted over
 
 struct Candidate {
   double cost = std::numeric_limits<double>::infinity();
@@ -84,6 +87,73 @@ void golden(double a, double b, int iterations, F cost, Candidate& best, double&
   }
 }
 
+// The model's parameters p and a focal scale s whose law s |m|(theta; p) best approximates the
+// equidistant |m| = theta over (0, theta_top], in least squares over evenly spaced angles:
+// Levenberg-Marquardt from the model's default parameters and s = 1 (a step that leaves the
+// model's domain at any angle is refused). The scale is free because a law's slope on the axis
+// need not be 1 (the double sphere's is 1 / (1 + xi)). Sets the parameters, returns s. A model
+// whose default law is the equidistant one (kannala-brandt at k = 0) is left there exactly, s = 1.
+double fit_equidistant_law(DistortionModel& model, double theta_top) {
+  model.set_params(make_distortion_model(model.name(), {}, model.domain())->params());
+  if (!dynamic_cast<const DifferentiableDistortion*>(&model)) return 1.0;
+  constexpr int kSamples = 32;
+  const int np = static_cast<int>(model.params().size());
+  // residuals s |m|(theta_i) - theta_i (the ray in the x-z plane: m = (|m|, 0)) and their
+  // Jacobian w.r.t. (s, p)
+  auto residuals = [&](const DistortionModel& at, double scale, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
+    const auto* d = dynamic_cast<const DifferentiableDistortion*>(&at);
+    r.resize(kSamples);
+    if (J) J->resize(kSamples, 1 + np);
+    Matrix2Xd Jp;
+    for (int i = 0; i < kSamples; ++i) {
+      const double t = theta_top * (i + 1) / kSamples;
+      const auto m = d->project_ray_with_jacobians({std::sin(t), 0, std::cos(t)}, nullptr, J ? &Jp : nullptr);
+      if (!m) return false;
+      r[i] = scale * m->x - t;
+      if (J) {
+        (*J)(i, 0) = m->x;
+        J->row(i).tail(np) = scale * Jp.row(0);
+      }
+    }
+    return true;
+  };
+  double scale = 1.0;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  if (!residuals(model, scale, r, &J)) return scale;  // the default law cannot hold the span: the rounds will do
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  const auto trial = model.clone();
+  for (int it = 0; it < 100 && std::sqrt(cost / kSamples) > 1e-12; ++it) {
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    bool improved = false;
+    while (!improved && lambda < 1e12) {
+      Eigen::MatrixXd Ad = A;
+      Ad.diagonal() += lambda * A.diagonal().cwiseMax(1e-12);  // Marquardt's scaling
+      const Eigen::VectorXd step = Ad.ldlt().solve(-g);
+      std::vector<double> p = model.params();
+      for (int k = 0; k < np; ++k) p[k] += step[1 + k];
+      const double s2 = scale + step[0];
+      Eigen::VectorXd r2;
+      trial->set_params(p);
+      if (step.allFinite() && s2 > 0 && residuals(*trial, s2, r2, nullptr) && r2.squaredNorm() < cost) {
+        improved = true;
+        const bool converged = cost - r2.squaredNorm() <= 1e-14 * cost;
+        model.set_params(p);
+        scale = s2;
+        residuals(model, scale, r, &J);
+        cost = r.squaredNorm();
+        lambda = std::max(lambda / 10, 1e-9);
+        if (converged) break;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  return scale;
+}
+
 }  // namespace
 
 ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Size image_size, DistortionModel& model) {
@@ -118,10 +188,19 @@ ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Siz
   ZhangInit init;
   init.K = cv::Matx33d(f, 0, c.x, 0, f, c.y, 0, 0, 1);
   init.poses = std::move(best.poses);
-  // The model at zero parameters (the equidistant law), refined loosely on the corners the start
-  // puts within kMaxThetaForModel: near 90 degrees the start's law may put a corner past what the
-  // model can hold, and the full refinement that follows needs every corner inside it.
-  model.set_params(std::vector<double>(model.params().size(), 0.0));
+  // The model's law fitted to the equidistant one over the angles the corners span, then refined
+  // loosely on the corners the start puts within kMaxThetaForModel: near 90 degrees the start's law
+  // may put a corner past what the model can hold, and the full refinement that follows needs every
+  // corner inside it.
+  double theta_top = 0;
+  for (const auto& view : obs.views)
+    for (int j = 0; j < board.size(); ++j)
+      if (view.present(j)) theta_top = std::max(theta_top, std::hypot(view.points[j].x - c.x, view.points[j].y - c.y) / f);
+  const double scale = fit_equidistant_law(model, std::min(theta_top, kMaxThetaForLaw));
+  if (scale != 1.0) {
+    init.K(0, 0) *= scale;
+    init.K(1, 1) *= scale;
+  }
   LmOptions lo;
   lo.fix_skew = true;
   lo.max_iterations = 30;

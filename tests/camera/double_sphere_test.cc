@@ -27,8 +27,8 @@ cv::Vec3d ray(double theta, double phi = 0.3) {
 TEST_CASE("double-sphere: known laws at special parameters", "[camera][double-sphere]") {
   for (double t : {0.1, 0.7, 1.4, 2.0}) {
     INFO("theta " << t);
-    // default xi = 0, alpha = 0.5: |m| = 2 tan(theta / 2), past 90 degrees too
-    const auto m = DoubleSphereModel().project_ray(ray(t));
+    // xi = 0, alpha = 0.5: |m| = 2 tan(theta / 2), past 90 degrees too
+    const auto m = model(0, 0.5).project_ray(ray(t));
     REQUIRE(m);
     CHECK(std::hypot(m->x, m->y) == Approx(2 * std::tan(t / 2)).epsilon(1e-14));
     // xi = alpha = 0: the pin-hole, in front only
