@@ -77,7 +77,7 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   // The fit runs on the 21 x 21 sub-grid and the hull (~400 samples for 8 smooth
   // coefficients, a quarter of the time; measured on a 110 deg fisheye: RMS over all
   // samples 0.0297 instead of 0.0287 px, max 0.16 instead of 0.23 px), the figures on all.
-  const auto s = opencv_fit_samples(cal, obs, 2);
+  auto s = opencv_fit_samples(cal, obs, 2);
   OpenCV8Model m;
   const DistortionModel* d = cal.distortion.get();
   if (!d) {
@@ -139,7 +139,8 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
     for (int i = 0; i < 5; ++i) c[lin[i]] = std::isfinite(dk[i]) ? dk[i] : 0.0;
     m.set_params(c);
   }
-  // LM on all 8.
+  // LM on all 8 (on the samples s, from m).
+  const auto lm_on_all = [&] {
   BlockArrowProblem p = problem(m, {0, 1, 2, 3, 4, 5, 6, 7});
   OpenCV8Model trial;
   p.cost = [&](const Eigen::VectorXd& c, const std::vector<Eigen::VectorXd>&, double& cost) {
@@ -164,6 +165,16 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   lm.accept_equal = true;
   solve_block_arrow(p, c, none, lm, &cost);
   m.set_params(std::vector<double>(c.data(), c.data() + 8));
+  };
+  lm_on_all();
+  // Valid on the sub-grid but not between its samples (a denominator 1 + k4 r^2 + k5 r^4 + k6 r^6
+  // crossing 0 near 90 degrees off the axis, as wide fisheyes reach): fitted again on every
+  // sample from zero coefficients, valid everywhere, so the LM stays valid on all of them.
+  if (!residuals(K0, m, every)) {
+    s = every;
+    m.set_params(std::vector<double>(8, 0.0));
+    lm_on_all();
+  }
   fit.coeffs = m.params();
   fill_figures(K0, m, every, fit);
   return fit;
