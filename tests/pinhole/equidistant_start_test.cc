@@ -7,6 +7,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "core/camera/double_sphere.h"
 #include "core/camera/kannala_brandt.h"
 #include "core/pinhole/equidistant_start.h"
 #include "core/pinhole/zhang.h"
@@ -57,4 +58,51 @@ TEST_CASE("equidistant start: recovers a Kannala-Brandt camera from fisheye corn
   } catch (const std::exception&) {
     SUCCEED("closed form failed");
   }
+}
+
+TEST_CASE("equidistant start: a double-sphere lens past 90 degrees, its law fitted with the focal scale",
+          "[pinhole][double-sphere]") {
+  // xi = -0.2: the axis slope is 1 / (1 + xi), so the equidistant f is not the lens's fx; the
+  // law fit's focal scale finds it (xi = 0 would be the fits' saddle)
+  const cv::Size size(1280, 800);
+  const cv::Matx33d K(300, 0, 630, 0, 301, 395, 0, 0, 1);
+  DoubleSphereModel lens;
+  lens.set_params({-0.2, 0.589});
+  const Board board = make_uniform_board(10, 7, 30, "mm");
+  Observations obs;
+  obs.width = 10;
+  obs.height = 7;
+  int v = 0;
+  double widest = 0;
+  for (double ax : {-0.8, -0.3, 0.3, 0.8})
+    for (double ay : {-0.5, 0.5}) {
+      View view;
+      view.name = "v" + std::to_string(v++);
+      // boards off the axis by up to ~110 degrees (behind the image plane), turned towards the camera
+      const double t = std::hypot(ax, ay) * 1.8, phi = std::atan2(ay, ax);
+      const cv::Vec3d centre = 250.0 * cv::Vec3d(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t));
+      const cv::Vec3d rvec(-0.9 * ay, 0.9 * ax, 0.1 * v);
+      cv::Matx33d R;
+      cv::Rodrigues(rvec, R);
+      const cv::Vec3d tvec = centre - R * cv::Vec3d(135, 90, 0);
+      for (const auto& p : board.points) {
+        const cv::Vec3d X = R * cv::Vec3d(p.x, p.y, p.z) + tvec;
+        const auto m = lens.project_ray(X);
+        const cv::Point2d q = m ? cv::Point2d(K(0, 0) * m->x + K(0, 2), K(1, 1) * m->y + K(1, 2)) : cv::Point2d(-1, -1);
+        const bool inside = m && q.x >= 0 && q.y >= 0 && q.x < size.width && q.y < size.height;
+        if (inside) widest = std::max(widest, std::atan2(std::hypot(X[0], X[1]), X[2]));
+        view.points.push_back(q);
+        view.weights.push_back(inside ? 1.0 : 0.0);
+      }
+      obs.views.push_back(view);
+    }
+  REQUIRE(widest > 100 * M_PI / 180);
+  DoubleSphereModel model;
+  const ZhangInit init = equidistant_start(board, obs, size, model);
+  CHECK(std::abs(init.K(0, 0) - K(0, 0)) < 0.5);
+  CHECK(std::abs(init.K(1, 1) - K(1, 1)) < 0.5);
+  CHECK(std::abs(init.K(0, 2) - K(0, 2)) < 0.2);
+  CHECK(std::abs(init.K(1, 2) - K(1, 2)) < 0.2);
+  CHECK(std::abs(model.params()[0] - -0.2) < 2e-3);
+  CHECK(std::abs(model.params()[1] - 0.589) < 2e-3);
 }
