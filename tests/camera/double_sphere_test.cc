@@ -113,3 +113,28 @@ TEST_CASE("double-sphere: valid domain ends at z = -w2 |X|, the image at that ra
   CHECK_FALSE(model(0, -0.01).unproject_ray({0.1, 0}));
   CHECK_THROWS(model(std::nan(""), 0.5));
 }
+
+TEST_CASE("double-sphere: at xi = 0, xi aliases with the focal length and alpha to first order",
+          "[camera][double-sphere]") {
+  // dm/dxi = -m + (1 - 2 alpha) dm/dalpha at xi = 0, for every ray: (f, xi, alpha) ~
+  // (f (1 + e), e, alpha + (2 alpha - 1) e) projects the same to first order (why fits do not
+  // start there, and why a lens whose best xi is 0 has a singular linear covariance in fx)
+  const auto m = model(0, 0.64);
+  double worst = 0, size = 0;
+  for (double t = 0.1; t < 2.0; t += 0.1) {
+    Matrix2Xd Jp;
+    const auto q = m.project_ray_with_jacobians(Eigen::Vector3d(ray(t)[0], ray(t)[1], ray(t)[2]), nullptr, &Jp);
+    REQUIRE(q);
+    const Eigen::Vector2d alias = -Eigen::Vector2d(q->x, q->y) + (1 - 2 * 0.64) * Jp.col(1);
+    worst = std::max(worst, (Jp.col(0) - alias).norm());
+    size = std::max(size, Jp.col(0).norm());
+  }
+  CHECK(worst < 1e-14);
+  CHECK(size > 0.1);
+  // away from 0 it does not alias
+  const auto m2 = model(-0.2, 0.64);
+  Matrix2Xd Jp;
+  const auto q = m2.project_ray_with_jacobians(Eigen::Vector3d(ray(1.5)[0], ray(1.5)[1], ray(1.5)[2]), nullptr, &Jp);
+  REQUIRE(q);
+  CHECK((Jp.col(0) - (-Eigen::Vector2d(q->x, q->y) + (1 - 2 * 0.64) * Jp.col(1))).norm() > 1e-3);
+}

@@ -5,7 +5,7 @@
 # (`decal map` round-trips) and its ROS camera_info is rational_polynomial (no exact fisheye
 # equivalent). On BoofCV's fisheye corners (to ~93 degrees) eucm calibrates (RMS 0.256 px
 # measured), while double-sphere's best fit there is at xi = 0, where its xi aliases with f and
-# alpha to first order: fx is undetermined, exit 3.
+# alpha to first order.
 # Usage: bash calibrate_fisheye_models.sh DECAL_BINARY SOURCE_DIR
 set -u
 DECAL=${1:?usage: calibrate_fisheye_models.sh DECAL_BINARY SOURCE_DIR}
@@ -61,10 +61,17 @@ if [ -f "$BOOF" ]; then
   FLAGS=(--corners "$BOOF" --board 4x6 --spacing 1 --units mm --image-size 640x720 --method zhang --quiet)
   "$DECAL" calibrate "${FLAGS[@]}" --model eucm -o "$TMP/boof-eucm.yaml" || fail "eucm on BoofCV: exit $?"
   below "eucm BoofCV RMS" "$(scalar avg_reprojection_error "$TMP/boof-eucm.yaml")" 0.27
+  # double-sphere's best fit here is xi = 0, its first-order alias (fx's linear sigma is then
+  # singular: the sigma gate passes or exits 3 by rounding), so only an end at xi = 0 is checked
   "$DECAL" calibrate "${FLAGS[@]}" --model double-sphere -o "$TMP/boof-ds.yaml" 2> "$TMP/boof-ds.err"
   rc=$?
-  [ $rc = 3 ] || fail "double-sphere on BoofCV: exit $rc, expected 3 (xi = 0: fx undetermined)"
-  grep -q 'do not determine the camera (fx' "$TMP/boof-ds.err" || fail "double-sphere on BoofCV: $(cat "$TMP/boof-ds.err")"
+  if [ $rc = 0 ]; then
+    mapfile -t q < <(matrix distortion_params "$TMP/boof-ds.yaml")
+    near "double-sphere BoofCV xi" "${q[0]}" 0 1e-4
+  else
+    [ $rc = 3 ] && grep -q 'do not determine the camera (fx' "$TMP/boof-ds.err" ||
+      fail "double-sphere on BoofCV: exit $rc, $(cat "$TMP/boof-ds.err")"
+  fi
 else
   echo "calibrate_fisheye_models: $BOOF absent, BoofCV part skipped"
 fi
