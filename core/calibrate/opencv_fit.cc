@@ -141,13 +141,13 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   }
   // LM on all 8 (on the samples s, from m).
   const auto lm_on_all = [&] {
-  BlockArrowProblem p = problem(m, {0, 1, 2, 3, 4, 5, 6, 7});
-  OpenCV8Model trial;
-  p.cost = [&](const Eigen::VectorXd& c, const std::vector<Eigen::VectorXd>&, double& cost) {
-    trial.set_params(std::vector<double>(c.data(), c.data() + c.size()));
-    const auto r = residuals(K0, trial, s);
-    if (r) cost = r->squaredNorm();
-    return bool(r);
+    BlockArrowProblem p = problem(m, {0, 1, 2, 3, 4, 5, 6, 7});
+    OpenCV8Model trial;
+    p.cost = [&](const Eigen::VectorXd& c, const std::vector<Eigen::VectorXd>&, double& cost) {
+      trial.set_params(std::vector<double>(c.data(), c.data() + c.size()));
+      const auto r = residuals(K0, trial, s);
+      if (r) cost = r->squaredNorm();
+      return bool(r);
   };
   const std::vector<double> c0 = m.params();
   Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(c0.data(), 8);
