@@ -33,7 +33,8 @@ below() { awk -v g="$2" -v t="$3" 'BEGIN { exit !(g < t) }' || fail "$1 = $2, ex
   --seed 2 --out "$TMP/sim" || fail "simulate exit $?"
 out="$TMP/ds.yaml"
 "$DECAL" calibrate --quiet --corners "$TMP/sim/corners.vnl" --board 10x7 --spacing 30mm --image-size 1280x800 \
-  --method zhang --model double-sphere -o "$out" --ros-camera-info "$TMP/ds-ros.yaml" || fail "calibrate exit $?"
+  --method zhang --model double-sphere -o "$out" --ros-camera-info "$TMP/ds-ros.yaml" \
+  --cameramodel "$TMP/ds.cameramodel" || fail "calibrate exit $?"
 grep -q '^distortion_model: double-sphere$' "$out" || fail "distortion_model is not double-sphere"
 mapfile -t K < <(matrix camera_matrix "$out")
 mapfile -t p < <(matrix distortion_params "$out")
@@ -48,6 +49,8 @@ near xi "${p[0]}" -0.2 0.003
 near alpha "${p[1]}" 0.589 0.002
 below RMS "$(scalar avg_reprojection_error "$out")" 0.16
 grep -q '^distortion_model: rational_polynomial$' "$TMP/ds-ros.yaml" || fail "ROS camera_info is not rational_polynomial"
+grep -q 'LENSMODEL_OPENCV8' "$TMP/ds.cameramodel" && grep -q 'native distortion model double-sphere' "$TMP/ds.cameramodel" ||
+  fail ".cameramodel is not the OPENCV8 fit of the double-sphere model"
 # the YAML reads back: ideal pixels -> detected -> ideal again
 printf '700 400\n1000 150\n' > "$TMP/ideal.txt"
 "$DECAL" map --calib "$out" --distort < "$TMP/ideal.txt" > "$TMP/detected.txt" || fail "map --distort exit $?"
