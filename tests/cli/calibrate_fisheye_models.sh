@@ -2,8 +2,9 @@
 # End-to-end: the fisheye models on rays beyond kannala-brandt. A simulated double-sphere lens
 # (corners past 90 degrees off the axis, boards partly out of frame) calibrated by
 # `--method zhang --model double-sphere` recovers fx fy cx cy xi alpha; its YAML reads back
-# (`decal map` round-trips) and its ROS camera_info is rational_polynomial (no exact fisheye
-# equivalent). On BoofCV's fisheye corners (to ~93 degrees) eucm calibrates (RMS 0.256 px
+# (`decal map` round-trips), its ROS camera_info is rational_polynomial and its .cameramodel
+# LENSMODEL_OPENCV8 (fits: no exact equivalent). The OpenCV-8 fit of so wide a field used to
+# exit 3 (invalid between its samples) for about half such lenses. On BoofCV's fisheye corners (to ~93 degrees) eucm calibrates (RMS 0.256 px
 # measured), while double-sphere's best fit there is at xi = 0, where its xi aliases with f and
 # alpha to first order.
 # Usage: bash calibrate_fisheye_models.sh DECAL_BINARY SOURCE_DIR
