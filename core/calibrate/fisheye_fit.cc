@@ -108,7 +108,7 @@ std::optional<Calibration::FisheyeFit> fit_fisheye(const Calibration& cal, const
     mx = std::max(mx, e);
     ++n;
   }
-  fit.K = f.K;
+  fit.K = fit.exact ? cal.K : f.K;  // exact: with the native skew (cv::fisheye::projectPoints' alpha)
   fit.D = {p[4], p[5], p[6], p[7]};
   fit.rms_px = std::sqrt(sum / n);
   fit.max_px = mx;

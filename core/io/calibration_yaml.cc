@@ -216,7 +216,11 @@ std::string format_calibration_yaml(const Calibration& cal) {
   } else {
     cv::write(fs, "distortion_model", std::string("none"));
   }
-  if (const auto& f = cal.fisheye_fit) {
+  // the native model's own K and D when no fit was made (a calibration not from calibrate())
+  std::optional<Calibration::FisheyeFit> f = cal.fisheye_fit;
+  if (const auto same = cal.distortion ? cal.distortion->fisheye_equivalent() : std::nullopt; same && !f)
+    f = Calibration::FisheyeFit{cal.K, *same, 0.0, 0.0, true};
+  if (f) {
     if (f->exact)
       fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model (cv::fisheye::projectPoints "
                       "takes alpha = K(0,1)/K(0,0); its undistortion functions ignore K(0,1))");
