@@ -72,7 +72,10 @@ const char* kUsage =
     "      as mrcal's projection_uncertainty) exceeds PX. --min-coverage F: exit 1 when\n"
     "      imager_coverage (fraction of the cells of a 10x10 grid over the image holding a used\n"
     "      corner) is below F. Outputs are written first, as for --max-rms.\n"
-    "--cameramodel: mrcal LENSMODEL_OPENCV8 model of the result. --report: JSON with every\n"
+    "--cameramodel: mrcal model of the result: LENSMODEL_OPENCV8, or when corners reach 80 deg\n"
+    "      with a model that sees past 90, or OPENCV8's fit errs by more than 2x the RMS,\n"
+    "      LENSMODEL_SPLINED_STEREOGRAPHIC fitted over the observed region (its error in the\n"
+    "      file's comments cameramodel_fit_rms_px / _max_px). --report: JSON with every\n"
     "      number of the YAML plus per-view RMS, iterations, time. --plots DIR: residual and\n"
     "      distortion PNGs, uncertainty.png. --ros-camera-info: ROS camera_info YAML (camera_calibration_parsers'\n"
     "      format; distortion_model rational_polynomial = the YAML's 8 coefficients, or\n"
@@ -198,7 +201,7 @@ int run(const std::vector<std::string>& argv) {
 
   const std::string out = a.get("o");
   write_calibration_yaml(out, cal);
-  if (a.has("cameramodel")) write_cameramodel_opencv8(a.get("cameramodel"), cal);
+  if (a.has("cameramodel")) write_cameramodel(a.get("cameramodel"), cal, obs);
   if (a.has("ros-camera-info"))
     write_ros_camera_info(a.get("ros-camera-info"), cal, std::filesystem::path(out).stem().string());
   if (a.has("save-corners"))
