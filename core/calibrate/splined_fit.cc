@@ -94,7 +94,7 @@ SplinedFit fit_splined_stereographic(const Calibration& cal, const Observations&
   p.check = observed_ray_samples(cal, obs);
   p.fit = observed_ray_samples(cal, obs, 2);
   if (p.fit.empty()) throw NumericalError("splined fit: no usable sample in the observed region");
-  p.config = splined_config_for(p.check, 12);
+  p.config = splined_config_for(p.check);
   p.K = cal.K;
   // libdecal_validate.so (with mrcal) is loaded only here and by `decal validate`: core/plugin.h.
   const std::string file = "libdecal_validate.so";

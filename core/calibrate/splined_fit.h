@@ -7,16 +7,20 @@
 // on u = 0; the knots' values are the intrinsics after fx fy cx cy (interleaved x, y).
 // Past the outer knot rows the spline is extrapolated, so the grid is chosen to hold the
 // observed region: fov_x_deg the smallest whole degree whose u_edge >= max |u_x| of the
-// samples (+2 %), Ny the smallest with (Ny - 3) / 2 spacings >= max |u_y|. Nx = 10: on the
-// BoofCV fisheye (corners to 93 degrees) 10 knots fit kannala-brandt to ~0.02 px; more only
-// add parameters nothing constrains.
+// samples (+2 %), Ny the smallest with (Ny - 3) / 2 spacings >= max |u_y|. Nx = 12: on the
+// BoofCV fisheye (corners to 93 degrees, kannala-brandt) the fit's RMS / max over the region
+// is 0.031 / 0.13 px with Nx = 10, 0.0087 / 0.049 px with 12, 0.0053 / 0.047 px with 14, at
+// 0.1, 0.25, 0.5 s (the dense gradient grows with Nx Ny).
 //
 // Samples: the observed region of opencv_fit.h (a 41x41 grid over the bounding box of the
 // detected corners, inside their convex hull, plus the hull's vertices), each pixel q with
 // its ray Calibration::unproject_ray(q) (past 90 degrees too), kept when the ray projects
-// back to q within 1e-3 px. The fit minimises sum |splined(ray) - q|^2 over every 2nd grid
-// line and the hull, plus a small ridge 1e-2 * f * knot (px) that holds the knots no sample
-// reaches at 0; the figures are the RMS and max of |splined(ray) - q| over all samples.
+// back to q within 1e-3 px. fx fy cx cy are the linear least-squares fit of the pure
+// stereographic law q = f u + c; then the knots minimise sum |splined(ray) - q|^2 over every
+// 2nd grid line and the hull, plus a small bending penalty (validate/splined_fit.cc). A cubic
+// spline holds constants and slopes exactly, so refitting f and c with the knots would only
+// add a gauge freedom: the knots carry every correction. The figures are the RMS and max of
+// |splined(ray) - q| over all samples (every grid line).
 //
 // The fit itself needs libmrcal (mrcal_project and its gradient): it runs in
 // libdecal_validate.so, loaded only when a spline is written (core/plugin.h), so that no
@@ -37,8 +41,10 @@ struct RaySample {
   cv::Vec3d ray;      // unit ray, unproject_ray(q)
 };
 
+constexpr int kSplinedNx = 12;
+
 struct SplinedConfig {
-  int order = 3, nx = 10, ny = 0, fov_x_deg = 0;
+  int order = 3, nx = kSplinedNx, ny = 0, fov_x_deg = 0;
   // "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=10_Ny=8_fov_x_deg=200"
   std::string lensmodel() const;
 };
@@ -63,7 +69,7 @@ std::vector<RaySample> observed_ray_samples(const Calibration& cal, const Observ
 
 // The knot grid that holds `samples` (see above). Throws NumericalError when they reach
 // past 180 degrees of field (fov_x_deg > 359) or are empty.
-SplinedConfig splined_config_for(const std::vector<RaySample>& samples, int nx = 10);
+SplinedConfig splined_config_for(const std::vector<RaySample>& samples, int nx = kSplinedNx);
 
 // When the .cameramodel is splined rather than LENSMODEL_OPENCV8: the native model sees
 // past 90 degrees and the corners reach at least kSplinedIncidenceDeg off the axis (where
