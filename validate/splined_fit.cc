@@ -1,18 +1,19 @@
-// The least squares of core/calibrate/splined_fit.h: fx fy cx cy and the knots of
-// LENSMODEL_SPLINED_STEREOGRAPHIC through mrcal_project and its gradient.
+// The least squares of core/calibrate/splined_fit.h on libmrcal: fx fy cx cy from the pure
+// stereographic law, then the knots of LENSMODEL_SPLINED_STEREOGRAPHIC through mrcal_project
+// and its gradient.
 //
 // A dense Levenberg-Marquardt, not core/solve/block_arrow_lm.h: every residual depends on the
-// one parameter block (4 + 2 Nx Ny ~ 200 parameters, ~400 samples), there are no per-view
-// blocks for the arrow to exploit, and J^T J is a few hundred squared entries that Eigen's
-// LDLT solves in well under a millisecond. The problem is nearly linear (u is fixed by the
-// rays; q is bilinear in f and the knots), so it converges in a few steps from the linear
-// fit of the pure stereographic core.
+// one parameter block (2 Nx Ny ~ 300 knot values, ~400 samples), there are no per-view blocks
+// for the arrow to exploit, and the normal equations are one dense ~300 x 300 Cholesky (built
+// from the sparse J and regularisation). With the core fixed, q is linear in the knots (u is
+// fixed by the rays), so it converges in 2-3 steps; LM's damping guards the steps all the same.
 #include "validate/splined_fit.h"
 
 #include <cmath>
 #include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 
 #include "core/error.h"
 #include "validate/mrcal_api.h"
@@ -39,10 +40,13 @@ struct Problem {
   int n_params = 0;
   std::vector<mrcal_point3_t> rays;
   const std::vector<RaySample>* samples = nullptr;
-  Eigen::MatrixXd reg;  // regularisation rows over the knots (px per knot value)
+  Eigen::SparseMatrix<double> reg;  // regularisation rows over the knots (px per knot value)
+  Eigen::MatrixXd reg_tr;           // reg^T reg, their constant part of the normal equations
 
-  // Residuals (projections - pixels, then the ridge on the knots); J when asked.
-  bool evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd* J) const {
+  // Residuals (projections - pixels, then reg * knots); J of the pixel rows w.r.t. the
+  // knots when asked.
+  // (Each pixel depends on 4 x 4 knots: J is sparse.)
+  bool evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::SparseMatrix<double>* J) const {
     const size_t n = rays.size();
     std::vector<mrcal_point2_t> q(n);
     std::vector<double> dq(J ? n * 2 * n_params : 0);
@@ -58,10 +62,12 @@ struct Problem {
     if (!r.allFinite()) return false;
     if (J) {
       // Columns of the knots only: the core stays at the stereographic start (see above).
-      J->setZero(2 * n + reg.rows(), n_knots);
-      J->topRows(2 * n) = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          dq.data(), 2 * n, n_params).rightCols(n_knots);
-      J->bottomRows(reg.rows()) = reg;
+      std::vector<Eigen::Triplet<double>> t;
+      for (size_t row = 0; row < 2 * n; ++row)
+        for (int k = 0; k < n_knots; ++k)
+          if (const double v = dq[row * n_params + 4 + k]; v != 0) t.emplace_back(static_cast<int>(row), k, v);
+      J->resize(static_cast<Eigen::Index>(2 * n), n_knots);
+      J->setFromTriplets(t.begin(), t.end());
     }
     return true;
   }
@@ -69,26 +75,25 @@ struct Problem {
 
 // kBending's second differences and kRidge's identity, scaled by f0 (px per knot value).
 // Knot (ix, iy), component c (0: du_x, 1: du_y) is intrinsic 4 + 2 (iy nx + ix) + c.
-Eigen::MatrixXd regularisation(int nx, int ny, double f0, double bending, double ridge) {
+Eigen::SparseMatrix<double> regularisation(int nx, int ny, double f0, double bending, double ridge) {
   const int n_knots = 2 * nx * ny;
-  std::vector<Eigen::VectorXd> rows;
+  std::vector<Eigen::Triplet<double>> t;
+  int row = 0;
   const auto at = [&](int ix, int iy, int c) { return 2 * (iy * nx + ix) + c; };
   for (int c = 0; c < 2; ++c)
     for (int iy = 0; iy < ny; ++iy)
-      for (int ix = 0; ix < nx; ++ix) {
+      for (int ix = 0; ix < nx; ++ix)
         for (int axis = 0; axis < 2; ++axis) {
           const int dx = axis == 0, dy = axis == 1;
           if (ix - dx < 0 || ix + dx >= nx || iy - dy < 0 || iy + dy >= ny) continue;
-          Eigen::VectorXd row = Eigen::VectorXd::Zero(n_knots);
-          row[at(ix - dx, iy - dy, c)] += bending * f0;
-          row[at(ix, iy, c)] -= 2 * bending * f0;
-          row[at(ix + dx, iy + dy, c)] += bending * f0;
-          rows.push_back(row);
+          t.emplace_back(row, at(ix - dx, iy - dy, c), bending * f0);
+          t.emplace_back(row, at(ix, iy, c), -2 * bending * f0);
+          t.emplace_back(row, at(ix + dx, iy + dy, c), bending * f0);
+          ++row;
         }
-      }
-  Eigen::MatrixXd R(rows.size() + n_knots, n_knots);
-  for (size_t i = 0; i < rows.size(); ++i) R.row(i) = rows[i].transpose();
-  R.bottomRows(n_knots) = ridge * f0 * Eigen::MatrixXd::Identity(n_knots, n_knots);
+  for (int k = 0; k < n_knots; ++k) t.emplace_back(row++, k, ridge * f0);
+  Eigen::SparseMatrix<double> R(row, n_knots);
+  R.setFromTriplets(t.begin(), t.end());
   return R;
 }
 
@@ -127,21 +132,23 @@ SplinedFit fit_splined(const SplinedFitProblem& p) {
   if (!x.head<4>().allFinite() || !(x[0] > 0) || !(x[1] > 0))
     throw NumericalError("splined fit: no stereographic start from the observed region");
   pr.reg = regularisation(p.config.nx, p.config.ny, 0.5 * (x[0] + x[1]), kBending, kRidge);
+  pr.reg_tr = Eigen::MatrixXd(Eigen::SparseMatrix<double>(pr.reg.transpose() * pr.reg));
+  const Eigen::Index n_data = 2 * static_cast<Eigen::Index>(p.fit.size());
 
   Eigen::VectorXd r, r_try;
-  Eigen::MatrixXd J;
+  Eigen::SparseMatrix<double> J;
   if (!pr.evaluate(x, r, &J)) throw NumericalError("splined fit: mrcal_project failed at the start");
   double cost = r.squaredNorm(), lambda = 1e-6;
   bool converged = false;
   while (!converged && out.iterations < kMaxIterations) {
     ++out.iterations;
-    const Eigen::MatrixXd H = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
+    const Eigen::MatrixXd H = pr.reg_tr + Eigen::MatrixXd(Eigen::SparseMatrix<double>(J.transpose() * J));
+    const Eigen::VectorXd g = J.transpose() * r.head(n_data) + pr.reg.transpose() * r.tail(pr.reg.rows());
     bool accepted = false;
     while (lambda < 1e12) {
       Eigen::MatrixXd A = H;
       A.diagonal() += lambda * H.diagonal().cwiseMax(1e-12);
-      const Eigen::VectorXd dx = A.ldlt().solve(-g);
+      const Eigen::VectorXd dx = A.llt().solve(-g);  // SPD: the ridge makes it definite
       Eigen::VectorXd x_try = x;
       x_try.tail(dx.size()) += dx;
       if (dx.allFinite() && pr.evaluate(x_try, r_try, nullptr) && r_try.squaredNorm() < cost) {

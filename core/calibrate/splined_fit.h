@@ -9,8 +9,8 @@
 // observed region: fov_x_deg the smallest whole degree whose u_edge >= max |u_x| of the
 // samples (+2 %), Ny the smallest with (Ny - 3) / 2 spacings >= max |u_y|. Nx = 12: on the
 // BoofCV fisheye (corners to 93 degrees, kannala-brandt) the fit's RMS / max over the region
-// is 0.031 / 0.13 px with Nx = 10, 0.0087 / 0.049 px with 12, 0.0053 / 0.047 px with 14, at
-// 0.1, 0.25, 0.5 s (the dense gradient grows with Nx Ny).
+// is 0.031 / 0.13 px with Nx = 10, 0.0087 / 0.049 px with 12, 0.0053 / 0.047 px with 14 (the
+// cost grows with Nx Ny; at 12 the whole export is 0.16 G instructions, ~0.04 s, callgrind).
 //
 // Samples: the observed region of opencv_fit.h (a 41x41 grid over the bounding box of the
 // detected corners, inside their convex hull, plus the hull's vertices), each pixel q with
