@@ -69,14 +69,14 @@ SplinedConfig splined_config_for(const std::vector<RaySample>& samples, int nx) 
   return c;
 }
 
-std::string splined_export_reason(const Calibration& cal) {
+SplinedReason splined_export_reason(const Calibration& cal) {
   char buf[256];
   if (cal.distortion && cal.distortion->sees_past_90() && cal.incidence_range_deg &&
       (*cal.incidence_range_deg)[1] >= kSplinedIncidenceDeg) {
     std::snprintf(buf, sizeof buf,
                   "the corners reach %.1f degrees off the axis (>= %g) and the native model %s sees past 90",
                   (*cal.incidence_range_deg)[1], kSplinedIncidenceDeg, cal.distortion->name().c_str());
-    return buf;
+    return {SplinedReason::Kind::Incidence, buf};
   }
   const double limit = std::max(kSplinedNoiseFactor * cal.rms, 0.05);
   if (cal.opencv_fit_max_px > limit) {
@@ -84,9 +84,9 @@ std::string splined_export_reason(const Calibration& cal) {
                   "the LENSMODEL_OPENCV8 fit's max error %.3g px over the observed region exceeds %g x the "
                   "calibration's RMS %.3g px",
                   cal.opencv_fit_max_px, kSplinedNoiseFactor, cal.rms);
-    return buf;
+    return {SplinedReason::Kind::OpenCVError, buf};
   }
-  return "";
+  return {};
 }
 
 SplinedFit fit_splined_stereographic(const Calibration& cal, const Observations& obs) {

@@ -74,11 +74,15 @@ SplinedConfig splined_config_for(const std::vector<RaySample>& samples, int nx =
 // When the .cameramodel is splined rather than LENSMODEL_OPENCV8: the native model sees
 // past 90 degrees and the corners reach at least kSplinedIncidenceDeg off the axis (where
 // OPENCV8's tan(theta) runs away), or the OPENCV8 fit's max error over the observed region
-// exceeds kSplinedNoiseFactor x the calibration's RMS (and 0.05 px). Empty when OPENCV8
-// serves, else the reason, for the file's comment.
+// exceeds kSplinedNoiseFactor x the calibration's RMS (and 0.05 px). In the second case the
+// spline is written only when its own max error is below OPENCV8's (core/io/cameramodel_io).
 constexpr double kSplinedIncidenceDeg = 80;
 constexpr double kSplinedNoiseFactor = 2;
-std::string splined_export_reason(const Calibration& cal);
+struct SplinedReason {
+  enum class Kind { None, Incidence, OpenCVError } kind = Kind::None;
+  std::string text;  // for the file's comment
+};
+SplinedReason splined_export_reason(const Calibration& cal);
 
 // Samples, grid and the fit (in libdecal_validate.so). Throws NumericalError when there is
 // no usable sample or the fit fails; InputError when the module cannot be loaded.

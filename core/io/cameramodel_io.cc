@@ -173,7 +173,7 @@ std::string format_cameramodel_opencv8(const Calibration& cal) {
       << ", native distortion model " << (cal.distortion ? cal.distortion->name() : std::string("none"))
       << ")\n";
   out << "# LENSMODEL_OPENCV8 fitted to decal's native model: RMS " << g17(cal.opencv_fit_rms_px)
-      << " px, max " << g17(cal.opencv_fit_max_px) << " px over the imager (opencv_fit_rms_px / "
+      << " px, max " << g17(cal.opencv_fit_max_px) << " px over the observed region (opencv_fit_rms_px / "
          "opencv_fit_max_px of the YAML)\n";
   if (cal.K(0, 1) != 0.0) {
     out << "# K has skew " << g17(cal.K(0, 1)) << " px, which LENSMODEL_OPENCV8 cannot hold: it is dropped "
@@ -231,9 +231,22 @@ std::string format_cameramodel_splined(const Calibration& cal, const SplinedFit&
 }
 
 void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs) {
-  const std::string reason = splined_export_reason(cal);
-  if (reason.empty()) return write_cameramodel_opencv8(path, cal);
-  write_file_atomic(path, format_cameramodel_splined(cal, fit_splined_stereographic(cal, obs), reason));
+  const SplinedReason reason = splined_export_reason(cal);
+  if (reason.kind == SplinedReason::Kind::None) return write_cameramodel_opencv8(path, cal);
+  std::string why_not;
+  try {
+    const SplinedFit fit = fit_splined_stereographic(cal, obs);
+    // Past 80 degrees OPENCV8's figures leave out the rays it cannot hold: the spline always.
+    if (reason.kind == SplinedReason::Kind::Incidence || fit.max_px < cal.opencv_fit_max_px)
+      return write_file_atomic(path, format_cameramodel_splined(cal, fit, reason.text));
+    why_not = "its max error " + g17(fit.max_px) + " px is not below OPENCV8's";
+  } catch (const NumericalError& e) {
+    why_not = e.what();
+  }
+  // OPENCV8 after all, saying why (the second line of the file).
+  std::string text = format_cameramodel_opencv8(cal);
+  text.insert(text.find('\n') + 1, "# not LENSMODEL_SPLINED_STEREOGRAPHIC although " + reason.text + ": " + why_not + "\n");
+  write_file_atomic(path, text);
 }
 
 }  // namespace decal

@@ -119,7 +119,7 @@ TEST_CASE("splined fit of kannala-brandt past 90 degrees: mrcal projects and unp
   // The file libmrcal reads: the fitted model and its stated error.
   Calibration with_region = c;
   with_region.incidence_range_deg = cv::Vec2d(0, 95);
-  const std::string text = format_cameramodel_splined(with_region, fit, splined_export_reason(with_region));
+  const std::string text = format_cameramodel_splined(with_region, fit, splined_export_reason(with_region).text);
   CHECK(text.find("# cameramodel_fit_max_px: ") != std::string::npos);
   CHECK(text.find("reach 95.0 degrees") != std::string::npos);
   mrcal_cameramodel_t* m = mrcal_read_cameramodel_string(text.c_str(), static_cast<int>(text.size()));
@@ -133,16 +133,18 @@ TEST_CASE("splined fit of kannala-brandt past 90 degrees: mrcal projects and unp
 TEST_CASE("splined fit: the rule, and the knot grid holds the samples", "[calibrate][splined]") {
   Calibration c = boofcv_like();
   c.incidence_range_deg = cv::Vec2d(1, 92);
-  CHECK(!splined_export_reason(c).empty());  // past 80 degrees with a model that sees past 90
+  using Kind = SplinedReason::Kind;
+  CHECK(splined_export_reason(c).kind == Kind::Incidence);  // past 80 degrees, a model that sees past 90
   c.incidence_range_deg = cv::Vec2d(1, 70);
   c.opencv_fit_max_px = 0.3;  // below 2 x RMS 0.2
-  CHECK(splined_export_reason(c).empty());
+  CHECK(splined_export_reason(c).kind == Kind::None);
   c.opencv_fit_max_px = 0.45;
-  CHECK(splined_export_reason(c).find("exceeds 2 x") != std::string::npos);
+  CHECK(splined_export_reason(c).kind == Kind::OpenCVError);
+  CHECK(splined_export_reason(c).text.find("exceeds 2 x") != std::string::npos);
   c.distortion.reset();  // a pinhole: OPENCV8 holds it exactly
   c.opencv_fit_max_px = 0;
   c.incidence_range_deg = cv::Vec2d(1, 85);
-  CHECK(splined_export_reason(c).empty());
+  CHECK(splined_export_reason(c).kind == Kind::None);
 
   // u_x reaches 2 tan(60/2) = 1.155, u_y 2 tan(30/2) = 0.536.
   const std::vector<RaySample> s = {{{0, 0}, ray(60, 0)}, {{0, 0}, ray(30, 90)}, {{0, 0}, ray(10, 200)}};

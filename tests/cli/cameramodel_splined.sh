@@ -6,6 +6,8 @@
 # the stated one, and mrcal.unproject's rays, projected by decal's model, land as close; the
 # valid_intrinsics_region is there; decal validate reads the file (native YAML vs the spline:
 # observed-region difference below the stated max; the file against itself: 0).
+# And samples/fisheye-jy (division model, to 62 degrees): OPENCV8's fit errs by 1.57 px > 2 x RMS,
+# so the file is splined for that reason, with a smaller stated max, and validate agrees.
 # Usage: bash cameramodel_splined.sh DECAL_BINARY SOURCE_DIR
 set -u
 DECAL=${1:?usage: cameramodel_splined.sh DECAL_BINARY SOURCE_DIR}
@@ -91,4 +93,24 @@ PY
 out=$("$DECAL" validate --calib "$T/boof.cameramodel" --mrcal-model "$T/boof.cameramodel" --corners "$CORNERS" \
   "${BOARD[@]}") || fail "validate --calib splined file: exit $?"
 echo "$out" | grep -q "observed-region diff RMS 0.000 px" || fail "the file against itself: $out"
+JY="${2:?}/samples/fisheye-jy/corners.vnl"
+JYB=(--board 8x6 --spacing 24.4mm --image-size 1280x800)
+"$DECAL" calibrate --quiet --corners "$JY" "${JYB[@]}" -o "$T/jy.yaml" --cameramodel "$T/jy.cameramodel" ||
+  fail "calibrate jy exit $?"
+grep -q "^# LENSMODEL_SPLINED_STEREOGRAPHIC_.* because the LENSMODEL_OPENCV8 fit's max error" "$T/jy.cameramodel" ||
+  fail "jy: not splined for OPENCV8's error: $(sed -n 2p "$T/jy.cameramodel")"
+"$DECAL" validate --calib "$T/jy.yaml" --mrcal-model "$T/jy.cameramodel" --corners "$JY" "${JYB[@]}" \
+  --report "$T/jy.json" >/dev/null || fail "validate jy exit $?"
+/usr/bin/python3 - "$T" <<'PY' || fail "jy: stated error"
+import json, re, sys
+t = sys.argv[1]
+text = open(f"{t}/jy.cameramodel").read()
+stated = float(re.search(r"^# cameramodel_fit_max_px: (\S+)$", text, re.M).group(1))
+opencv = float(re.search(r"^opencv_fit_max_px: (\S+)$", open(f"{t}/jy.yaml").read(), re.M).group(1))
+r = json.load(open(f"{t}/jy.json"))
+print(f"jy: splined max {stated:.4f} px (OPENCV8 {opencv:.3f}); validate observed RMS {r['observed_diff_rms_px']:.4f} "
+      f"max {r['observed_diff_max_px']:.4f} px")
+assert stated < 0.1 * opencv, (stated, opencv)
+assert r["observed_diff_rms_px"] <= stated, (r["observed_diff_rms_px"], stated)
+PY
 echo "PASS"
