@@ -60,12 +60,14 @@ SplinedConfig splined_config_for(const std::vector<RaySample>& samples, int nx) 
     throw NumericalError("splined fit: a sample looks straight back (180 degrees off the axis)");
   SplinedConfig c;
   c.nx = nx;
-  const double fov = 4 * std::atan(std::max(ux, 1e-3) * kMarginU / 2) * 180 / M_PI;
+  // At most 2 Nx rows: a region more than twice as tall as wide widens the grid instead.
+  const double reach = std::max(ux, uy * (nx - 3) / (2 * nx - 3)) * kMarginU;
+  const double fov = 4 * std::atan(std::max(reach, 1e-3) / 2) * 180 / M_PI;
   c.fov_x_deg = static_cast<int>(std::ceil(fov));
   if (c.fov_x_deg > 359) throw NumericalError("splined fit: the observed region spans 360 degrees");
   const double u_edge = 2 * std::tan(c.fov_x_deg * M_PI / 180 / 4);
   const double spacing = 2 * u_edge / (nx - 3);
-  c.ny = 3 + std::max(1, static_cast<int>(std::ceil(2 * uy * kMarginU / spacing)));
+  c.ny = std::min(2 * nx, 3 + std::max(1, static_cast<int>(std::ceil(2 * uy * kMarginU / spacing))));
   return c;
 }
 

@@ -7,7 +7,8 @@
 // on u = 0; the knots' values are the intrinsics after fx fy cx cy (interleaved x, y).
 // Past the outer knot rows the spline is extrapolated, so the grid is chosen to hold the
 // observed region: fov_x_deg the smallest whole degree whose u_edge >= max |u_x| of the
-// samples (+2 %), Ny the smallest with (Ny - 3) / 2 spacings >= max |u_y|. Nx = 12: on the
+// samples (+2 %), Ny the smallest with (Ny - 3) / 2 spacings >= max |u_y| (+2 %), at most
+// 2 Nx (a region taller than that widens the grid instead). Nx = 12: on the
 // BoofCV fisheye (corners to 93 degrees, kannala-brandt) the fit's RMS / max over the region
 // is 0.031 / 0.13 px with Nx = 10, 0.0087 / 0.049 px with 12, 0.0053 / 0.047 px with 14 (the
 // cost grows with Nx Ny; at 12 the whole export is 0.16 G instructions, ~0.04 s, callgrind).

@@ -154,5 +154,10 @@ TEST_CASE("splined fit: the rule, and the knot grid holds the samples", "[calibr
   CHECK((g.ny - 3) * spacing / 2 >= 1.02 * 0.536);
   CHECK((g.ny - 4) * spacing / 2 < 1.02 * 0.536);
   CHECK(g.lensmodel() == "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=12_Ny=" + std::to_string(g.ny) + "_fov_x_deg=122");
+  // More than twice as tall as wide: 2 Nx rows reaching u_y = 2 tan(70/2) = 1.400, the grid's
+  // x edge widened to 1.02 x 1.400 x 9 / 21 = 0.612 (fov 4 atan(0.306) = 68.08 degrees).
+  const SplinedConfig tall = splined_config_for({{{0, 0}, ray(10, 0)}, {{0, 0}, ray(70, -90)}});
+  CHECK(tall.ny == 24);
+  CHECK(tall.fov_x_deg == 69);
   CHECK_THROWS_AS(splined_config_for({}), NumericalError);
 }
