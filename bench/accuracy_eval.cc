@@ -52,7 +52,7 @@ cv::Vec3d transform(const Pose& p, const cv::Point3d& P) {
 }
 
 // residuals q(pose, P_i) - obs_i; false where the model cannot project
-bool residuals(const validate::Projector& m, const Pose& p, const std::vector<cv::Point3d>& P,
+bool residuals(const Projector& m, const Pose& p, const std::vector<cv::Point3d>& P,
                const std::vector<cv::Point2d>& obs, Eigen::VectorXd& r) {
   r.resize(2 * P.size());
   for (size_t i = 0; i < P.size(); ++i) {
@@ -70,7 +70,7 @@ Pose with(const Pose& p, const Eigen::Matrix<double, 6, 1>& d) {
   return o;
 }
 
-PoseFit fit_pose(const validate::Projector& m, const std::vector<cv::Point3d>& P,
+PoseFit fit_pose(const Projector& m, const std::vector<cv::Point3d>& P,
                  const std::vector<cv::Point2d>& obs) {
   PoseFit fit;
   std::vector<cv::Point3d> obj;

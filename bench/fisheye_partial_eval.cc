@@ -7,7 +7,7 @@
 //       fits cv::fisheye::calibrate on the same corners (present corners only; started from the
 //       truth's K with D = 0, as bench/accuracy.sh gives mrcal the truth's focal), then prints per
 //       model (decal's YAML, and that fisheye fit) the projection difference to the true lens
-//       over the observed region: validate/projection_diff.h with the implied rotation fitted
+//       over the observed region: core/calibrate/projection_diff.h with the implied rotation fitted
 //       on, and the statistics taken over, the grid cells (60 across) inside the convex hull of
 //       every observed corner (mrcal's projection_diff with the observed region as its focus),
 //       and |dfx| |dfy| |dcx| |dcy| against the truth.
@@ -21,15 +21,15 @@
 #include "core/error.h"
 #include "core/io/corners_io.h"
 #include "core/sim/truth_io.h"
-#include "validate/observed_region.h"
-#include "validate/projection_diff.h"
+#include "core/calibrate/observed_region.h"
+#include "core/calibrate/projection_diff.h"
 #include "validate/projector.h"
 
 using namespace decal;
 
 namespace {
 
-class TrueLensProjector : public validate::Projector {
+class TrueLensProjector : public Projector {
  public:
   TrueLensProjector(const TrueLens& lens, cv::Size size, std::string name)
       : lens_(lens), size_(size), name_(std::move(name)) {}
@@ -93,13 +93,13 @@ Board grid_board(const std::string& wxh, double spacing) {
   return b;
 }
 
-void row(const std::string& label, const validate::Projector& truth, const validate::Projector& model,
-         const validate::ObservedRegion& region, double rms) {
-  validate::DiffOptions opt;
-  const validate::ImagerGrid grid = validate::sample_imager(opt.gridn_width, std::nullopt, truth.imager_size());
-  opt.fit_cells = validate::cells_inside(grid, region);
-  const validate::DiffGrid d = validate::projection_diff(truth, model, opt);
-  const validate::DiffStats s = validate::diff_stats(d, &*opt.fit_cells);
+void row(const std::string& label, const Projector& truth, const Projector& model,
+         const ObservedRegion& region, double rms) {
+  DiffOptions opt;
+  const ImagerGrid grid = sample_imager(opt.gridn_width, std::nullopt, truth.imager_size());
+  opt.fit_cells = cells_inside(grid, region);
+  const DiffGrid d = projection_diff(truth, model, opt);
+  const DiffStats s = diff_stats(d, &*opt.fit_cells);
   const cv::Vec4d a = model.fxycxy(), b = truth.fxycxy();
   std::printf("| %-28s | %7.3f | %7.3f | %5d/%d | %6.3f | %6.3f | %6.3f | %6.3f | %s |\n", label.c_str(),
               s.rms, s.max, s.cells, s.cells + s.missing, std::abs(a[0] - b[0]), std::abs(a[1] - b[1]),
@@ -135,7 +135,7 @@ int run(int argc, char** argv) {
   const SimulationSpec& s = truth.sim.spec;
   const cv::Size size(s.image_width, s.image_height);
   const Observations obs = read_corners_vnl(a.at("corners"), s.board.width, s.board.height);
-  const validate::ObservedRegion region = validate::observed_region({obs});
+  const ObservedRegion region = observed_region({obs});
   const TrueLensProjector truth_projector(s.true_lens(), size, "truth");
   int present = 0, total = 0, partial = 0;
   for (const View& v : obs.views) {

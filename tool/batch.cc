@@ -44,12 +44,14 @@ const char* kUsage =
     "earlier run are removed first (a camera that fails leaves none). Then DIR/summary.csv and\n"
     "DIR/summary.json, one row per camera: name, status, exit code, rms, test rms, fx fy cx cy,\n"
     "seconds, error, model, outliers, opencv fit rms, board_warp kx ky (board's unit),\n"
-    "uncertainty median px, imager coverage; empty\n"
+    "uncertainty median px, imager coverage, test rms over all test corners, test outliers,\n"
+    "cross-validation halves diff rms and max px, held-out rms px; empty\n"
     "(null) where a camera gave no value. Status: ok, gate-failed, bad-input, numerical-failure,\n"
     "crashed, failed, timeout, interrupted. One camera's failure never stops the others.\n"
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
     "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
-    "--max-rms --board-warp --max-uncertainty --min-coverage --marker --dictionary; calibrate's\n"
+    "--max-rms --board-warp --max-uncertainty --min-coverage --marker --dictionary\n"
+    "--cross-validate; calibrate's\n"
     "--corners and --test-corners are the data set's\n"
     "corners.vnl and test-corners.vnl (--images DIR for a folder of images; --image-size is then\n"
     "optional), its -o is DIR/<name>.yaml, its --quiet is always given.\n"
@@ -69,7 +71,8 @@ const std::vector<FlagSpec> kForwarded = {
     {"board"},      {"spacing"},    {"object-points"}, {"units"}, {"image-size"}, {"method"},
     {"correction"}, {"refine", 0},  {"no-refine", 0},  {"model"}, {"cai-deg"},    {"focal"},
     {"focal-weight"}, {"max-rms"},  {"board-warp", 0}, {"max-uncertainty"}, {"min-coverage"},
-    {"marker"}, {"dictionary"}};  // ChArUco boards
+    {"marker"}, {"dictionary"},  // ChArUco boards
+    {"cross-validate", 0}};
 
 // calibrate's extra outputs: a switch of batch, a file (or folder) per camera in the output directory.
 struct PerCameraOutput {

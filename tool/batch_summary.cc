@@ -96,6 +96,16 @@ void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
     fs["projection_uncertainty_px"] >> uncertainty;
     if (uncertainty.total() == 3 && uncertainty.depth() == CV_64F) s->uncertainty_median_px = uncertainty.at<double>(1);
     s->imager_coverage = real("imager_coverage");
+    s->test_rms_all_px = real("test_reprojection_error_all");
+    if (fs["test_outliers"].isInt()) s->test_outliers = static_cast<int>(fs["test_outliers"]);
+    if (const cv::FileNode x = fs["cross_validation"]; x.isMap()) {
+      auto field = [&](const char* key) -> std::optional<double> {
+        return x[key].isReal() ? std::optional<double>(static_cast<double>(x[key])) : std::nullopt;
+      };
+      s->halves_diff_rms_px = field("halves_diff_rms_px");
+      s->halves_diff_max_px = field("halves_diff_max_px");
+      s->heldout_rms_px = field("heldout_rms_px");
+    }
   } catch (const cv::Exception&) {
     // an unreadable YAML leaves the numbers absent; the status says what happened
   }
@@ -116,7 +126,8 @@ std::string error_line_of_log(const std::string& log) {
 std::string format_summary_csv(const std::vector<CameraSummary>& cams) {
   std::string out =
       "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error,"
-      "model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage\n";
+      "model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage,"
+      "test_rms_all_px,test_outliers,halves_diff_rms_px,halves_diff_max_px,heldout_rms_px\n";
   for (const auto& c : cams) {
     const std::optional<double> kx = c.board_warp ? std::optional<double>((*c.board_warp)[0]) : std::nullopt;
     const std::optional<double> ky = c.board_warp ? std::optional<double>((*c.board_warp)[1]) : std::nullopt;
@@ -124,7 +135,8 @@ std::string format_summary_csv(const std::vector<CameraSummary>& cams) {
            csv(c.test_rms_px) + "," + csv(c.fx) + "," + csv(c.fy) + "," + csv(c.cx) + "," + csv(c.cy) + "," +
            seconds_text(c.seconds) + "," + csv_field(c.error) + "," + csv(c.model) + "," + csv(c.outliers) + "," +
            csv(c.opencv_fit_rms_px) + "," + csv(kx) + "," + csv(ky) + "," + csv(c.uncertainty_median_px) + "," +
-           csv(c.imager_coverage) + "\n";
+           csv(c.imager_coverage) + "," + csv(c.test_rms_all_px) + "," + csv(c.test_outliers) + "," +
+           csv(c.halves_diff_rms_px) + "," + csv(c.halves_diff_max_px) + "," + csv(c.heldout_rms_px) + "\n";
   }
   return out;
 }
@@ -154,6 +166,11 @@ std::string format_summary_json(const std::vector<CameraSummary>& cams, int jobs
                                    : Json(nullptr);
     j["uncertainty_median_px"] = json_of(c.uncertainty_median_px);
     j["imager_coverage"] = json_of(c.imager_coverage);
+    j["test_rms_all_px"] = json_of(c.test_rms_all_px);
+    j["test_outliers"] = json_of(c.test_outliers);
+    j["halves_diff_rms_px"] = json_of(c.halves_diff_rms_px);
+    j["halves_diff_max_px"] = json_of(c.halves_diff_max_px);
+    j["heldout_rms_px"] = json_of(c.heldout_rms_px);
     list.push_back(std::move(j));
   }
   Json out;

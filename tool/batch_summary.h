@@ -21,6 +21,9 @@ struct CameraSummary {
   std::optional<double> opencv_fit_rms_px;
   std::optional<cv::Vec2d> board_warp;  // kx, ky in the board's unit (only with --board-warp)
   std::optional<double> uncertainty_median_px, imager_coverage;  // projection_uncertainty_px[1], imager_coverage
+  std::optional<double> test_rms_all_px;  // test_reprojection_error_all
+  std::optional<int> test_outliers;
+  std::optional<double> halves_diff_rms_px, halves_diff_max_px, heldout_rms_px;  // cross_validation (--cross-validate)
   double seconds = 0;      // wall time of the camera's run
   std::string error;       // last error line of the run ("" when ok)
 };
@@ -37,12 +40,14 @@ std::string error_line_of_log(const std::string& log);
 
 // CSV with the header
 //   name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error,
-//   model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage
+//   model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage,
+//   test_rms_all_px,test_outliers,halves_diff_rms_px,halves_diff_max_px,heldout_rms_px
 // (RFC 4180 quoting, empty field for an absent value).
 std::string format_summary_csv(const std::vector<CameraSummary>& cams);
 // {"cameras": [{name, status, exit_code, rms_px, test_rms_px, fx, fy, cx, cy, seconds, error,
 //   model, outliers, opencv_fit_rms_px, board_warp: [kx, ky], uncertainty_median_px,
-//   imager_coverage}, ...], "cameras_total": N,
+//   imager_coverage, test_rms_all_px, test_outliers, halves_diff_rms_px, halves_diff_max_px,
+//   heldout_rms_px}, ...], "cameras_total": N,
 //   "cameras_failed": K, "jobs": J, "seconds": S}; absent values are null.
 std::string format_summary_json(const std::vector<CameraSummary>& cams, int jobs, double seconds);
 

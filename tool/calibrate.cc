@@ -14,6 +14,8 @@
 #include "core/io/ros_camera_info.h"
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
+#include "core/calibrate/cross_validate.h"
+#include "core/calibrate/heldout.h"
 #include "core/imaging/image_set.h"
 #include "core/imaging/plots.h"
 #include "tool/args.h"
@@ -33,7 +35,7 @@ const char* kUsage =
     "                       [--model rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8|\n"
     "                                kannala-brandt]\n"
     "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp]\n"
-    "                       [--test-corners FILE] [--max-rms PX] [--max-uncertainty PX] [--min-coverage F]\n"
+    "                       [--test-corners FILE] [--cross-validate] [--max-rms PX] [--max-uncertainty PX] [--min-coverage F]\n"
     "                       [--cameramodel OUT.cameramodel] [--ros-camera-info OUT.yaml]\n"
     "                       [--report OUT.json] [--plots DIR] [--quiet]\n"
     "\n"
@@ -64,8 +66,15 @@ const char* kUsage =
     "image in two files, the same file twice, a view of fewer than 8 corners (4 for zhang) or\n"
     "one whose corners do not fit the board are errors (exit 2). Level '-' = ignored (mrcal).\n"
     "Corners far beyond the robust noise level (5 sigma) are rejected and the fit repeated.\n"
-    "--test-corners FILE: held-out views; each pose by PnP with the intrinsics fixed, the RMS\n"
-    "      goes to test_reprojection_error.\n"
+    "--test-corners FILE: held-out views; each pose by PnP on the corners' rays, then refined\n"
+    "      with the intrinsics fixed. test_reprojection_error: RMS over the test corners within\n"
+    "      the training's outlier rule (5 sigma of the test residuals' own MAD); test_outliers:\n"
+    "      corners beyond it; test_reprojection_error_all: RMS over every test corner.\n"
+    "--cross-validate: also calibrates the even and the odd views alone (same options, method\n"
+    "      and model) and writes cross_validation: halves_diff_rms_px, halves_diff_max_px (the\n"
+    "      two models' difference over the corners' convex hull after the best-aligning\n"
+    "      rotation, as mrcal's projection_diff) and heldout_rms_px (each half's model on the\n"
+    "      other half's corners, as --test-corners). About 2x the time.\n"
     "--max-rms PX: exit 1 when avg_reprojection_error exceeds PX (outputs are still written).\n"
     "--max-uncertainty PX: exit 1 when the median projection 1-sigma over the observed region\n"
     "      (projection_uncertainty_px[1]: the corners' noise propagated to the projection of rays,\n"
@@ -112,6 +121,7 @@ int run(const std::vector<std::string>& argv) {
   flags.push_back({"refine", 0});
   flags.push_back({"no-refine", 0});
   flags.push_back({"board-warp", 0});
+  flags.push_back({"cross-validate", 0});
   flags.push_back({"quiet", 0});
   const Args a("calibrate", argv, flags, /*allow_positionals=*/true);
   const bool from_images = a.has("images");
@@ -193,8 +203,12 @@ int run(const std::vector<std::string>& argv) {
     CornersReadOptions topt = corner_checks(image_size, "", quiet);
     topt.min_views = 1;
     const Observations test = read_corners_vnl(a.get("test-corners"), board.width, board.height, topt);
-    cal.test_rms = test_reprojection_rms(cal, board, test);
+    const HeldOut h = heldout_reprojection(cal, board, test);
+    cal.test_rms = h.rms_px;
+    cal.test_rms_all = h.rms_all_px;
+    cal.test_outliers = h.outliers;
   }
+  if (a.has("cross-validate")) cal.cross_validation = cross_validate(board, obs, image_size, opt, cal).figures;
 
   const std::string out = a.get("o");
   write_calibration_yaml(out, cal);
@@ -214,7 +228,12 @@ int run(const std::vector<std::string>& argv) {
     std::printf("%s: method %s, model %s, %zu views, %d corners\n", out.c_str(), cal.method.c_str(),
                 cal.distortion ? cal.distortion->name().c_str() : "none", cal.poses.size(), cal.used_points);
     std::printf("RMS %.4f px", cal.rms);
-    if (cal.test_rms) std::printf(", test RMS %.4f px", *cal.test_rms);
+    if (cal.test_rms)
+      std::printf(", test RMS %.4f px (%d outliers excluded; all %.4f px)", *cal.test_rms, cal.test_outliers.value_or(0),
+                  cal.test_rms_all.value_or(NAN));
+    if (const auto& x = cal.cross_validation)
+      std::printf("\ncross-validation: halves differ by RMS %.4f px (max %.4f) over the observed region, held-out RMS %.4f px",
+                  x->halves_diff_rms_px, x->halves_diff_max_px, x->heldout_rms_px);
     std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2));
   }
   if (max_rms && !(cal.rms <= *max_rms)) {

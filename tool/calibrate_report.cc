@@ -52,6 +52,14 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   o["avg_reprojection_error"] = cal.rms;
   o["used_points"] = cal.used_points;
   o["test_reprojection_error"] = cal.test_rms ? Json(*cal.test_rms) : Json();
+  o["test_reprojection_error_all"] = cal.test_rms_all ? Json(*cal.test_rms_all) : Json();
+  o["test_outliers"] = cal.test_outliers ? Json(*cal.test_outliers) : Json();
+  if (const auto& x = cal.cross_validation)
+    o["cross_validation"] = {{"halves_diff_rms_px", x->halves_diff_rms_px},
+                             {"halves_diff_max_px", x->halves_diff_max_px},
+                             {"heldout_rms_px", x->heldout_rms_px}};
+  else
+    o["cross_validation"] = nullptr;
   o["board_warp"] = cal.board_warp_refined ? Json{cal.board_warp.kx, cal.board_warp.ky} : Json();
   o["sigma_fx_fy_cx_cy"] = cal.sigma_fxfycxcy ? array_of(*cal.sigma_fxfycxcy) : Json();
   o["projection_uncertainty_px"] = cal.projection_uncertainty_px ? array_of(*cal.projection_uncertainty_px) : Json();

@@ -9,6 +9,8 @@
 //    "distortion_center": [x, y] | null,
 //    "distortion_coefficients": [k1 k2 p1 p2 k3 k4 k5 k6], "opencv_fit_rms_px", "opencv_fit_max_px",
 //    "avg_reprojection_error", "used_points", "test_reprojection_error": x | null,
+//    "test_reprojection_error_all": x | null, "test_outliers": n | null,
+//    "cross_validation": {"halves_diff_rms_px", "halves_diff_max_px", "heldout_rms_px"} | null,
 //    "board_warp": [kx, ky] | null, "sigma_fx_fy_cx_cy": [4] | null,
 //    "projection_uncertainty_px": [centre, median, max] | null,
 //    "uncertainty_map": {"nx", "ny", "noise_px", "sigma_px": [ny rows of nx], "valid_intrinsics_region":

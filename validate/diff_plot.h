@@ -6,8 +6,8 @@
 #pragma once
 #include <string>
 
-#include "validate/observed_region.h"
-#include "validate/projection_diff.h"
+#include "core/calibrate/observed_region.h"
+#include "core/calibrate/projection_diff.h"
 
 namespace decal::validate {
 

@@ -18,31 +18,6 @@
 namespace decal::validate {
 namespace {
 
-class DecalProjector : public Projector {
- public:
-  explicit DecalProjector(const Calibration& cal) : cal_(cal) {}
-
-  std::optional<cv::Point2d> project(const cv::Vec3d& v) const override {
-    if (!(v[2] > 0)) return std::nullopt;  // pin-hole based: only the front half-space
-    auto q = cal_.project(cv::Point3d(v[0], v[1], v[2]));
-    if (!q || !std::isfinite(q->x) || !std::isfinite(q->y)) return std::nullopt;
-    return q;
-  }
-  std::optional<cv::Vec3d> unproject(const cv::Point2d& q) const override {
-    auto x = cal_.unproject(q);
-    if (!x || !std::isfinite(x->x) || !std::isfinite(x->y)) return std::nullopt;
-    return cv::normalize(cv::Vec3d(x->x, x->y, 1.0));
-  }
-  cv::Size imager_size() const override { return {cal_.image_width, cal_.image_height}; }
-  std::string lensmodel() const override {
-    return "decal:" + (cal_.distortion ? cal_.distortion->name() : std::string("pinhole"));
-  }
-  cv::Vec4d fxycxy() const override { return {cal_.K(0, 0), cal_.K(1, 1), cal_.K(0, 2), cal_.K(1, 2)}; }
-
- private:
-  Calibration cal_;  // shares the (immutable here) distortion model
-};
-
 struct MrcalModelDeleter {
   void operator()(mrcal_cameramodel_t* m) const { mrcal_free_cameramodel(&m); }
 };
@@ -120,12 +95,6 @@ mrcal_cameramodel_t* read_cameramodel_quietly(const std::string& text, std::stri
 }
 
 }  // namespace
-
-std::unique_ptr<Projector> make_decal_projector(const Calibration& cal) {
-  if (cal.image_width <= 0 || cal.image_height <= 0)
-    throw InputError("calibration has no image size");
-  return std::make_unique<DecalProjector>(cal);
-}
 
 std::unique_ptr<Projector> make_mrcal_projector(const std::string& text, const std::string& name) {
   check_cameramodel_text(text, name);  // libmrcal's parser crashes on some malformed texts

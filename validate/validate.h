@@ -19,8 +19,8 @@
 
 #include "core/board.h"
 #include "validate/mrcal_fit.h"
-#include "validate/observed_region.h"
-#include "validate/projection_diff.h"
+#include "core/calibrate/observed_region.h"
+#include "core/calibrate/projection_diff.h"
 
 namespace decal::validate {
 

@@ -19,8 +19,4 @@ namespace decal {
 Calibration calibrate(const Board& board, const Observations& obs, cv::Size image_size,
                       const CalibrateOptions& options);
 
-// Reprojection of test views: each pose by PnP with the intrinsics fixed; returns the
-// RMS over all test corners (px).
-double test_reprojection_rms(const Calibration& cal, const Board& board, const Observations& test);
-
 }  // namespace decal

@@ -54,7 +54,16 @@ struct Calibration {
 
   double rms = 0;                       // sqrt(sum |e|^2 / N) over all used corners
   int used_points = 0;
-  std::optional<double> test_rms;       // when test corners were given
+  // Held-out reprojection of test corners (core/calibrate/heldout.h), when given: RMS over
+  // the corners within the outlier threshold, over all of them, and how many were beyond it.
+  std::optional<double> test_rms, test_rms_all;
+  std::optional<int> test_outliers;
+  // --cross-validate (core/calibrate/cross_validate.h): the even and odd views' models.
+  struct CrossValidation {
+    double halves_diff_rms_px = 0, halves_diff_max_px = 0;  // over the observed region, after the implied rotation
+    double heldout_rms_px = 0;  // each half's model on the other half's corners, combined
+  };
+  std::optional<CrossValidation> cross_validation;
   std::optional<CorrectionStats> correction;
   int iterations = 0;                   // of the final optimiser
   double seconds = 0;                   // wall time of the calibration

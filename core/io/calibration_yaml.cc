@@ -4,7 +4,8 @@
 // both frame-count keys nr_of_frames and nframes), then decal's own keys. Scalars that are
 // lengths or errors are written as double (%.16e, exact round trip); counts as int.
 // Keys written only when they apply: distortion_params/_center/_domain (a model is set;
-// _center when the model has one), test_reprojection_error, board_warp (--board-warp),
+// _center when the model has one), test_reprojection_error(_all), test_outliers, cross_validation,
+// board_warp (--board-warp),
 // projection_uncertainty_px, imager_coverage, incidence_range_deg (when computed),
 // per_view_outliers (non-empty), fisheye_camera_matrix / fisheye_distortion_coefficients (model
 // kannala-brandt: cv::fisheye K and D, exactly),
@@ -226,6 +227,14 @@ std::string format_calibration_yaml(const Calibration& cal) {
   fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px;
   fs << "opencv_fit_max_px" << cal.opencv_fit_max_px;
   if (cal.test_rms) fs << "test_reprojection_error" << *cal.test_rms;
+  if (cal.test_rms_all) fs << "test_reprojection_error_all" << *cal.test_rms_all;
+  if (cal.test_outliers) fs << "test_outliers" << *cal.test_outliers;
+  if (cal.cross_validation) {
+    const Calibration::CrossValidation& x = *cal.cross_validation;
+    fs.writeComment("the even and odd views' models: difference over the observed region (px), each on the other's corners");
+    fs << "cross_validation" << "{" << "halves_diff_rms_px" << x.halves_diff_rms_px << "halves_diff_max_px"
+       << x.halves_diff_max_px << "heldout_rms_px" << x.heldout_rms_px << "}";
+  }
   if (cal.board_warp_refined) {
     fs.writeComment("board bow kx ky (length_unit): z = kx (1 - xn^2) + ky (1 - yn^2), xn yn in [-1, 1] over the corners");
     fs << "board_warp" << row_matrix({cal.board_warp.kx, cal.board_warp.ky});
@@ -373,6 +382,11 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
   cal.opencv_fit_rms_px = y.real("opencv_fit_rms_px", decal).value_or(0.0);
   cal.opencv_fit_max_px = y.real("opencv_fit_max_px", decal).value_or(0.0);
   cal.test_rms = y.real("test_reprojection_error", false);
+  cal.test_rms_all = y.real("test_reprojection_error_all", false);
+  if (const auto n = y.integer("test_outliers", false)) {
+    if (*n < 0) y.fail("test_outliers", "is negative");
+    cal.test_outliers = *n;
+  }
   if (auto u = y.matrix("projection_uncertainty_px", false, 1, 3))
     cal.projection_uncertainty_px = cv::Vec3d(u->at<double>(0), u->at<double>(1), u->at<double>(2));
   cal.imager_coverage = y.real("imager_coverage", false);
@@ -431,6 +445,17 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
     s.objective_after = field("objective_after");
     s.iterations = static_cast<int>(field("iterations"));
     cal.correction = s;
+  }
+  if (const cv::FileNode x = y.node("cross_validation"); !x.isNone()) {
+    if (!x.isMap()) y.fail("cross_validation", "is not a map");
+    const auto field = [&](const char* key) {
+      const cv::FileNode n = x[key];
+      if (n.isNone()) y.missing(std::string("cross_validation.") + key);
+      if (!n.isReal() && !n.isInt()) y.fail(std::string("cross_validation.") + key, "is not a number");
+      return static_cast<double>(n);
+    };
+    cal.cross_validation = Calibration::CrossValidation{field("halves_diff_rms_px"), field("halves_diff_max_px"),
+                                                        field("heldout_rms_px")};
   }
   return cal;
 }

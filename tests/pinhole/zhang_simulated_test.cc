@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
+#include "core/calibrate/heldout.h"
 #include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/sim/simulate.h"
@@ -90,10 +91,10 @@ TEST_CASE("calibrate --method zhang fills the calibration and test RMS matches t
   // (|skew| * |y_d|, |y_d| < 0.4 on this imager).
   CHECK(cal.opencv_fit_max_px < std::abs(cal.K(0, 1)) * 0.4 + 0.01);
   const Observations test = observations_of(sim.test, spec.board);
-  const double test_rms = test_reprojection_rms(cal, spec.board, test);
+  const double test_rms = heldout_reprojection(cal, spec.board, test).rms_all_px;
   CHECK(test_rms == Approx(0.5 * std::sqrt(2.0)).epsilon(0.1));
   // On the training views themselves the PnP + LM poses give back the training RMS.
-  CHECK(test_reprojection_rms(cal, spec.board, obs) == Approx(cal.rms).epsilon(0.01));
+  CHECK(heldout_reprojection(cal, spec.board, obs).rms_all_px == Approx(cal.rms).epsilon(0.01));
 }
 
 TEST_CASE("calibrate rejects unknown methods and models for zhang", "[zhang]") {

@@ -20,7 +20,7 @@
 #include "core/solve/distortion_fit.h"
 #include "core/solve/refine_lm.h"
 #include "support/zhang_synthetic.h"
-#include "validate/implied_rotation.h"
+#include "core/calibrate/implied_rotation.h"
 
 using namespace decal;
 
@@ -367,7 +367,7 @@ TEST_CASE("every caller's analytic Jacobians match central differences", "[solve
       a.push_back(v);
       b.push_back(cv::normalize(R * v + cv::Vec3d(1e-2 * n01(rng), 1e-2 * n01(rng), 0)));
     }
-    validate::fit_implied_rotation(a, b);
+    fit_implied_rotation(a, b);
     CHECK(calls_dynamic == 1);
     CHECK(worst_dynamic < 1e-4);
   }

@@ -1,4 +1,4 @@
-#include "validate/implied_rotation.h"
+#include "core/calibrate/implied_rotation.h"
 
 #include <cmath>
 #include <limits>
@@ -9,7 +9,7 @@
 #include "core/error.h"
 #include "core/solve/block_arrow_lm.h"
 
-namespace decal::validate {
+namespace decal {
 namespace {
 
 // 2 (1 - <a,b>) for unit a, b, computed as |a - b|^2: no cancellation for nearby rays
@@ -102,4 +102,4 @@ RotationFit fit_implied_rotation(const std::vector<cv::Vec3d>& v0, const std::ve
   return fit;
 }
 
-}  // namespace decal::validate
+}  // namespace decal

@@ -20,7 +20,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace decal::validate {
+namespace decal {
 
 constexpr double kMrcalHuberScaleRad2 = (5.0 * CV_PI / 180.0) * (5.0 * CV_PI / 180.0);
 
@@ -37,4 +37,4 @@ RotationFit fit_implied_rotation(const std::vector<cv::Vec3d>& v0, const std::ve
 // Kabsch/Procrustes: the rotation R minimising sum |R a_i - b_i|^2.
 cv::Matx33d closed_form_rotation(const std::vector<cv::Vec3d>& a, const std::vector<cv::Vec3d>& b);
 
-}  // namespace decal::validate
+}  // namespace decal

@@ -16,9 +16,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "validate/projector.h"
+#include "core/calibrate/projector.h"
 
-namespace decal::validate {
+namespace decal {
 
 struct ImagerGrid {
   int nw = 0, nh = 0;
@@ -61,4 +61,4 @@ struct DiffStats {
 // Over all cells, or only where mask[i] is true.
 DiffStats diff_stats(const DiffGrid& d, const std::vector<bool>* mask = nullptr);
 
-}  // namespace decal::validate
+}  // namespace decal

@@ -7,9 +7,9 @@
 #include <opencv2/core.hpp>
 
 #include "core/observations.h"
-#include "validate/projection_diff.h"
+#include "core/calibrate/projection_diff.h"
 
-namespace decal::validate {
+namespace decal {
 
 struct ObservedRegion {
   std::vector<cv::Point2f> hull;  // counter-clockwise polygon; empty when nothing observed
@@ -22,4 +22,4 @@ ObservedRegion observed_region(const std::vector<Observations>& sets);
 // One flag per grid cell: inside the region (boundary included).
 std::vector<bool> cells_inside(const ImagerGrid& grid, const ObservedRegion& region);
 
-}  // namespace decal::validate
+}  // namespace decal

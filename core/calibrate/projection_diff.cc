@@ -1,4 +1,4 @@
-#include "validate/projection_diff.h"
+#include "core/calibrate/projection_diff.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 
 #include "core/error.h"
 #include "core/types.h"
-#include "validate/implied_rotation.h"
+#include "core/calibrate/implied_rotation.h"
 
-namespace decal::validate {
+namespace decal {
 
 ImagerGrid sample_imager(int gridn_width, std::optional<int> gridn_height, cv::Size imager) {
   if (gridn_width < 2) throw InputError("projection diff: gridn_width must be >= 2");
@@ -92,4 +92,4 @@ DiffStats diff_stats(const DiffGrid& d, const std::vector<bool>* mask) {
   return s;
 }
 
-}  // namespace decal::validate
+}  // namespace decal

@@ -1,8 +1,8 @@
-#include "validate/observed_region.h"
+#include "core/calibrate/observed_region.h"
 
 #include <opencv2/imgproc.hpp>
 
-namespace decal::validate {
+namespace decal {
 
 bool ObservedRegion::contains(const cv::Point2d& q) const {
   if (hull.size() < 3) return false;
@@ -29,4 +29,4 @@ std::vector<bool> cells_inside(const ImagerGrid& grid, const ObservedRegion& reg
   return in;
 }
 
-}  // namespace decal::validate
+}  // namespace decal
