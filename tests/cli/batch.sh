@@ -40,7 +40,7 @@ done
 ls "$T/out" | grep -q '\.tmp\.' && fail "temporary files left: $(ls "$T/out")"
 
 csv="$T/out/summary.csv"
-[ "$(head -1 "$csv")" = "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error,model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage" ] ||
+[ "$(head -1 "$csv")" = "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error,model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage,test_rms_all_px,test_outliers,halves_diff_rms_px,halves_diff_max_px,heldout_rms_px" ] ||
   fail "csv header: $(head -1 "$csv")"
 [ "$(wc -l < "$csv")" -eq 4 ] || fail "csv rows: $(cat "$csv")"
 [ "$(sed -n 2p "$csv" | cut -d, -f1-3)" = "cam1,ok,0" ] || fail "row cam1: $(sed -n 2p "$csv")"
