@@ -9,10 +9,10 @@
 //       that corners at and past 90 degrees count;
 //   heldout_rms_px  each half's model tested on the other half's corners
 //       (core/calibrate/heldout.h), the RMS over both tests' inlier corners.
-// For a model that follows the lens the halves differ by about what the corners' noise
-// gives (roughly 2x the projection uncertainty of the whole set: each half has half the
-// data, and the two errors add); a model that cannot follow it differs by more, since each
-// half bends its misfit towards its own views.
+// For a model that follows the lens the halves differ by what the corners' noise gives
+// (linear in it; on simulated data about half the whole set's median projection 1-sigma,
+// core/calibrate/uncertainty.h); a model that cannot follow the lens differs by more, since
+// each half bends its misfit towards its own views.
 #pragma once
 #include <opencv2/core.hpp>
 

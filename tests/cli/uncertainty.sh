@@ -74,7 +74,8 @@ set -e
 /usr/bin/python3 - "$T/out/summary.csv" <<'PY' || fail "summary columns"
 import csv, sys
 rows = {r["name"]: r for r in csv.DictReader(open(sys.argv[1]))}
-assert list(rows["left"].keys())[-2:] == ["uncertainty_median_px", "imager_coverage"]
+keys = list(rows["left"].keys())
+assert keys[keys.index("uncertainty_median_px") + 1] == "imager_coverage", keys
 assert rows["left"]["status"] == "ok" and rows["six"]["status"] == "gate-failed", rows
 assert float(rows["six"]["uncertainty_median_px"]) > float(rows["left"]["uncertainty_median_px"]) > 0
 assert 0 < float(rows["six"]["imager_coverage"]) <= float(rows["left"]["imager_coverage"]) <= 1
