@@ -46,6 +46,9 @@ Calibration sample_calibration() {
   c.per_view_outliers = {0, 2, 1};
   c.rms = 0.39259098975581364;
   c.test_rms = 0.41;
+  c.test_rms_all = 0.53;
+  c.test_outliers = 3;
+  c.cross_validation = Calibration::CrossValidation{0.125, 0.5, 0.4375};
   c.correction = CorrectionStats{"projective", 123.5, 400, 37, 12.25, 0.0625, 17};
   return c;
 }
@@ -171,6 +174,12 @@ TEST_CASE("the YAML reader rebuilds the calibration exactly", "[yaml]") {
   CHECK(r.rms == c.rms);
   REQUIRE(r.test_rms);
   CHECK(*r.test_rms == 0.41);
+  CHECK(r.test_rms_all == 0.53);
+  CHECK(r.test_outliers == 3);
+  REQUIRE(r.cross_validation);
+  CHECK(r.cross_validation->halves_diff_rms_px == 0.125);
+  CHECK(r.cross_validation->halves_diff_max_px == 0.5);
+  CHECK(r.cross_validation->heldout_rms_px == 0.4375);
   REQUIRE(r.correction);
   CHECK(r.correction->kind == "projective");
   CHECK(r.correction->cai_radius_px == 123.5);
@@ -193,11 +202,16 @@ TEST_CASE("the YAML reader rebuilds the calibration exactly", "[yaml]") {
 TEST_CASE("optional keys are written only when they apply", "[yaml]") {
   Calibration c = sample_calibration();
   c.test_rms.reset();
+  c.test_rms_all.reset();
+  c.test_outliers.reset();
+  c.cross_validation.reset();
   c.per_view_outliers.clear();
   c.correction.reset();
   c.distortion.reset();
   const std::string text = format_calibration_yaml(c);
   CHECK(text.find("test_reprojection_error") == std::string::npos);
+  CHECK(text.find("test_outliers") == std::string::npos);
+  CHECK(text.find("cross_validation") == std::string::npos);
   CHECK(text.find("per_view_outliers") == std::string::npos);
   CHECK(text.find("correction") == std::string::npos);
   CHECK(text.find("distortion_params") == std::string::npos);
@@ -208,6 +222,7 @@ TEST_CASE("optional keys are written only when they apply", "[yaml]") {
   std::remove(path.c_str());
   CHECK_FALSE(r.distortion);
   CHECK_FALSE(r.test_rms);
+  CHECK_FALSE(r.cross_validation);
   CHECK_FALSE(r.correction);
   CHECK(r.per_view_outliers.empty());
 }
