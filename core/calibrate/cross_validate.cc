@@ -56,8 +56,12 @@ CrossValidationRun cross_validate(const Board& board, const Observations& obs, c
   run.figures.halves_diff_rms_px = s.rms;
   run.figures.halves_diff_max_px = s.max;
 
-  run.even_on_odd = heldout_reprojection(run.even, board, odd);
-  run.odd_on_even = heldout_reprojection(run.odd, board, even);
+  try {
+    run.even_on_odd = heldout_reprojection(run.even, board, odd);
+    run.odd_on_even = heldout_reprojection(run.odd, board, even);
+  } catch (const NumericalError& e) {
+    throw NumericalError(std::string("--cross-validate: a half's model on the other half: ") + e.what());
+  }
   const HeldOut& a = run.even_on_odd;
   const HeldOut& b = run.odd_on_even;
   const int n = a.inliers() + b.inliers();
