@@ -30,9 +30,9 @@ const char* kUsage =
     "                       | --board charuco:WxH --spacing LEN --marker LEN [--dictionary NAME]\n"
     "                       -o OUT.yaml\n"
     "                       [--method decoupled|zhang] [--correction projective|paper] [--refine|--no-refine]\n"
-    "                       [--model rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8|\n"
+    "                       [--model auto|rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8|\n"
     "                                kannala-brandt]\n"
-    "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp]\n"
+    "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp|--flat-board]\n"
     "                       [--test-corners FILE] [--max-rms PX] [--max-uncertainty PX] [--min-coverage F]\n"
     "                       [--cameramodel OUT.cameramodel] [--ros-camera-info OUT.yaml]\n"
     "                       [--report OUT.json] [--plots DIR] [--quiet]\n"
@@ -45,7 +45,16 @@ const char* kUsage =
     "      --image-size must agree). --save-corners FILE keeps the detections as corners.vnl.\n"
     "--board charuco:WxH: a ChArUco board of W x H squares (see decal detect); its (W-1) x (H-1)\n"
     "      inner corners are the board's, views partly out of the frame count.\n"
-    "  --method decoupled (default): Ricolfe-Viala 2013, distortion removed before the\n"
+    "  --model auto (the default when neither --model nor --method is given): the method and\n"
+    "      model are chosen among decoupled/division, zhang/opencv8 and zhang/kannala-brandt by\n"
+    "      their held-out error over views (2-fold cross-validation on even / odd views, leave one\n"
+    "      out below 8 views); a candidate that fails (corners past 90 deg, a start that fails) is\n"
+    "      skipped, and when all fail the first one's error is reported. The board's bow (see\n"
+    "      --board-warp) is estimated when it lowers the chosen one's held-out error by 1 %;\n"
+    "      --flat-board keeps the board flat, --board-warp always estimates it. The YAML's\n"
+    "      model_selection says what was chosen over what (the summary too). --method M alone\n"
+    "      keeps M's default model, with a flat board unless --board-warp.\n"
+    "  --method decoupled: Ricolfe-Viala 2013, distortion removed before the\n"
     "      pin-hole fit (--correction, --model rational|division|poly-*, --cai-deg, --focal).\n"
     "      A final joint refinement of everything follows (--refine, the default, chosen by the\n"
     "      accuracy table in README.md); --no-refine stops at the decoupled estimate.\n"
@@ -112,6 +121,7 @@ int run(const std::vector<std::string>& argv) {
   flags.push_back({"refine", 0});
   flags.push_back({"no-refine", 0});
   flags.push_back({"board-warp", 0});
+  flags.push_back({"flat-board", 0});
   flags.push_back({"quiet", 0});
   const Args a("calibrate", argv, flags, /*allow_positionals=*/true);
   const bool from_images = a.has("images");
@@ -132,10 +142,15 @@ int run(const std::vector<std::string>& argv) {
   CalibrateOptions opt;
   opt.method = a.get_or("method", opt.method);
   opt.correction = a.get_or("correction", opt.correction);
-  opt.model = a.get_or("model", "");
+  // Neither --model nor --method: the data chooses (--model auto).
+  opt.model = a.get_or("model", a.has("method") ? "" : kAutoModel);
+  if (is_auto_model(opt) && a.has("method"))
+    throw InputError("--model auto chooses the method too: give --model auto or --method, not both");
   if (a.has("refine") && a.has("no-refine")) throw InputError("give --refine or --no-refine, not both");
   if (a.has("no-refine")) opt.refine = false;  // otherwise CalibrateOptions' default (on)
   opt.board_warp = a.has("board-warp");
+  if (opt.board_warp && a.has("flat-board")) throw InputError("give --board-warp or --flat-board, not both");
+  opt.select_board_warp = is_auto_model(opt) && !opt.board_warp && !a.has("flat-board");
   if (opt.method == "zhang")
     for (const char* f : {"correction", "refine", "no-refine", "cai-deg", "focal", "focal-weight"})
       if (a.has(f)) throw InputError(std::string("--") + f + " applies to --method decoupled only");
@@ -215,6 +230,14 @@ int run(const std::vector<std::string>& argv) {
                 cal.distortion ? cal.distortion->name().c_str() : "none", cal.poses.size(), cal.used_points);
     std::printf("RMS %.4f px", cal.rms);
     if (cal.test_rms) std::printf(", test RMS %.4f px", *cal.test_rms);
+    if (const auto& sel = cal.model_selection) {
+      std::printf("\nmodel auto: %s %.4f px", sel->chosen.c_str(), sel->chosen_score);
+      if (!sel->runner_up.empty())
+        std::printf(", runner-up %s %s%.4f px", sel->runner_up.c_str(), sel->runner_up_score_is_bound ? ">= " : "",
+                    sel->runner_up_score);
+      std::printf(" (held-out RMS); board bow %s (%s)", sel->board_warp_estimated ? "estimated" : "not estimated",
+                  sel->board_warp_rule.c_str());
+    }
     std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2));
   }
   if (max_rms && !(cal.rms <= *max_rms)) {

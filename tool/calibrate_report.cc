@@ -53,6 +53,18 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   o["used_points"] = cal.used_points;
   o["test_reprojection_error"] = cal.test_rms ? Json(*cal.test_rms) : Json();
   o["board_warp"] = cal.board_warp_refined ? Json{cal.board_warp.kx, cal.board_warp.ky} : Json();
+  if (const auto& sel = cal.model_selection) {  // --model auto only
+    Json m = {{"criterion", sel->criterion}, {"chosen", sel->chosen}, {"chosen_score", sel->chosen_score}};
+    m["runner_up"] = sel->runner_up.empty() ? Json() : Json(sel->runner_up);
+    m["runner_up_score"] = sel->runner_up.empty() ? Json() : Json(sel->runner_up_score);
+    m["runner_up_score_is_bound"] = sel->runner_up_score_is_bound;
+    m["board_warp_estimated"] = sel->board_warp_estimated;
+    m["board_warp_rule"] = sel->board_warp_rule;
+    m["flat_score"] = sel->flat_score ? Json(*sel->flat_score) : Json();
+    m["bowed_score"] = sel->bowed_score ? Json(*sel->bowed_score) : Json();
+    m["skipped"] = sel->skipped;
+    o["model_selection"] = m;
+  }
   o["sigma_fx_fy_cx_cy"] = cal.sigma_fxfycxcy ? array_of(*cal.sigma_fxfycxcy) : Json();
   o["projection_uncertainty_px"] = cal.projection_uncertainty_px ? array_of(*cal.projection_uncertainty_px) : Json();
   if (cal.uncertainty_map) {

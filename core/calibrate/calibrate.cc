@@ -16,9 +16,9 @@
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/calibrate/opencv_fit.h"
+#include "core/calibrate/model_select.h"
 #include "core/calibrate/outliers.h"
 #include "core/calibrate/uncertainty.h"
-#include "core/camera/registry.h"
 #include "core/solve/refine_lm.h"
 #include "core/pinhole/board_match.h"
 #include "core/pinhole/equidistant_start.h"
@@ -31,7 +31,7 @@ namespace {
 // Zhang 2000 with the chosen radial model (Normalized domain, centre 0):
 // closed form -> linear distortion guess -> LM on eq. 9 (skew included).
 Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
-                            const std::string& model_name, bool board_warp) {
+                            const std::string& model_name, bool board_warp, bool loose) {
   auto model = make_distortion_model(model_name, {}, method_domain(Method::Zhang));
   const ModelInfo& info = model_info(model_name);
   ZhangInit init;
@@ -50,6 +50,7 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
   cal.poses = init.poses;
   LmOptions lo;
   lo.fix_skew = info.zero_skew;  // the start has skew 0
+  if (loose) loosen(lo);
   BoardWarp warp = BoardWarp::for_board(board);
   if (board_warp) {
     lo.board_warp = &warp;
@@ -85,6 +86,13 @@ void refuse_undetermined(const Calibration& cal, cv::Size image_size) {
                        "): too few distinct board orientations, or boards too small in the image");
 }
 
+// One solve of a request by its method (no outlier rounds).
+Calibration solve_request(const Board& board, const Observations& obs, cv::Size image_size, const CalibrateOptions& o) {
+  if (method_from_string(o.method) == Method::Zhang)
+    return calibrate_zhang(board, obs, image_size, chosen_model(o), o.board_warp, o.loose);
+  return calibrate_decoupled(board, obs, image_size, o);
+}
+
 }  // namespace
 
 Calibration calibrate(const Board& board, const Observations& obs, cv::Size image_size,
@@ -92,14 +100,17 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   const auto t0 = std::chrono::steady_clock::now();
   if (image_size.width <= 0 || image_size.height <= 0) throw InputError("--image-size: must be positive");
   validate_options(options);
-  const std::string model = chosen_model(options);
-  std::function<Calibration(const Observations&)> solve;
-  if (method_from_string(options.method) == Method::Zhang)
-    solve = [&](const Observations& o) { return calibrate_zhang(board, o, image_size, model, options.board_warp); };
-  else
-    solve = [&](const Observations& o) { return calibrate_decoupled(board, o, image_size, options); };
   refuse_board_mismatch(board, obs);
-  Calibration cal = options.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
+  const RequestSolve solve_one = [&](const Observations& o, const CalibrateOptions& r) {
+    return solve_request(board, o, image_size, r);
+  };
+  // --model auto: the data's choice of method, model and bow, then that request to the end.
+  std::optional<ModelChoice> choice;
+  if (is_auto_model(options)) choice = select_model(board, obs, options, solve_one);
+  const CalibrateOptions& request = choice ? choice->request : options;
+  const auto solve = [&](const Observations& o) { return solve_one(o, request); };
+  Calibration cal = request.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
+  if (choice) cal.model_selection = choice->record;
   refuse_undetermined(cal, image_size);
   refuse_unfollowed(cal, board, obs);
   // The OpenCV 8-vector (exact copy or fitted over the observed region).
@@ -107,7 +118,7 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   cal.opencv8 = fit.coeffs;
   cal.opencv_fit_rms_px = fit.rms_px;
   cal.opencv_fit_max_px = fit.max_px;
-  fill_projection_uncertainty(cal, board, obs, options);
+  fill_projection_uncertainty(cal, board, obs, request);
   fill_coverage(cal, board, obs);
   cal.calibration_time = local_time_text();
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

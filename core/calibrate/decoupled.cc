@@ -99,6 +99,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   for (size_t v = 0; v < poses.size(); ++v) poses[v] = pose_from_homography(K, zi.homographies[v]);
   LmOptions pin;
   pin.fix_skew = true;
+  if (options.loose) loosen(pin);
   LmResult pr = refine_lm(board, ex.corrected, K, nullptr, poses, pin);
   ex.pinhole_rms_px = std::sqrt(pr.final_cost / std::max(1, int(q_d.size())));
   cal.iterations = pr.iterations;
@@ -108,6 +109,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   if (options.refine) {
     LmOptions jo;
     jo.fix_skew = true;
+    if (options.loose) loosen(jo);
     if (!info.refine_jointly) {
       // The map stays as fitted; K and the poses are refined through it.
       jo.refine_centre = false;

@@ -4,6 +4,7 @@
 
 #include "core/camera/registry.h"
 #include "core/error.h"
+#include "core/solve/refine_lm.h"
 
 namespace decal {
 
@@ -11,7 +12,25 @@ std::string chosen_model(const CalibrateOptions& options) {
   return options.model.empty() ? default_model(method_from_string(options.method)) : options.model;
 }
 
+bool is_auto_model(const CalibrateOptions& options) { return options.model == kAutoModel; }
+
+void loosen(LmOptions& lm) {
+  lm.cost_tolerance = 1e-6;
+  lm.step_tolerance = 1e-6;
+  lm.max_iterations = 30;
+}
+
 void validate_options(const CalibrateOptions& o) {
+  if (is_auto_model(o)) {
+    // Every candidate as its own request (the decoupled-only flags go to the decoupled ones).
+    for (const auto& [method, model] : auto_candidates()) {
+      CalibrateOptions each = o;
+      each.method = to_string(method);
+      each.model = model;
+      validate_options(each);
+    }
+    return;
+  }
   const Method method = method_from_string(o.method);
   if (o.correction != "projective" && o.correction != "paper")
     throw InputError("--correction: '" + o.correction + "' is not projective or paper");

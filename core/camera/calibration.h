@@ -72,6 +72,18 @@ struct Calibration {
   std::optional<UncertaintyMap> uncertainty_map;
   std::optional<double> imager_coverage;               // fraction of 10x10 cells with a used corner
   std::optional<cv::Vec2d> incidence_range_deg;        // min, max angle off the optical axis
+  // --model auto (core/calibrate/model_select.h): what the data chose, over what, when it ran.
+  struct ModelSelection {
+    std::string criterion;                         // how the candidates were scored
+    std::string chosen, runner_up;                 // "method/model"; runner_up empty when alone
+    double chosen_score = 0, runner_up_score = 0;  // px
+    bool runner_up_score_is_bound = false;         // its scoring stopped once it had lost: a lower bound
+    bool board_warp_estimated = false;
+    std::string board_warp_rule;                   // "held-out error" | "--board-warp" | "--flat-board"
+    std::optional<double> flat_score, bowed_score; // px, when the bow was judged (bowed: may be a bound)
+    std::vector<std::string> skipped;              // "method/model: reason" of the candidates that failed
+  };
+  std::optional<ModelSelection> model_selection;
 
   // Projection with the native model. nullopt where the model is not valid.
   std::optional<cv::Point2d> project(const cv::Point3d& X_cam) const;

@@ -8,7 +8,7 @@
 // projection_uncertainty_px, imager_coverage, incidence_range_deg (when computed),
 // per_view_outliers (non-empty), fisheye_camera_matrix / fisheye_distortion_coefficients (model
 // kannala-brandt: cv::fisheye K and D, exactly),
-// correction (the decoupled method). No wall-clock key other than calibration_time, so two
+// correction (the decoupled method), model_selection (--model auto). No wall-clock key other than calibration_time, so two
 // writes of the same Calibration differ in that line only.
 //
 // Reader: a file with decal_version is decal's own and must have every key the writer
@@ -229,6 +229,27 @@ std::string format_calibration_yaml(const Calibration& cal) {
   if (cal.board_warp_refined) {
     fs.writeComment("board bow kx ky (length_unit): z = kx (1 - xn^2) + ky (1 - yn^2), xn yn in [-1, 1] over the corners");
     fs << "board_warp" << row_matrix({cal.board_warp.kx, cal.board_warp.ky});
+  }
+  if (const auto& sel = cal.model_selection) {  // --model auto: what was chosen over what
+    fs << "model_selection" << "{";
+    cv::write(fs, "criterion", sel->criterion);
+    cv::write(fs, "chosen", sel->chosen);
+    fs << "chosen_score" << sel->chosen_score;
+    if (!sel->runner_up.empty()) {
+      cv::write(fs, "runner_up", sel->runner_up);
+      fs << "runner_up_score" << sel->runner_up_score;
+      fs << "runner_up_score_is_bound" << static_cast<int>(sel->runner_up_score_is_bound);
+    }
+    fs << "board_warp_estimated" << static_cast<int>(sel->board_warp_estimated);
+    cv::write(fs, "board_warp_rule", sel->board_warp_rule);
+    if (sel->flat_score) fs << "flat_score" << *sel->flat_score;
+    if (sel->bowed_score) fs << "bowed_score" << *sel->bowed_score;
+    if (!sel->skipped.empty()) {
+      fs << "skipped" << "[";
+      for (const auto& s : sel->skipped) cv::write(fs, cv::String(), s);
+      fs << "]";
+    }
+    fs << "}";
   }
   if (cal.projection_uncertainty_px) {
     const cv::Vec3d& u = *cal.projection_uncertainty_px;

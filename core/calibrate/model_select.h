@@ -1,0 +1,58 @@
+// --model auto: which of auto_candidates() (core/camera/registry.h) calibrates these views,
+// and whether the board's bow is worth estimating, judged by held-out error over views.
+//
+// Score of a request (method, model, bow): K-fold cross-validation over views. Each fold is
+// solved on its training views and judged on its test views, each test pose by PnP with the
+// intrinsics fixed (test_reprojection_rms); score = sqrt(sum of the folds' test SSE / test
+// corners), px. Folds: two (even / odd views) from 8 views on, one per view (leave one out)
+// for 4 to 7 views; below 4 views nothing can be held out and the first candidate that
+// solves is taken. At most kMaxScreenedViews views, evenly spaced, are screened (the final
+// fit uses them all).
+// Cheap: the folds are solved loosely (no outlier rounds, LM stopped early), and a request
+// whose test SSE after some folds already loses to the best complete one stops there (its
+// score then a lower bound). Ties go to the earlier candidate: a later one wins only with a
+// score kWinMargin below the best so far; the bow the same way against the flat board.
+// A candidate that fails (a model that cannot hold corners past 90 degrees, a decoupled start
+// that fails) is skipped with its reason; when all fail, the first one's error is thrown.
+#pragma once
+#include <functional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/board.h"
+#include "core/calibrate/options.h"
+#include "core/camera/calibration.h"
+#include "core/observations.h"
+
+namespace decal {
+
+inline constexpr int kMaxScreenedViews = 40;
+inline constexpr double kWinMargin = 0.01;  // relative, on the score
+
+// One solve of one request (options.method / model / board_warp / loose set), no outlier rounds.
+using RequestSolve = std::function<Calibration(const Observations&, const CalibrateOptions&)>;
+
+struct ModelChoice {
+  CalibrateOptions request;                 // the chosen method, model and bow (loose off)
+  Calibration::ModelSelection record;       // for the YAML and the report
+};
+
+// Held-out score of `request` (header comment), or nullopt with `failure` set (the failing
+// fold's error). Stops early, returning a lower bound with *bound = true, once the SSE passes
+// `give_up_sse` (infinity: never).
+struct HeldOutScore {
+  double score = 0;   // px
+  double sse = 0;     // px^2 over `corners` test corners
+  long corners = 0;
+  bool bound = false;
+};
+std::optional<HeldOutScore> held_out_score(const Board& board, const Observations& obs, const CalibrateOptions& request,
+                                           const RequestSolve& solve, double give_up_sse, std::exception_ptr* failure);
+
+// Chooses among auto_candidates() (options.model == "auto"; the other fields as given) and
+// decides the bow (options.select_board_warp; else options.board_warp as given).
+ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
+                         const RequestSolve& solve);
+
+}  // namespace decal
