@@ -49,7 +49,7 @@ const char* kUsage =
     "crashed, failed, timeout, interrupted. One camera's failure never stops the others.\n"
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
     "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
-    "--max-rms --board-warp --max-uncertainty --min-coverage --marker --dictionary; calibrate's\n"
+    "--max-rms --board-warp --flat-board --max-uncertainty --min-coverage --marker --dictionary; calibrate's\n"
     "--corners and --test-corners are the data set's\n"
     "corners.vnl and test-corners.vnl (--images DIR for a folder of images; --image-size is then\n"
     "optional), its -o is DIR/<name>.yaml, its --quiet is always given.\n"
@@ -68,7 +68,7 @@ const char* kUsage =
 const std::vector<FlagSpec> kForwarded = {
     {"board"},      {"spacing"},    {"object-points"}, {"units"}, {"image-size"}, {"method"},
     {"correction"}, {"refine", 0},  {"no-refine", 0},  {"model"}, {"cai-deg"},    {"focal"},
-    {"focal-weight"}, {"max-rms"},  {"board-warp", 0}, {"max-uncertainty"}, {"min-coverage"},
+    {"focal-weight"}, {"max-rms"},  {"board-warp", 0}, {"flat-board", 0}, {"max-uncertainty"}, {"min-coverage"},
     {"marker"}, {"dictionary"}};  // ChArUco boards
 
 // calibrate's extra outputs: a switch of batch, a file (or folder) per camera in the output directory.

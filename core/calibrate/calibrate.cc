@@ -107,12 +107,27 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   // --model auto: the data's choice of method, model and bow, then that request to the end.
   std::optional<ModelChoice> choice;
   if (is_auto_model(options)) choice = select_model(board, obs, options, solve_one);
+  const auto finish = [&](const CalibrateOptions& request) {
+    const auto solve = [&](const Observations& o) { return solve_one(o, request); };
+    Calibration cal = request.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
+    refuse_undetermined(cal, image_size);
+    refuse_unfollowed(cal, board, obs);
+    return cal;
+  };
+  Calibration cal;
+  std::exception_ptr first_failure;
+  for (;;) {
+    try {
+      cal = finish(choice ? choice->request : options);
+      break;
+    } catch (const NumericalError& e) {
+      // --model auto: the choice fails on all the views; the next candidate, else the first error
+      if (!first_failure) first_failure = std::current_exception();
+      if (!choice || !fall_back(*choice, e.what())) std::rethrow_exception(first_failure);
+    }
+  }
   const CalibrateOptions& request = choice ? choice->request : options;
-  const auto solve = [&](const Observations& o) { return solve_one(o, request); };
-  Calibration cal = request.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
   if (choice) cal.model_selection = choice->record;
-  refuse_undetermined(cal, image_size);
-  refuse_unfollowed(cal, board, obs);
   // The OpenCV 8-vector (exact copy or fitted over the observed region).
   const OpenCVFit fit = fit_opencv8(cal, obs);
   cal.opencv8 = fit.coeffs;

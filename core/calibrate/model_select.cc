@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
+
+#include <opencv2/calib3d.hpp>
 
 #include "core/calibrate/calibrate.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
+#include "core/solve/refine_lm.h"
 
 namespace decal {
 
@@ -18,11 +23,20 @@ struct Fold {
   long test_corners = 0;
 };
 
+// The views `views` of obs; a view of more than kThinAbove corners keeps the (row + column)
+// even ones, a checkerboard that still spans the board (the screening's cost is ~linear in
+// corners, its choices hardly depend on their density).
 Observations subset(const Observations& obs, const std::vector<int>& views) {
   Observations o;
   o.width = obs.width;
   o.height = obs.height;
-  for (int v : views) o.views.push_back(obs.views[v]);
+  for (int v : views) {
+    View view = obs.views[v];
+    if (view.count_present() > kThinAbove)
+      for (int i = 0; i < static_cast<int>(view.weights.size()); ++i)
+        if ((i / obs.width + i % obs.width) % 2) view.weights[i] = 0.0;
+    o.views.push_back(std::move(view));
+  }
   return o;
 }
 
@@ -65,6 +79,72 @@ std::string reason_of(const std::exception_ptr& e) {
   }
 }
 
+// Squared reprojection errors of the test views with the calibration's intrinsics fixed, each
+// pose by PnP on the corners' rays turned so that their mean is the optical axis (a view whose
+// rays pass 90 degrees has few corners in front of the image plane), then LM on the pixels.
+double held_out_sse(const Calibration& cal, const Board& board, const Observations& test) {
+  double sse = 0;
+  for (const auto& view : test.views) {
+    std::vector<cv::Point3d> P;
+    std::vector<cv::Vec3d> rays;
+    cv::Vec3d mean(0, 0, 0);
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const auto r = cal.unproject_ray(view.points[j]);
+      if (!r) continue;
+      P.push_back(board.points[j]);
+      rays.push_back(*r);
+      mean += *r;
+    }
+    if (P.size() < 4 || cv::norm(mean) == 0)
+      throw NumericalError("test view " + view.name + ": fewer than 4 corners can be unprojected");
+    mean /= cv::norm(mean);
+    const cv::Vec3d axis = mean.cross(cv::Vec3d(0, 0, 1));
+    const double angle = std::atan2(cv::norm(axis), mean[2]);
+    cv::Matx33d R0 = cv::Matx33d::eye();
+    if (cv::norm(axis) > 0) cv::Rodrigues(axis * (angle / cv::norm(axis)), R0);
+    std::vector<cv::Point3d> P_front;
+    std::vector<cv::Point2d> x;
+    for (size_t k = 0; k < rays.size(); ++k) {
+      const cv::Vec3d r = R0 * rays[k];
+      if (!(r[2] > 1e-6)) continue;
+      P_front.push_back(P[k]);
+      x.push_back({r[0] / r[2], r[1] / r[2]});
+    }
+    cv::Vec3d rvec, tvec;
+    if (P_front.size() < 4 ||
+        (!cv::solvePnP(P_front, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE) &&
+         !cv::solvePnP(P_front, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE)))
+      throw NumericalError("test view " + view.name + ": PnP failed");
+    cv::Matx33d R;
+    cv::Rodrigues(rvec, R);
+    cv::Vec3d rvec_cam;
+    cv::Rodrigues(R0.t() * R, rvec_cam);
+    std::vector<Pose> pose{Pose{rvec_cam, R0.t() * tvec}};
+    Observations one;
+    one.width = test.width;
+    one.height = test.height;
+    one.views = {view};
+    cv::Matx33d K = cal.K;
+    std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
+    LmOptions o;
+    o.fix_intrinsics = true;
+    BoardWarp warp = cal.board_warp;
+    o.board_warp = &warp;
+    o.max_iterations = 30;
+    o.cost_tolerance = 1e-10;
+    refine_lm(board, one, K, model.get(), pose, o);
+    for (int j = 0; j < board.size(); ++j) {
+      if (!view.present(j)) continue;
+      const auto q = cal.project_board(pose[0], board.points[j]);
+      if (!q) throw NumericalError("test view " + view.name + ": a corner does not project");
+      const cv::Point2d e = *q - view.points[j];
+      sse += e.dot(e);
+    }
+  }
+  return sse;
+}
+
 // Score a request on the given folds (see held_out_score).
 std::optional<HeldOutScore> score_on(const Board& board, const std::vector<Fold>& folds, const CalibrateOptions& request,
                                      const RequestSolve& solve, double give_up_sse, std::exception_ptr* failure) {
@@ -72,9 +152,9 @@ std::optional<HeldOutScore> score_on(const Board& board, const std::vector<Fold>
   for (size_t f = 0; f < folds.size(); ++f) {
     try {
       const Calibration cal = solve(folds[f].train, request);
-      const double rms = test_reprojection_rms(cal, board, folds[f].test);
-      if (!std::isfinite(rms)) throw NumericalError("held-out error is not finite");
-      s.sse += rms * rms * folds[f].test_corners;
+      const double sse = held_out_sse(cal, board, folds[f].test);
+      if (!std::isfinite(sse)) throw NumericalError("held-out error is not finite");
+      s.sse += sse;
       s.corners += folds[f].test_corners;
     } catch (const InputError&) {
       throw;  // the request itself is wrong: not a property of the candidate
@@ -94,6 +174,21 @@ std::optional<HeldOutScore> score_on(const Board& board, const std::vector<Fold>
 
 // The SSE a later request must beat to win against `best` (kWinMargin on the score).
 double winning_sse(const HeldOutScore& best) { return best.sse * (1 - kWinMargin) * (1 - kWinMargin); }
+
+// record.chosen / runner_up from ranked.
+void name_choice(ModelChoice& choice) {
+  Calibration::ModelSelection& rec = choice.record;
+  rec.chosen = name_of(choice.ranked[0]);
+  rec.chosen_score = choice.scores[0];
+  rec.runner_up.clear();
+  rec.runner_up_score = 0;
+  rec.runner_up_score_is_bound = false;
+  if (choice.ranked.size() > 1) {
+    rec.runner_up = name_of(choice.ranked[1]);
+    rec.runner_up_score = choice.scores[1];
+    rec.runner_up_score_is_bound = choice.bounds[1];
+  }
+}
 
 }  // namespace
 
@@ -126,7 +221,8 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     CalibrateOptions request;
     HeldOutScore score;
   };
-  std::optional<Scored> best, second;
+  std::optional<Scored> best;
+  std::vector<Scored> others;  // the other candidates that scored
   std::exception_ptr first_failure;
   for (const auto& [method, model] : auto_candidates()) {
     CalibrateOptions r = base;
@@ -147,6 +243,7 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     } else {
       s = score_on(board, folds, r, solve, best ? winning_sse(best->score) : never, &failure);
     }
+    if (getenv("DBG_SEL")) fprintf(stderr, "%s: %s\n", name_of(r).c_str(), s ? std::to_string(s->score).c_str() : reason_of(failure).c_str());
     if (!s) {
       rec.skipped.push_back(name_of(r) + ": " + reason_of(failure));
       if (!first_failure) first_failure = failure;
@@ -154,23 +251,24 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     }
     const Scored here{r, *s};
     if (!best || (!s->bound && s->sse < winning_sse(best->score))) {
-      second = best;
+      if (best) others.push_back(*best);
       best = here;
-    } else if (!second || s->score < second->score.score) {
-      second = here;
+    } else {
+      others.push_back(here);
     }
     if (folds.empty()) break;
   }
   if (!best) std::rethrow_exception(first_failure);
-  rec.chosen = name_of(best->request);
-  rec.chosen_score = best->score.score;
-  if (second) {
-    rec.runner_up = name_of(second->request);
-    rec.runner_up_score = second->score.score;
-    rec.runner_up_score_is_bound = second->score.bound;
+  std::stable_sort(others.begin(), others.end(),
+                   [](const Scored& a, const Scored& b) { return a.score.score < b.score.score; });
+  others.insert(others.begin(), *best);
+  for (Scored& o : others) {
+    o.request.loose = false;
+    choice.ranked.push_back(o.request);
+    choice.scores.push_back(o.score.score);
+    choice.bounds.push_back(o.score.bound);
   }
-  choice.request = best->request;
-  choice.request.loose = false;
+  choice.request = choice.ranked[0];
 
   if (judge_bow && !folds.empty()) {
     CalibrateOptions bowed = best->request;
@@ -186,7 +284,21 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     }
   }
   rec.board_warp_estimated = choice.request.board_warp;
+  name_choice(choice);
   return choice;
+}
+
+bool fall_back(ModelChoice& choice, const std::string& reason) {
+  if (choice.ranked.size() < 2) return false;
+  choice.record.skipped.push_back(name_of(choice.ranked[0]) + ": " + reason);
+  const bool bow = choice.request.board_warp;
+  choice.ranked.erase(choice.ranked.begin());
+  choice.scores.erase(choice.scores.begin());
+  choice.bounds.erase(choice.bounds.begin());
+  choice.request = choice.ranked[0];
+  choice.request.board_warp = bow;
+  name_choice(choice);
+  return true;
 }
 
 }  // namespace decal

@@ -3,11 +3,11 @@
 //
 // Score of a request (method, model, bow): K-fold cross-validation over views. Each fold is
 // solved on its training views and judged on its test views, each test pose by PnP with the
-// intrinsics fixed (test_reprojection_rms); score = sqrt(sum of the folds' test SSE / test
+// intrinsics fixed (PnP on the corners' rays, then LM on the pixels); score = sqrt(sum of the folds' test SSE / test
 // corners), px. Folds: two (even / odd views) from 8 views on, one per view (leave one out)
 // for 4 to 7 views; below 4 views nothing can be held out and the first candidate that
 // solves is taken. At most kMaxScreenedViews views, evenly spaced, are screened (the final
-// fit uses them all).
+// fit uses them all), views of more than kThinAbove corners by half of them.
 // Cheap: the folds are solved loosely (no outlier rounds, LM stopped early), and a request
 // whose test SSE after some folds already loses to the best complete one stops there (its
 // score then a lower bound). Ties go to the earlier candidate: a later one wins only with a
@@ -28,6 +28,7 @@
 namespace decal {
 
 inline constexpr int kMaxScreenedViews = 40;
+inline constexpr int kThinAbove = 60;       // corners per view beyond which the screening thins them
 inline constexpr double kWinMargin = 0.01;  // relative, on the score
 
 // One solve of one request (options.method / model / board_warp / loose set), no outlier rounds.
@@ -36,7 +37,16 @@ using RequestSolve = std::function<Calibration(const Observations&, const Calibr
 struct ModelChoice {
   CalibrateOptions request;                 // the chosen method, model and bow (loose off)
   Calibration::ModelSelection record;       // for the YAML and the report
+  // The candidates that scored, best first (request = ranked[0]), with their scores.
+  std::vector<CalibrateOptions> ranked;
+  std::vector<double> scores;
+  std::vector<bool> bounds;
 };
+
+// When the chosen request fails on all the views (its final solve or checks): the next one
+// of `ranked` becomes the choice (the bow as decided), the failed one goes to record.skipped with
+// `reason`. False when none is left.
+bool fall_back(ModelChoice& choice, const std::string& reason);
 
 // Held-out score of `request` (header comment), or nullopt with `failure` set (the failing
 // fold's error). Stops early, returning a lower bound with *bound = true, once the SSE passes
