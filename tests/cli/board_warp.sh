@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # --board-warp end to end: decal simulate bows the board (truth.yaml says by how much),
 # decal calibrate --board-warp recovers it into the YAML (loadable by cv::FileStorage) and
-# the report; it refuses --no-refine with one line and exit 2; without the flag there is
-# no board_warp key.
+# the report; it refuses --no-refine with one line and exit 2; --method decoupled without the
+# flag writes no board_warp key (the default's own choice of the bow: model_auto.sh).
 set -euo pipefail
 DECAL=$1
 T=$(mktemp -d)
@@ -26,8 +26,8 @@ r = json.load(open(t + '/w.json'))
 assert abs(r['board_warp'][0] - w[0]) < 1e-12 and abs(r['board_warp'][1] - w[1]) < 1e-12
 print('board bow recovered: %.4f %.4f mm (truth 0.3 -0.5)' % (w[0], w[1]))
 PYEOF
-"$DECAL" calibrate --quiet --corners "$T/sim/corners.vnl" "${B[@]}" -o "$T/flat.yaml"
-! grep -q "^board_warp" "$T/flat.yaml" || fail "board_warp written without --board-warp"
+"$DECAL" calibrate --quiet --corners "$T/sim/corners.vnl" "${B[@]}" --method decoupled -o "$T/flat.yaml"
+! grep -q "^board_warp" "$T/flat.yaml" || fail "board_warp written by --method decoupled without --board-warp"
 set +e
 "$DECAL" calibrate --quiet --corners "$T/sim/corners.vnl" "${B[@]}" --board-warp --no-refine -o "$T/x.yaml" 2> "$T/err.txt"
 rc=$?

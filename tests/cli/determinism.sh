@@ -13,9 +13,11 @@ SIZE=(--image-size 800x600)
 "$DECAL" simulate --lens equidistant --fx 450 "${SIZE[@]}" "${BOARD[@]}" --images 8 --test-images 0 \
   --noise 0.3 --outliers 0.02 --seed 5 --out "$T/cam"
 strip() { grep -v '^calibration_time:' "$1"; }
-for method in decoupled zhang; do
+for method in decoupled zhang auto; do
+  how=(--method "$method")
+  [ "$method" = auto ] && how=()  # the default: --model auto
   for run in 1 2; do
-    "$DECAL" calibrate --quiet --method "$method" --corners "$T/cam/corners.vnl" "${BOARD[@]}" "${SIZE[@]}" \
+    "$DECAL" calibrate --quiet "${how[@]}" --corners "$T/cam/corners.vnl" "${BOARD[@]}" "${SIZE[@]}" \
       -o "$T/$method-$run.yaml"
   done
   grep -q '^calibration_time:' "$T/$method-1.yaml" || fail "$method: no calibration_time key"

@@ -52,8 +52,10 @@ C=(--quiet --corners "$T/bow/corners.vnl" "${B[@]}")
 /usr/bin/python3 - "$T" <<'PY' || fail "bow keys"
 import sys, cv2
 t = sys.argv[1]
+files = {}
 def node(f, k):
-    return cv2.FileStorage(t + '/' + f, cv2.FILE_STORAGE_READ).getNode(k)
+    if f not in files: files[f] = cv2.FileStorage(t + '/' + f, cv2.FILE_STORAGE_READ)
+    return files[f].getNode(k)
 w = node('bow.yaml', 'board_warp').mat().ravel()
 assert abs(w[0] - 0.3) < 0.05 and abs(w[1] + 0.5) < 0.05, w
 m = node('bow.yaml', 'model_selection')
