@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -243,7 +241,6 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     } else {
       s = score_on(board, folds, r, solve, best ? winning_sse(best->score) : never, &failure);
     }
-    if (getenv("DBG_SEL")) fprintf(stderr, "%s: %s\n", name_of(r).c_str(), s ? std::to_string(s->score).c_str() : reason_of(failure).c_str());
     if (!s) {
       rec.skipped.push_back(name_of(r) + ": " + reason_of(failure));
       if (!first_failure) first_failure = failure;
