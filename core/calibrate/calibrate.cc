@@ -1,5 +1,6 @@
-// calibrate(): method dispatch, outlier rejection around either method, and the fields of
-// Calibration every method shares (timing, OpenCV fit). Zhang's method is here; the
+// calibrate(): method dispatch (--model auto: core/calibrate/model_select.h chooses the
+// request), outlier rejection around either method, and the fields of Calibration every
+// method shares (timing, OpenCV fit). Zhang's method is here; the
 // decoupled method is core/calibrate/decoupled.cc.
 #include "core/calibrate/calibrate.h"
 

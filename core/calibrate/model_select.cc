@@ -21,9 +21,9 @@ struct Fold {
   long test_corners = 0;
 };
 
-// The views `views` of obs; a view of more than kThinAbove corners keeps the (row + column)
-// even ones, a checkerboard that still spans the board (the screening's cost is ~linear in
-// corners, its choices hardly depend on their density).
+// The views `views` of obs; a view of more than kThinAbove corners keeps those of even row and
+// column, a quarter that still spans the board (the screening's cost is ~linear in corners,
+// its choices hardly depend on their density).
 Observations subset(const Observations& obs, const std::vector<int>& views) {
   Observations o;
   o.width = obs.width;
@@ -32,7 +32,7 @@ Observations subset(const Observations& obs, const std::vector<int>& views) {
     View view = obs.views[v];
     if (view.count_present() > kThinAbove)
       for (int i = 0; i < static_cast<int>(view.weights.size()); ++i)
-        if ((i / obs.width + i % obs.width) % 2) view.weights[i] = 0.0;
+        if ((i / obs.width) % 2 || (i % obs.width) % 2) view.weights[i] = 0.0;
     o.views.push_back(std::move(view));
   }
   return o;

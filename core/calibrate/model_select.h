@@ -7,7 +7,8 @@
 // corners), px. Folds: two (even / odd views) from 8 views on, one per view (leave one out)
 // for 4 to 7 views; below 4 views nothing can be held out and the first candidate that
 // solves is taken. At most kMaxScreenedViews views, evenly spaced, are screened (the final
-// fit uses them all), views of more than kThinAbove corners by half of them.
+// fit uses them all), views of more than kThinAbove corners
+// thinned to a quarter (even rows and columns).
 // Cheap: the folds are solved loosely (no outlier rounds, LM stopped early), and a request
 // whose test SSE after some folds already loses to the best complete one stops there (its
 // score then a lower bound). Ties go to the earlier candidate: a later one wins only with a
