@@ -4,7 +4,7 @@
 // both frame-count keys nr_of_frames and nframes), then decal's own keys. Scalars that are
 // lengths or errors are written as double (%.16e, exact round trip); counts as int.
 // Keys written only when they apply: distortion_params/_center/_domain (a model is set;
-// _center when the model has one), test_reprojection_error, board_warp (--board-warp),
+// _center when the model has one), test_reprojection_error, board_warp (when estimated),
 // projection_uncertainty_px, imager_coverage, incidence_range_deg (when computed),
 // per_view_outliers (non-empty), fisheye_camera_matrix / fisheye_distortion_coefficients (model
 // kannala-brandt: cv::fisheye K and D, exactly),
