@@ -16,6 +16,15 @@ namespace decal {
 
 namespace {
 
+// A request's held-out SSE over `corners` test corners and its score (px); `bound`: its scoring
+// stopped once it had lost, the score a lower bound.
+struct HeldOutScore {
+  double score = 0;
+  double sse = 0;
+  long corners = 0;
+  bool bound = false;
+};
+
 struct Fold {
   Observations train, test;
   long test_corners = 0;
@@ -143,7 +152,8 @@ double held_out_sse(const Calibration& cal, const Board& board, const Observatio
   return sse;
 }
 
-// Score a request on the given folds (see held_out_score).
+// The held-out score of a request on the folds; nullopt with *failure set when a fold fails.
+// Stops once the SSE passes give_up_sse (infinity: never).
 std::optional<HeldOutScore> score_on(const Board& board, const std::vector<Fold>& folds, const CalibrateOptions& request,
                                      const RequestSolve& solve, double give_up_sse, std::exception_ptr* failure) {
   HeldOutScore s;
@@ -189,13 +199,6 @@ void name_choice(ModelChoice& choice) {
 }
 
 }  // namespace
-
-std::optional<HeldOutScore> held_out_score(const Board& board, const Observations& obs, const CalibrateOptions& request,
-                                           const RequestSolve& solve, double give_up_sse, std::exception_ptr* failure) {
-  const std::vector<Fold> folds = make_folds(obs);
-  if (folds.empty()) throw InputError("held-out scoring needs at least 4 views");
-  return score_on(board, folds, request, solve, give_up_sse, failure);
-}
 
 ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
                          const RequestSolve& solve) {

@@ -49,18 +49,6 @@ struct ModelChoice {
 // `reason`. False when none is left.
 bool fall_back(ModelChoice& choice, const std::string& reason);
 
-// Held-out score of `request` (header comment), or nullopt with `failure` set (the failing
-// fold's error). Stops early, returning a lower bound with *bound = true, once the SSE passes
-// `give_up_sse` (infinity: never).
-struct HeldOutScore {
-  double score = 0;   // px
-  double sse = 0;     // px^2 over `corners` test corners
-  long corners = 0;
-  bool bound = false;
-};
-std::optional<HeldOutScore> held_out_score(const Board& board, const Observations& obs, const CalibrateOptions& request,
-                                           const RequestSolve& solve, double give_up_sse, std::exception_ptr* failure);
-
 // Chooses among auto_candidates() (options.model == "auto"; the other fields as given) and
 // decides the bow (options.select_board_warp; else options.board_warp as given).
 ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
