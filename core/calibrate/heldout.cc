@@ -23,8 +23,33 @@ cv::Matx33d turn_onto_axis(const cv::Vec3d& m) {
   return R;
 }
 
-// Start pose of one view (board -> camera) from its corners' rays; the view's weights say
-// which corners count.
+// Every view's pose with the intrinsics and the bow fixed; per-view stats and used weights filled.
+Calibration fit_poses(const Calibration& cal, const Board& board, const Observations& obs) {
+  Calibration out = cal;
+  out.poses.clear();
+  for (const View& view : obs.views) {
+    std::vector<Pose> pose{pnp_on_rays(cal, board, view)};
+    Observations one;
+    one.width = obs.width;
+    one.height = obs.height;
+    one.views = {view};
+    cv::Matx33d K = cal.K;
+    std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
+    LmOptions o;
+    o.fix_intrinsics = true;
+    BoardWarp warp = cal.board_warp;  // the same board
+    o.board_warp = &warp;
+    refine_lm(board, one, K, model.get(), pose, o);
+    out.poses.push_back(pose[0]);
+  }
+  out.image_names.clear();
+  for (const View& view : obs.views) out.image_names.push_back(view.name);
+  fill_reprojection_stats(out, board, obs);
+  return out;
+}
+
+}  // namespace
+
 Pose pnp_on_rays(const Calibration& cal, const Board& board, const View& view) {
   std::vector<cv::Vec3d> rays;
   std::vector<cv::Point3d> P;
@@ -63,33 +88,6 @@ Pose pnp_on_rays(const Calibration& cal, const Board& board, const View& view) {
   pose.tvec = Rc.t() * tvec;
   return pose;
 }
-
-// Every view's pose with the intrinsics and the bow fixed; per-view stats and used weights filled.
-Calibration fit_poses(const Calibration& cal, const Board& board, const Observations& obs) {
-  Calibration out = cal;
-  out.poses.clear();
-  for (const View& view : obs.views) {
-    std::vector<Pose> pose{pnp_on_rays(cal, board, view)};
-    Observations one;
-    one.width = obs.width;
-    one.height = obs.height;
-    one.views = {view};
-    cv::Matx33d K = cal.K;
-    std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
-    LmOptions o;
-    o.fix_intrinsics = true;
-    BoardWarp warp = cal.board_warp;  // the same board
-    o.board_warp = &warp;
-    refine_lm(board, one, K, model.get(), pose, o);
-    out.poses.push_back(pose[0]);
-  }
-  out.image_names.clear();
-  for (const View& view : obs.views) out.image_names.push_back(view.name);
-  fill_reprojection_stats(out, board, obs);
-  return out;
-}
-
-}  // namespace
 
 HeldOut heldout_reprojection(const Calibration& cal, const Board& board, const Observations& test) {
   int present = 0;

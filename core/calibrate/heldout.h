@@ -37,4 +37,10 @@ struct HeldOut {
 // corners unproject, PnP fails, a corner does not project), InputError without test corners.
 HeldOut heldout_reprojection(const Calibration& cal, const Board& board, const Observations& test);
 
+// The start pose of one view (board -> camera) from its present corners' rays, the model
+// fixed: the rays turned so that their mean is the optical axis, those within
+// kPnpMaxAngleDeg of it to cv::solvePnP (IPPE, else iterative), and back. Rays at and past
+// 90 degrees off the camera's axis count. NumericalError when fewer than 4 corners serve.
+Pose pnp_on_rays(const Calibration& cal, const Board& board, const View& view);
+
 }  // namespace decal

@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/calibrate/calibrate.h"
+#include "core/calibrate/heldout.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/refine_lm.h"
@@ -87,47 +88,11 @@ std::string reason_of(const std::exception_ptr& e) {
 }
 
 // Squared reprojection errors of the test views with the calibration's intrinsics fixed, each
-// pose by PnP on the corners' rays turned so that their mean is the optical axis (a view whose
-// rays pass 90 degrees has few corners in front of the image plane), then LM on the pixels.
+// pose by PnP on the corners' rays (core/calibrate/heldout.h), then a loose LM on the pixels.
 double held_out_sse(const Calibration& cal, const Board& board, const Observations& test) {
   double sse = 0;
   for (const auto& view : test.views) {
-    std::vector<cv::Point3d> P;
-    std::vector<cv::Vec3d> rays;
-    cv::Vec3d mean(0, 0, 0);
-    for (int j = 0; j < board.size(); ++j) {
-      if (!view.present(j)) continue;
-      const auto r = cal.unproject_ray(view.points[j]);
-      if (!r) continue;
-      P.push_back(board.points[j]);
-      rays.push_back(*r);
-      mean += *r;
-    }
-    if (P.size() < 4 || cv::norm(mean) == 0)
-      throw NumericalError("test view " + view.name + ": fewer than 4 corners can be unprojected");
-    mean /= cv::norm(mean);
-    const cv::Vec3d axis = mean.cross(cv::Vec3d(0, 0, 1));
-    const double angle = std::atan2(cv::norm(axis), mean[2]);
-    cv::Matx33d R0 = cv::Matx33d::eye();
-    if (cv::norm(axis) > 0) cv::Rodrigues(axis * (angle / cv::norm(axis)), R0);
-    std::vector<cv::Point3d> P_front;
-    std::vector<cv::Point2d> x;
-    for (size_t k = 0; k < rays.size(); ++k) {
-      const cv::Vec3d r = R0 * rays[k];
-      if (!(r[2] > 1e-6)) continue;
-      P_front.push_back(P[k]);
-      x.push_back({r[0] / r[2], r[1] / r[2]});
-    }
-    cv::Vec3d rvec, tvec;
-    if (P_front.size() < 4 ||
-        (!cv::solvePnP(P_front, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE) &&
-         !cv::solvePnP(P_front, x, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_ITERATIVE)))
-      throw NumericalError("test view " + view.name + ": PnP failed");
-    cv::Matx33d R;
-    cv::Rodrigues(rvec, R);
-    cv::Vec3d rvec_cam;
-    cv::Rodrigues(R0.t() * R, rvec_cam);
-    std::vector<Pose> pose{Pose{rvec_cam, R0.t() * tvec}};
+    std::vector<Pose> pose{pnp_on_rays(cal, board, view)};
     Observations one;
     one.width = test.width;
     one.height = test.height;

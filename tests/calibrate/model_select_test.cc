@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/calibrate/calibrate.h"
+#include "core/calibrate/heldout.h"
 #include "core/calibrate/model_select.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
@@ -25,7 +26,7 @@ CalibrateOptions auto_options(bool select_bow = true) {
   return o;
 }
 
-// The test views without noise: the RMS of test_reprojection_rms on them is the calibration's
+// The test views without noise: the held-out RMS on them is the calibration's
 // projection error to the true lens (poses by PnP, intrinsics fixed).
 Observations noise_free(const std::vector<SimulatedView>& views, const Board& board) {
   Observations o = observations_of(views, board);
@@ -84,7 +85,7 @@ TEST_CASE("model auto: a fisheye with corners past 90 degrees chooses kannala-br
   CHECK(cal.method == "zhang");
   CHECK(cal.model_selection->chosen_score < 0.3);  // held-out, sigma 0.2 px
   CHECK(cal.model_selection->board_warp_rule == "held-out error");
-  CHECK(test_reprojection_rms(cal, board, noise_free(sim.test, board)) < 0.1);
+  CHECK(heldout_reprojection(cal, board, noise_free(sim.test, board)).rms_all_px < 0.1);
 }
 
 TEST_CASE("model auto: a narrow lens is calibrated no worse than by decoupled/division", "[model_select]") {
@@ -95,8 +96,8 @@ TEST_CASE("model auto: a narrow lens is calibrated no worse than by decoupled/di
     const Calibration chosen = calibrate(board, obs, {640, 480}, auto_options());
     const Calibration division = calibrate(board, obs, {640, 480}, CalibrateOptions{});
     REQUIRE(chosen.model_selection);
-    const double e_auto = test_reprojection_rms(chosen, board, truth);
-    const double e_default = test_reprojection_rms(division, board, truth);
+    const double e_auto = heldout_reprojection(chosen, board, truth).rms_all_px;
+    const double e_default = heldout_reprojection(division, board, truth).rms_all_px;
     INFO("seed " << seed << ": chosen " << chosen.model_selection->chosen << " " << e_auto << " px, division "
                  << e_default << " px, runner-up " << chosen.model_selection->runner_up);
     CHECK(e_auto <= 1.1 * e_default + 0.002);
