@@ -154,13 +154,25 @@ double fit_equidistant_law(DistortionModel& model, double theta_top) {
   return scale;
 }
 
-}  // namespace
 
-ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Size image_size, DistortionModel& model) {
-  cv::Point2d c((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+// Every k-th view, at most kSearchViews of them: f and the principal point are searched on
+// these (each score is a PnP per view), the poses of every view come from the final score.
+constexpr size_t kSearchViews = 8;
+Observations search_views(const Observations& obs) {
+  if (obs.views.size() <= kSearchViews) return obs;
+  Observations sub = obs;
+  sub.views.clear();
+  const size_t k = (obs.views.size() + kSearchViews - 1) / kSearchViews;
+  for (size_t v = 0; v < obs.views.size(); v += k) sub.views.push_back(obs.views[v]);
+  return sub;
+}
+
+// f and the principal point (c in and out) of the equidistant law: the grid, then golden section
+// on log f, cx, cy in turn; scored on `obs`. The best candidate, cost infinite when none.
+Candidate search_focal(const Board& board, const Observations& obs, cv::Size image_size, cv::Point2d& c,
+                       double& log_f) {
   const double half_diagonal = 0.5 * std::hypot(image_size.width, image_size.height);
-  const int n_grid = 26;
-  double log_f = 0;
+  const int n_grid = 14;
   Candidate best;
   std::vector<double> grid(n_grid);
   for (int i = 0; i < n_grid; ++i) {
@@ -172,18 +184,35 @@ ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Siz
       log_f = grid[i];
     }
   }
-  if (!std::isfinite(best.cost))
-    throw NumericalError("equidistant start: no focal length gives every view a pose (too few corners within 85 "
-                         "degrees of the axis)");
+  if (!std::isfinite(best.cost)) return best;
   // then coordinate descent: log f between the grid neighbours, the principal point within 10 %
   // of the image of the centre (it aliases with the poses, so each coordinate alone)
   const double step = std::abs(grid[1] - grid[0]);
   const double span_x = 0.1 * image_size.width, span_y = 0.1 * image_size.height;
-  golden(log_f - step, log_f + step, 12, [&](double t) { return score(std::exp(t), c, board, obs); }, best, log_f);
-  golden(c.x - span_x, c.x + span_x, 12, [&](double t) { return score(std::exp(log_f), {t, c.y}, board, obs); },
+  golden(log_f - step, log_f + step, 9, [&](double t) { return score(std::exp(t), c, board, obs); }, best, log_f);
+  golden(c.x - span_x, c.x + span_x, 8, [&](double t) { return score(std::exp(log_f), {t, c.y}, board, obs); },
          best, c.x);
-  golden(c.y - span_y, c.y + span_y, 12, [&](double t) { return score(std::exp(log_f), {c.x, t}, board, obs); },
+  golden(c.y - span_y, c.y + span_y, 8, [&](double t) { return score(std::exp(log_f), {c.x, t}, board, obs); },
          best, c.y);
+  return best;
+}
+
+}  // namespace
+
+ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Size image_size, DistortionModel& model) {
+  const cv::Point2d centre((image_size.width - 1) / 2.0, (image_size.height - 1) / 2.0);
+  cv::Point2d c = centre;
+  double log_f = 0;
+  // on a subset of the views; their choice must give every view a pose, else the search again on all
+  Candidate best = search_focal(board, search_views(obs), image_size, c, log_f);
+  if (std::isfinite(best.cost) && obs.views.size() > kSearchViews) best = score(std::exp(log_f), c, board, obs);
+  if (!std::isfinite(best.cost) && obs.views.size() > kSearchViews) {
+    c = centre;
+    best = search_focal(board, obs, image_size, c, log_f);
+  }
+  if (!std::isfinite(best.cost))
+    throw NumericalError("equidistant start: no focal length gives every view a pose (too few corners within 85 "
+                         "degrees of the axis)");
   const double f = std::exp(log_f);
   ZhangInit init;
   init.K = cv::Matx33d(f, 0, c.x, 0, f, c.y, 0, 0, 1);

@@ -3,13 +3,14 @@
 // biased and, as the field widens, ends in the wrong basin or fails (mrcal seeds its fisheye
 // models from such a core, too).
 //
-// Principal point at the image centre, fx = fy = f. For each f on a grid that puts the image's
-// half-diagonal at 20 to 120 degrees off the axis, then by golden section on log f around the
+// Principal point at the image centre, fx = fy = f. For each f on a grid (14 values) that puts the image's
+// half-diagonal at 20 to 120 degrees off the axis, then by golden section (8-9 steps) on log f around the
 // best: the corners are unprojected through the equidistant law (theta = |q - c| / f, corners
 // past 85 degrees left out), each view's pose comes from PnP on those rays (IPPE, else OpenCV's
 // iterative PnP), and the score is the truncated (20 px) squared pixel error of every present
 // corner reprojected through the same law (the grid, then golden section on log f, cx, cy in
-// turn). Then the model's parameters are fitted so that its law approximates the equidistant one
+// turn; searched on at most 8 views spread over the set, whose choice then gives every view its
+// pose, or searched again on all views when it does not). Then the model's parameters are fitted so that its law approximates the equidistant one
 // over the angles the corners span (least squares on 32 angles up to the widest corner's, from
 // the model's default parameters; kannala-brandt stays at k = 0, its law exactly), and from there
 // `model` is refined loosely with K (skew fixed) and the poses on the corners the start puts within

@@ -444,8 +444,11 @@ cv::Vec4d intrinsic_sigmas(const LmResult& res) {
   cv::Vec4d s(NAN, NAN, NAN, NAN);
   for (size_t i = 0; i < res.free_intrinsics.size(); ++i) {
     const int idx = res.free_intrinsics[i];
-    if (idx < 4 && Eigen::Index(i) < res.intrinsics_covariance.rows())
-      s[idx] = std::sqrt(std::max(0.0, res.intrinsics_covariance(Eigen::Index(i), Eigen::Index(i))));
+    if (idx < 4 && Eigen::Index(i) < res.intrinsics_covariance.rows()) {
+      // a negative variance is a singular Schur complement's round-off: undetermined
+      const double v = res.intrinsics_covariance(Eigen::Index(i), Eigen::Index(i));
+      s[idx] = v < 0 ? std::numeric_limits<double>::infinity() : std::sqrt(v);
+    }
   }
   return s;
 }

@@ -100,7 +100,8 @@ std::optional<double> reprojection_cost(const Board& board, const Observations& 
 LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, DistortionModel* model,
                    std::vector<Pose>& poses, const LmOptions& options = {});
 
-// Standard deviations of fx, fy, cx, cy from res.intrinsics_covariance (NaN for a fixed one).
+// Standard deviations of fx, fy, cx, cy from res.intrinsics_covariance (NaN for a fixed one,
+// infinity where the covariance is not positive: undetermined).
 cv::Vec4d intrinsic_sigmas(const LmResult& res);
 
 }  // namespace decal
