@@ -8,7 +8,9 @@
 # best rotation (bench/fisheye_partial_eval.cc).
 # usage: bench/fisheye_partial.sh [BUILD_DIR] [SEED] [FX MAX_INCIDENCE_DEG]
 #   (needs the decal and fisheye_partial_eval targets). FX and MAX_INCIDENCE_DEG: the same law with
-#   that focal length (px) and a field stop, e.g. 380 100 for corners up to 100 degrees off the axis.
+#   that focal length (px) and a field stop, e.g. 380 100 for corners up to 100 degrees off the axis;
+#   then the law is KB (k1,k2,k3,k4; default: decal's kannala-brandt fit of the BoofCV >= 180 degree
+#   fisheye, which stays one-to-one past 100 degrees where the fisheye-jy fit folds near 92).
 #   Extra decal calibrate flags for every decal run: DECAL_FLAGS.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -23,7 +25,8 @@ lens=$("$build/fisheye_partial_eval" --fit-real "$src/samples/fisheye-jy/corners
        --spacing 0.0244 --image-size 1280x800)
 wide=()
 if [ -n "$fx" ]; then
-  lens=$(echo "$lens" | sed "s/--fx [^ ]*/--fx $fx/; s/--fy [^ ]*/--fy $fx/")
+  kb=${KB:--0.016881187787615867,0.018541858779441998,-0.0086581702514963652,0.00046160661009222629}
+  lens=$(echo "$lens" | sed "s/--fx [^ ]*/--fx $fx/; s/--fy [^ ]*/--fy $fx/; s/--kb [^ ]*/--kb $kb/")
   wide=(--max-incidence-deg "$max_inc")
 fi
 # shellcheck disable=SC2086

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end: a lens that sees past 90 degrees. A simulated Kannala-Brandt lens with f = 380 px on
+# End-to-end: a lens that sees past 90 degrees. A simulated Kannala-Brandt lens (the law of a real
+# >= 180 degree fisheye, samples of BoofCV: one-to-one past 100 degrees) with f = 380 px on
 # a 1280x800 imager and a field stop at 100 degrees (boards up to it, partly out of frame) is
 # calibrated by `--method zhang --model kannala-brandt` on rays: corners at and past 90 degrees
 # are used (incidence range beyond 90), and K comes back within a fraction of a pixel.
@@ -22,7 +23,7 @@ near() {  # NAME GOT WANT TOL
 }
 
 "$DECAL" simulate --lens kannala-brandt --fx 380 --fy 380 --principal-point 620.46,381.94 \
-  --kb -0.00146,-0.00330,0.00606,-0.00374 --max-incidence-deg 100 --image-size 1280x800 --board 10x7 \
+  --kb -0.016881,0.018542,-0.0086582,0.00046161 --max-incidence-deg 100 --image-size 1280x800 --board 10x7 \
   --spacing 30mm --images 20 --test-images 0 --partial 0.5 --noise 0.2 --seed 1 --out "$TMP/sim" ||
   fail "simulate exit $?"
 out="$TMP/kb.yaml"
