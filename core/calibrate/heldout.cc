@@ -28,19 +28,7 @@ Calibration fit_poses(const Calibration& cal, const Board& board, const Observat
   Calibration out = cal;
   out.poses.clear();
   for (const View& view : obs.views) {
-    std::vector<Pose> pose{pnp_on_rays(cal, board, view)};
-    Observations one;
-    one.width = obs.width;
-    one.height = obs.height;
-    one.views = {view};
-    cv::Matx33d K = cal.K;
-    std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
-    LmOptions o;
-    o.fix_intrinsics = true;
-    BoardWarp warp = cal.board_warp;  // the same board
-    o.board_warp = &warp;
-    refine_lm(board, one, K, model.get(), pose, o);
-    out.poses.push_back(pose[0]);
+    out.poses.push_back(fit_view_pose(cal, board, obs, view));
   }
   out.image_names.clear();
   for (const View& view : obs.views) out.image_names.push_back(view.name);
@@ -49,6 +37,24 @@ Calibration fit_poses(const Calibration& cal, const Board& board, const Observat
 }
 
 }  // namespace
+
+Pose fit_view_pose(const Calibration& cal, const Board& board, const Observations& obs, const View& view,
+                   const LmOptions& lm) {
+  std::vector<Pose> pose{pnp_on_rays(cal, board, view)};
+  Observations one;
+  one.width = obs.width;
+  one.height = obs.height;
+  one.views = {view};
+  cv::Matx33d K = cal.K;
+  std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
+  LmOptions o = lm;
+  o.fix_intrinsics = true;
+  BoardWarp warp = cal.board_warp;  // the same board
+  o.board_warp = &warp;
+  o.refine_board_warp = false;
+  refine_lm(board, one, K, model.get(), pose, o);
+  return pose[0];
+}
 
 Pose pnp_on_rays(const Calibration& cal, const Board& board, const View& view) {
   std::vector<cv::Vec3d> rays;

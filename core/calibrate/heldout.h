@@ -18,6 +18,7 @@
 
 #include "core/board.h"
 #include "core/camera/calibration.h"
+#include "core/solve/refine_lm.h"
 #include "core/observations.h"
 
 namespace decal {
@@ -42,5 +43,9 @@ HeldOut heldout_reprojection(const Calibration& cal, const Board& board, const O
 // kPnpMaxAngleDeg of it to cv::solvePnP (IPPE, else iterative), and back. Rays at and past
 // 90 degrees off the camera's axis count. NumericalError when fewer than 4 corners serve.
 Pose pnp_on_rays(const Calibration& cal, const Board& board, const View& view);
+// That pose refined on the view's corners with the intrinsics and the bow fixed (`lm`: the
+// iteration cap and tolerances; its other fields are set here).
+Pose fit_view_pose(const Calibration& cal, const Board& board, const Observations& obs, const View& view,
+                   const LmOptions& lm = {});
 
 }  // namespace decal

@@ -92,20 +92,10 @@ std::string reason_of(const std::exception_ptr& e) {
 double held_out_sse(const Calibration& cal, const Board& board, const Observations& test) {
   double sse = 0;
   for (const auto& view : test.views) {
-    std::vector<Pose> pose{pnp_on_rays(cal, board, view)};
-    Observations one;
-    one.width = test.width;
-    one.height = test.height;
-    one.views = {view};
-    cv::Matx33d K = cal.K;
-    std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
-    LmOptions o;
-    o.fix_intrinsics = true;
-    BoardWarp warp = cal.board_warp;
-    o.board_warp = &warp;
-    o.max_iterations = 30;
-    o.cost_tolerance = 1e-10;
-    refine_lm(board, one, K, model.get(), pose, o);
+    LmOptions loose;
+    loose.max_iterations = 30;
+    loose.cost_tolerance = 1e-10;
+    const std::vector<Pose> pose{fit_view_pose(cal, board, test, view, loose)};
     for (int j = 0; j < board.size(); ++j) {
       if (!view.present(j)) continue;
       const auto q = cal.project_board(pose[0], board.points[j]);

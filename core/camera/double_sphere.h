@@ -23,32 +23,22 @@
 // them), not the pin-hole: where fits start. Not xi = 0: there the model aliases to first
 // order (f, xi, alpha) ~ (f (1 + e), e, alpha + (2 alpha - 1) e), a saddle of most fits.
 #pragma once
-#include "core/camera/differentiable.h"
-#include "core/camera/model.h"
+#include "core/camera/ray_model.h"
 
 namespace decal {
 
-class DoubleSphereModel : public DistortionModel, public DifferentiableDistortion {
+class DoubleSphereModel : public RayModel {
  public:
   std::string name() const override { return "double-sphere"; }
   std::vector<std::string> param_names() const override { return {"xi", "alpha"}; }
   std::unique_ptr<DistortionModel> clone() const override { return std::make_unique<DoubleSphereModel>(*this); }
   std::vector<double> params() const override { return {xi_, alpha_}; }
   void set_params(const std::vector<double>& p) override;  // any finite values (see the domain above)
-  bool has_centre() const override { return false; }
 
-  std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const override;
-  std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;
-  bool sees_past_90() const override { return true; }
-  std::optional<cv::Point2d> project_ray(const cv::Vec3d& X) const override;
   std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& m) const override;
   // d_out_d_params is 2x2 (xi, alpha).
   std::optional<cv::Point2d> project_ray_with_jacobians(const Eigen::Vector3d& X, Eigen::Matrix<double, 2, 3>* d_out_d_X,
                                                         Matrix2Xd* d_out_d_params) const override;
-  // d_out_d_centre is zero (no centre).
-  std::optional<cv::Point2d> distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
-                                                    Matrix2Xd* d_out_d_params,
-                                                    Eigen::Matrix2d* d_out_d_centre) const override;
 
   // The projection's bound: rays X with z > -w2 |X| (radians off the axis: acos(-w2)).
   double w2() const;

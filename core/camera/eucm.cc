@@ -18,10 +18,6 @@ bool EucmModel::params_in_range() const {
   return alpha_ >= 0 && alpha_ <= 1 && beta_ > 0 && domain() == Domain::Normalized;
 }
 
-std::optional<cv::Point2d> EucmModel::project_ray(const cv::Vec3d& X) const {
-  return project_ray_with_jacobians(Eigen::Vector3d(X[0], X[1], X[2]), nullptr, nullptr);
-}
-
 std::optional<cv::Point2d> EucmModel::project_ray_with_jacobians(const Eigen::Vector3d& X,
                                                                  Eigen::Matrix<double, 2, 3>* d_out_d_X,
                                                                  Matrix2Xd* d_out_d_params) const {
@@ -63,28 +59,6 @@ std::optional<cv::Vec3d> EucmModel::unproject_ray(const cv::Point2d& m) const {
   // the projection's own bound, so that every ray given back projects
   if (!(X[2] > -w() * std::sqrt(beta_ * r2 + mz * mz))) return std::nullopt;
   return X / n;
-}
-
-std::optional<cv::Point2d> EucmModel::distort(const cv::Point2d& ideal) const {
-  return project_ray_with_jacobians(Eigen::Vector3d(ideal.x, ideal.y, 1.0), nullptr, nullptr);
-}
-
-std::optional<cv::Point2d> EucmModel::distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
-                                                             Matrix2Xd* d_out_d_params,
-                                                             Eigen::Matrix2d* d_out_d_centre) const {
-  // X = (x, y, 1): dX/d(x, y) picks the first two columns
-  Eigen::Matrix<double, 2, 3> Jx;
-  const auto m = project_ray_with_jacobians(Eigen::Vector3d(in.x, in.y, 1.0), d_out_d_in ? &Jx : nullptr, d_out_d_params);
-  if (!m) return std::nullopt;
-  if (d_out_d_in) *d_out_d_in = Jx.leftCols<2>();
-  if (d_out_d_centre) d_out_d_centre->setZero();
-  return m;
-}
-
-std::optional<cv::Point2d> EucmModel::undistort(const cv::Point2d& distorted) const {
-  const auto X = unproject_ray(distorted);
-  if (!X || !((*X)[2] > 0)) return std::nullopt;
-  return cv::Point2d((*X)[0] / (*X)[2], (*X)[1] / (*X)[2]);
 }
 
 }  // namespace decal

@@ -17,32 +17,22 @@
 // Default parameters alpha = 0.5, beta = 1: 2 tan(theta / 2), a wide law that holds every ray but
 // the one straight behind (the start basalt uses too), not the pin-hole.
 #pragma once
-#include "core/camera/differentiable.h"
-#include "core/camera/model.h"
+#include "core/camera/ray_model.h"
 
 namespace decal {
 
-class EucmModel : public DistortionModel, public DifferentiableDistortion {
+class EucmModel : public RayModel {
  public:
   std::string name() const override { return "eucm"; }
   std::vector<std::string> param_names() const override { return {"alpha", "beta"}; }
   std::unique_ptr<DistortionModel> clone() const override { return std::make_unique<EucmModel>(*this); }
   std::vector<double> params() const override { return {alpha_, beta_}; }
   void set_params(const std::vector<double>& p) override;  // any finite values (see the domain above)
-  bool has_centre() const override { return false; }
 
-  std::optional<cv::Point2d> distort(const cv::Point2d& ideal) const override;
-  std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;
-  bool sees_past_90() const override { return true; }
-  std::optional<cv::Point2d> project_ray(const cv::Vec3d& X) const override;
   std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& m) const override;
   // d_out_d_params is 2x2 (alpha, beta).
   std::optional<cv::Point2d> project_ray_with_jacobians(const Eigen::Vector3d& X, Eigen::Matrix<double, 2, 3>* d_out_d_X,
                                                         Matrix2Xd* d_out_d_params) const override;
-  // d_out_d_centre is zero (no centre).
-  std::optional<cv::Point2d> distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
-                                                    Matrix2Xd* d_out_d_params,
-                                                    Eigen::Matrix2d* d_out_d_centre) const override;
 
   // The projection's bound: rays X with z > -w d.
   double w() const { return alpha_ <= 0.5 ? alpha_ / (1 - alpha_) : (1 - alpha_) / alpha_; }
