@@ -9,11 +9,20 @@ void refuse_misindented_yaml(const std::string& text, const std::string& path) {
   if (first == std::string::npos || text[first] == '<' || text[first] == '{') return;  // XML, JSON
   long base = -1;
   int line_no = 0;
+  bool ended = false;  // a document end marker "..." at column 0 was seen
   for (size_t pos = 0; pos < text.size();) {
     size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
     ++line_no;
     const size_t content = text.find_first_not_of(" \t\r", pos);
+    if (content < end && text[content] != '#') {
+      // nothing may follow the document's end: OpenCV 4.6 loops forever on "...-" or a "-" line after "..."
+      const bool end_marker = content == pos && text.compare(content, 3, "...") == 0;
+      const size_t rest = end_marker ? text.find_first_not_of(" \t\r", content + 3) : std::string::npos;
+      if (ended || (end_marker && rest < end && text[rest] != '#'))
+        throw InputError(path, line_no, "text after the document end '...': not a YAML file cv::FileStorage can read");
+      ended = ended || end_marker;
+    }
     if (content < end) {
       const char c = text[content];
       const bool marker = text.compare(content, 3, "---") == 0 || text.compare(content, 3, "...") == 0;

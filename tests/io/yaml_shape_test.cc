@@ -24,6 +24,23 @@ TEST_CASE("a YAML text indented left of its first key is refused before OpenCV p
   CHECK_THROWS_AS(refuse_misindented_yaml("  a: 1\nb: 2\n", "y"), InputError);
 }
 
+TEST_CASE("text after a YAML document end is refused before OpenCV parses it", "[yaml]") {
+  // OpenCV 4.6's parser loops forever on these (found by fuzzing)
+  for (const std::string loops : {"%YAML:1.\n n:\"\"\n...-\n", "%YAML:1.0\nn: 1\n...\n-\n"}) {
+    INFO(loops);
+    try {
+      parse_calibration_yaml(loops, "x.yaml");
+      FAIL("not refused");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find("x.yaml:") != std::string::npos);
+      CHECK(std::string(e.what()).find("text after the document end") != std::string::npos);
+    }
+  }
+  // an end marker with only blanks or comments after it, and "..." inside a line, pass
+  CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\na: 1\n...\n# done\n\n", "y"));
+  CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\na: \"...-\"\nb: 2\n", "y"));
+}
+
 TEST_CASE("texts that YAML reads as structure are written quoted and read back", "[yaml]") {
   Calibration c;
   c.image_width = 640;
