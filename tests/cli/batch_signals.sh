@@ -60,11 +60,14 @@ grep -q '^c?m,ok,0,0\.[0-9]*,' "$T/o?t/summary.csv" || fail "'c?m' has no number
 
 # --- --timeout: the hung camera is stopped, the other calibrated
 start=$(date +%s.%N)
-"$DECAL" batch --jobs 2 --timeout 1 --out-dir "$T/t" "${BOARD[@]}" "$T/sets/cam1" "$T/sets/hung1" > "$T/out.txt" 2> "$T/err.txt"
+# (--method decoupled: one solve, well inside the timeout under the sanitizers too; the default
+# screens several models first)
+"$DECAL" batch --jobs 2 --timeout 4 --method decoupled --out-dir "$T/t" "${BOARD[@]}" "$T/sets/cam1" "$T/sets/hung1" \
+  > "$T/out.txt" 2> "$T/err.txt"
 rc=$?
 took=$(echo "$(date +%s.%N) - $start" | bc)
 [ $rc -eq 1 ] || fail "timeout: exit $rc"
-[ "$(echo "$took < 5" | bc)" -eq 1 ] || fail "timeout: took $took s"
+[ "$(echo "$took < 8" | bc)" -eq 1 ] || fail "timeout: took $took s"
 [ "$(sed -n 2p "$T/t/summary.csv" | cut -d, -f1-3)" = "cam1,ok,0" ] || fail "timeout: $(cat "$T/t/summary.csv")"
 sed -n 3p "$T/t/summary.csv" | grep -q '^hung1,timeout,' || fail "timeout row: $(sed -n 3p "$T/t/summary.csv")"
 grep -q "hung1: timeout" "$T/err.txt" || fail "timeout not reported: $(cat "$T/err.txt")"
