@@ -9,7 +9,8 @@ void refuse_misindented_yaml(const std::string& text, const std::string& path) {
   if (first == std::string::npos || text[first] == '<' || text[first] == '{') return;  // XML, JSON
   long base = -1;
   int line_no = 0;
-  bool ended = false;  // a document end marker "..." at column 0 was seen
+  bool ended = false;
+  bool sequence = false;  // a document end marker "..." at column 0 was seen
   for (size_t pos = 0; pos < text.size();) {
     size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
@@ -28,8 +29,15 @@ void refuse_misindented_yaml(const std::string& text, const std::string& path) {
       const bool marker = text.compare(content, 3, "---") == 0 || text.compare(content, 3, "...") == 0;
       if (c != '#' && c != '%' && !marker) {
         const long indent = static_cast<long>(content - pos);
+        // a sequence entry at the column of the top mapping's keys: no YAML, and OpenCV 4.6 loops
+        // forever on some such texts (found by fuzzing)
+        const bool entry = c == '-' && (content + 1 >= end || text[content + 1] == ' ' || text[content + 1] == '\t' ||
+                                        text[content + 1] == '\r');
+        if (entry && indent == base && !sequence)
+          throw InputError(path, line_no, "a sequence entry '-' at the top level: not a YAML mapping cv::FileStorage can read");
         if (base < 0) {
           base = indent;
+          sequence = entry;  // a top-level list: read, then refused as no map of keys
         } else if (indent < base) {
           throw InputError(path, line_no,
                            "indented less than the first key (column " + std::to_string(base + 1) +

@@ -3,7 +3,8 @@
 // their first key (found by fuzzing, e.g. "%YAML:1.0\n n: 1\nm  -\n "). Such a text is not
 // valid YAML either (a line left of its mapping's indentation ends no open mapping), so it is
 // refused before the parser sees it. So is anything after a document end marker "..." (it loops
-// forever on "%YAML:1.0\nn: 1\n...-\n", and decal's files are one document).
+// forever on "%YAML:1.0\nn: 1\n...-\n", and decal's files are one document), and a sequence entry
+// "- " at the column of the top mapping's keys.
 #pragma once
 #include <string>
 

@@ -401,7 +401,7 @@ TEST_CASE("random mutations of a YAML file read or raise InputError naming the f
     } catch (const InputError& e) {
       ++rejected;
       INFO("text:\n" << t << "\nmessage: " << e.what());
-      CHECK(std::string(e.what()).rfind(path + ": ", 0) == 0);
+      CHECK(std::string(e.what()).rfind(path + ":", 0) == 0);  // "PATH: ..." or "PATH:LINE: ..." 
       CHECK(std::string(e.what()).find('\n') == std::string::npos);
     }
   }

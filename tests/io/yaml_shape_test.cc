@@ -36,6 +36,8 @@ TEST_CASE("text after a YAML document end is refused before OpenCV parses it", "
       CHECK(std::string(e.what()).find("text after the document end") != std::string::npos);
     }
   }
+  CHECK_THROWS_AS(refuse_misindented_yaml("%YAML:1.0\na: 1\n- \nb: 2\n", "y"), InputError);
+  CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\na:\n   - 1\n   - 2\nb: -1\n", "y"));
   // an end marker with only blanks or comments after it, and "..." inside a line, pass
   CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\na: 1\n...\n# done\n\n", "y"));
   CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\na: \"...-\"\nb: 2\n", "y"));
