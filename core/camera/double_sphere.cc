@@ -7,9 +7,7 @@
 namespace decal {
 
 void DoubleSphereModel::set_params(const std::vector<double>& p) {
-  if (p.size() != 2) throw InputError("double-sphere: expected 2 parameters, got " + std::to_string(p.size()));
-  for (double v : p)
-    if (!std::isfinite(v)) throw InputError("double-sphere: parameters must be finite");
+  require_finite_params(p, 2);
   xi_ = p[0];
   alpha_ = p[1];
 }

@@ -7,9 +7,7 @@
 namespace decal {
 
 void EucmModel::set_params(const std::vector<double>& p) {
-  if (p.size() != 2) throw InputError("eucm: expected 2 parameters, got " + std::to_string(p.size()));
-  for (double v : p)
-    if (!std::isfinite(v)) throw InputError("eucm: parameters must be finite");
+  require_finite_params(p, 2);
   alpha_ = p[0];
   beta_ = p[1];
 }

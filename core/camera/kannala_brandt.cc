@@ -22,9 +22,7 @@ double KannalaBrandtModel::d_theta_d(double t) const {
 }
 
 void KannalaBrandtModel::set_params(const std::vector<double>& p) {
-  if (p.size() != 4) throw InputError("kannala-brandt: expected 4 parameters, got " + std::to_string(p.size()));
-  for (double v : p)
-    if (!std::isfinite(v)) throw InputError("kannala-brandt: parameters must be finite");
+  require_finite_params(p, 4);
   k_ = p;
   // First zero of dtheta_d/dtheta in (0, pi): a scan fine enough for a degree-8 polynomial,
   // then bisection.

@@ -1,8 +1,17 @@
 #include "core/camera/model.h"
 
+#include <cmath>
+
 #include "core/error.h"
 
 namespace decal {
+
+void DistortionModel::require_finite_params(const std::vector<double>& p, size_t n) const {
+  if (p.size() != n)
+    throw InputError(name() + ": expected " + std::to_string(n) + " parameters, got " + std::to_string(p.size()));
+  for (double v : p)
+    if (!std::isfinite(v)) throw InputError(name() + ": parameters must be finite");
+}
 
 std::optional<cv::Point2d> DistortionModel::project_ray(const cv::Vec3d& X) const {
   if (!(X[2] > 0)) return std::nullopt;

@@ -71,6 +71,10 @@ class DistortionModel {
   virtual std::optional<std::vector<double>> fisheye_equivalent() const { return std::nullopt; }
 
  protected:
+  // For set_params: throws InputError "NAME: expected N parameters, got M" or "NAME: parameters
+  // must be finite".
+  void require_finite_params(const std::vector<double>& p, size_t n) const;
+
   cv::Point2d centre_{0.0, 0.0};
   Domain domain_ = Domain::Normalized;
 };
