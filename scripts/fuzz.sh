@@ -4,9 +4,12 @@
 # than InputError, a timeout) makes libFuzzer exit non-zero, and so this script.
 #   FUZZ_SECONDS   time per target (default 20)
 #   FUZZ_BUILD     build/work directory (default build-fuzz)
+#   FUZZ_SEED      libFuzzer's seed (default 1, so that a test run replays the inputs of the
+#                  last one; 0 draws a new seed, for fuzzing in search of new findings)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${FUZZ_SECONDS:-20}
+SEED=${FUZZ_SEED:-1}
 OUT=${FUZZ_BUILD:-build-fuzz}
 CXX=${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++)}
 mkdir -p "$OUT"
@@ -40,7 +43,7 @@ for target_src in fuzz/*_fuzz.cc; do
   echo "fuzz: $name for ${SECONDS_PER_TARGET} s" >&2
   # New inputs go to $work; the committed seeds in fuzz/corpus/$name are only read.
   if ! ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      "$bin" -max_total_time="$SECONDS_PER_TARGET" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
+      "$bin" -seed="$SEED" -max_total_time="$SECONDS_PER_TARGET" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$OUT/$name-" "$work" "fuzz/corpus/$name" \
       >"$OUT/$name.log" 2>&1; then
     echo "fuzz: $name FOUND A PROBLEM (log: $OUT/$name.log):" >&2

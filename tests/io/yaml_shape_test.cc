@@ -19,14 +19,21 @@ TEST_CASE("a YAML text indented left of its first key is refused before OpenCV p
   }
   // what cv::FileStorage writes, comments, directives and document markers pass
   CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\n---\n# c\na: 1\nb: !!opencv-matrix\n   rows: 1\n", "y"));
-  CHECK_NOTHROW(refuse_misindented_yaml("  a: 1\n  b: 2\n", "y"));
+  CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\n  a: 1\n  b: 2\n", "y"));
+  CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\n  ---\n  a: 1\n...\n", "y"));
+  CHECK_NOTHROW(refuse_misindented_yaml("\xEF\xBB\xBF%YAML:1.0\na: 1\nb:\n  - 1\n", "y"));
   CHECK_NOTHROW(refuse_misindented_yaml("<?xml version=\"1.0\"?>\n  <a>1</a>\n<b/>", "y"));
-  CHECK_THROWS_AS(refuse_misindented_yaml("  a: 1\nb: 2\n", "y"), InputError);
+  CHECK_THROWS_AS(refuse_misindented_yaml("%YAML:1.0\n  a: 1\nb: 2\n", "y"), InputError);
+  // the first key's column counts after a "---" on its line, as OpenCV counts it
+  CHECK_THROWS_AS(refuse_misindented_yaml("%YAML:1.0\n--- a: 1\nb: 2\n", "y"), InputError);
+  // JSON and texts OpenCV reads as no format are not its to judge
+  CHECK_NOTHROW(refuse_misindented_yaml("  a: 1\nb: 2\n", "y"));
+  CHECK_NOTHROW(refuse_misindented_yaml("{\n \"a\": 1\n}\n", "y"));
 }
 
 TEST_CASE("text after a YAML document end is refused before OpenCV parses it", "[yaml]") {
   // OpenCV 4.6's parser loops forever on these (found by fuzzing)
-  for (const std::string loops : {"%YAML:1.\n n:\"\"\n...-\n", "%YAML:1.0\nn: 1\n...\n-\n"}) {
+  for (const std::string loops : {"%YAML:1.\n n:\"\"\n...-\n", "%YAML:1.0\nn: 1\n...\n-\n", "%YAML:1.0\n  a: 1\n  ...\n- x\n"}) {
     INFO(loops);
     try {
       parse_calibration_yaml(loops, "x.yaml");
@@ -41,6 +48,21 @@ TEST_CASE("text after a YAML document end is refused before OpenCV parses it", "
   // an end marker with only blanks or comments after it, and "..." inside a line, pass
   CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\na: 1\n...\n# done\n\n", "y"));
   CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\na: \"...-\"\nb: 2\n", "y"));
+  // decal reads one document: a second one is refused
+  CHECK_THROWS_AS(refuse_misindented_yaml("%YAML:1.0\na: 1\n---\nb: 2\n", "y"), InputError);
+}
+
+TEST_CASE("texts OpenCV 4.6 loops forever on are refused with the line that ends the top mapping", "[yaml]") {
+  // found by fuzzing: "---" shifts the first key to column 4, the next line ends the top mapping
+  const std::string loops =
+      "%YAML:1.0\n---ibration_time: \"Wed Dec 15 22:45:18 2026\"\nnr_%ML::-idth142e\n-: \"0.1.0\"\n"
+      "method: zhang\n";
+  try {
+    parse_calibration_yaml(loops, "x.yaml");
+    FAIL("not refused");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("x.yaml:3: indented less than the first key (column 4)") != std::string::npos);
+  }
 }
 
 TEST_CASE("texts that YAML reads as structure are written quoted and read back", "[yaml]") {
