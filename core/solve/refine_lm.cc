@@ -33,6 +33,32 @@ const DifferentiableDistortion* differentiable(const DistortionModel* model) {
 int num_model_params(const DistortionModel* model) {
   return model ? static_cast<int>(model->params().size()) : 0;
 }
+
+// The inverse of a symmetric positive semi-definite S for a covariance, on S scaled to unit
+// diagonal (the intrinsics' scales differ by orders of magnitude: fx in px against rational
+// coefficients). Directions with an eigenvalue below 1e-6 of the largest are not determined by
+// the views (e.g. OpenCV's rational numerator and denominator trading off): a parameter with
+// more than 1 % of its weight in them gets an infinite variance; the others the pseudo-inverse's,
+// which is their spread with those directions held.
+Eigen::MatrixXd covariance_inverse(const Eigen::MatrixXd& S) {
+  const Eigen::Index m = S.rows();
+  Eigen::VectorXd d(m);
+  for (Eigen::Index i = 0; i < m; ++i) d[i] = S(i, i) > 0 ? 1.0 / std::sqrt(S(i, i)) : 0.0;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(d.asDiagonal() * S * d.asDiagonal());
+  const Eigen::VectorXd& lambda = es.eigenvalues();
+  const Eigen::MatrixXd& V = es.eigenvectors();
+  const double floor = 1e-6 * std::max(0.0, lambda.maxCoeff());
+  Eigen::VectorXd inv_lambda(m), null_weight = Eigen::VectorXd::Zero(m);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const bool null = !(lambda[k] > floor);
+    inv_lambda[k] = null ? 0.0 : 1.0 / lambda[k];
+    if (null) null_weight += V.col(k).cwiseAbs2();
+  }
+  Eigen::MatrixXd inv = d.asDiagonal() * V * inv_lambda.asDiagonal() * V.transpose() * d.asDiagonal();
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (d[i] == 0 || null_weight[i] > 1e-4) inv(i, i) = std::numeric_limits<double>::infinity();
+  return inv;
+}
 }  // namespace
 
 Pose apply_pose_update(const Pose& pose, const Vec6& delta) {
@@ -435,7 +461,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
     const Eigen::MatrixXd S = schur_complement(sys);
     const int dof = sys.residual_count - m - 6 * nv;
     const double sigma2 = dof > 0 ? res.final_cost / dof : 0.0;
-    res.intrinsics_covariance = sigma2 * S.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
+    res.intrinsics_covariance = sigma2 * covariance_inverse(S);
   }
   return res;
 }
@@ -445,9 +471,7 @@ cv::Vec4d intrinsic_sigmas(const LmResult& res) {
   for (size_t i = 0; i < res.free_intrinsics.size(); ++i) {
     const int idx = res.free_intrinsics[i];
     if (idx < 4 && Eigen::Index(i) < res.intrinsics_covariance.rows()) {
-      // a negative variance is a singular Schur complement's round-off: undetermined
-      const double v = res.intrinsics_covariance(Eigen::Index(i), Eigen::Index(i));
-      s[idx] = v < 0 ? std::numeric_limits<double>::infinity() : std::sqrt(v);
+      s[idx] = std::sqrt(res.intrinsics_covariance(Eigen::Index(i), Eigen::Index(i)));
     }
   }
   return s;

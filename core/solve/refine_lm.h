@@ -62,7 +62,8 @@ struct LmResult {
   double initial_cost = 0, final_cost = 0;  // J
   bool converged = false;                   // a tolerance was met (not the iteration cap)
   // Free entries of the intrinsic vector (fx fy cx cy skew k.. c..) and their covariance
-  // sigma^2 S^-1 at the solution (S the Schur complement of J^T J on the intrinsics,
+  // sigma^2 S^-1 at the solution (S the Schur complement of J^T J on the intrinsics; its
+  // pseudo-inverse, with infinite variances where S is singular: see refine_lm.cc;
   // sigma^2 = J / (residuals - parameters)): the poses' uncertainty is marginalised.
   std::vector<int> free_intrinsics;
   Eigen::MatrixXd intrinsics_covariance;
@@ -101,7 +102,7 @@ LmResult refine_lm(const Board& board, const Observations& obs, cv::Matx33d& K, 
                    std::vector<Pose>& poses, const LmOptions& options = {});
 
 // Standard deviations of fx, fy, cx, cy from res.intrinsics_covariance (NaN for a fixed one,
-// infinity where the covariance is not positive: undetermined).
+// infinity for one the views do not determine).
 cv::Vec4d intrinsic_sigmas(const LmResult& res);
 
 }  // namespace decal

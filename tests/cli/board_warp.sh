@@ -2,9 +2,13 @@
 # --board-warp end to end: decal simulate bows the board (truth.yaml says by how much),
 # decal calibrate --board-warp recovers it into the YAML (loadable by cv::FileStorage) and
 # the report; it refuses --no-refine with one line and exit 2; --method decoupled without the
-# flag writes no board_warp key (the default's own choice of the bow: model_auto.sh).
+# flag writes no board_warp key (the default's own choice of the bow: model_auto.sh). On real
+# data (samples/fisheye-jy's odd views) OpenCV's rational model with the bow calibrates: its
+# numerator and denominator trade off, a singular direction of the covariance that leaves fx, fy,
+# cx, cy determined (they once came out as undetermined, exit 3).
 set -euo pipefail
 DECAL=$1
+SRC=${2:?usage: board_warp.sh DECAL_BINARY SOURCE_DIR}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -35,4 +39,17 @@ set -e
 [ $rc -eq 2 ] || fail "--board-warp --no-refine: expected exit 2, got $rc"
 [ "$(wc -l < "$T/err.txt")" -eq 1 ] || fail "expected one stderr line: $(cat "$T/err.txt")"
 [ ! -e "$T/x.yaml" ] || fail "an output was written on bad input"
+awk '/^#/ {print; next} !($1 in view) {view[$1] = n++} view[$1] % 2 == 1' \
+  "$SRC/samples/fisheye-jy/corners.vnl" > "$T/jy-odd.vnl"
+"$DECAL" calibrate --quiet --corners "$T/jy-odd.vnl" --board 8x6 --spacing 24.4mm --image-size 1280x800 \
+  --method zhang --model opencv8 --board-warp -o "$T/jy.yaml" || fail "opencv8 with the bow on jy's odd views: exit $?"
+/usr/bin/python3 - "$T/jy.yaml" <<'PYEOF' || exit 1
+import sys, cv2
+fs = cv2.FileStorage(sys.argv[1], cv2.FILE_STORAGE_READ)
+K = fs.getNode('camera_matrix').mat()
+assert fs.getNode('nr_of_frames').real() == 17
+# the even views' own calibration (and the whole set's) agree within 2 px
+assert abs(K[0, 0] - 562.5) < 2 and abs(K[1, 1] - 564.5) < 2 and abs(K[0, 2] - 617.4) < 2, K
+assert fs.getNode('avg_reprojection_error').real() < 0.23
+PYEOF
 echo OK
