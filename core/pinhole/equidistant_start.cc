@@ -10,6 +10,7 @@
 #include "core/camera/differentiable.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
+#include "core/solve/block_arrow_lm.h"
 #include "core/solve/refine_lm.h"
 
 namespace decal {
@@ -73,17 +74,29 @@ Candidate score(double f, const cv::Point2d& c, const Board& board, const Observ
   return out;
 }
 
-// Golden section on t in [a, b] of cost(t); keeps the best candidate seen in `best` / `best_t`.
+// Golden section on t in [a, b] of cost(t), one evaluation per iteration after the first two (the
+// interior point kept is the next iteration's other one); keeps the best candidate seen in
+// `best` / `best_t`.
 template <class F>
 void golden(double a, double b, int iterations, F cost, Candidate& best, double& best_t) {
   const double g = (std::sqrt(5.0) - 1) / 2;
-  for (int it = 0; it < iterations; ++it) {
-    const double m1 = b - g * (b - a), m2 = a + g * (b - a);
-    Candidate c1 = cost(m1), c2 = cost(m2);
-    const bool left = c1.cost < c2.cost;
-    if (c1.cost < best.cost) best = c1, best_t = m1;
-    if (c2.cost < best.cost) best = c2, best_t = m2;
-    (left ? b : a) = left ? m2 : m1;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  Candidate c1 = cost(x1), c2 = cost(x2);
+  for (int it = 0;; ++it) {
+    if (c1.cost < best.cost) best = c1, best_t = x1;
+    if (c2.cost < best.cost) best = c2, best_t = x2;
+    if (it + 1 >= iterations) return;
+    if (c1.cost < c2.cost) {  // the minimum is in [a, x2]: x1 becomes its upper interior point
+      b = x2;
+      x2 = x1, c2 = std::move(c1);
+      x1 = b - g * (b - a);
+      c1 = cost(x1);
+    } else {
+      a = x1;
+      x1 = x2, c1 = std::move(c2);
+      x2 = a + g * (b - a);
+      c2 = cost(x2);
+    }
   }
 }
 
@@ -98,60 +111,48 @@ double fit_equidistant_law(DistortionModel& model, double theta_top) {
   if (!dynamic_cast<const DifferentiableDistortion*>(&model)) return 1.0;
   constexpr int kSamples = 32;
   const int np = static_cast<int>(model.params().size());
-  // residuals s |m|(theta_i) - theta_i (the ray in the x-z plane: m = (|m|, 0)) and their
-  // Jacobian w.r.t. (s, p)
-  auto residuals = [&](const DistortionModel& at, double scale, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
-    const auto* d = dynamic_cast<const DifferentiableDistortion*>(&at);
+  // x = (s, p); one block of residuals s |m|(theta_i) - theta_i (the ray in the x-z plane:
+  // m = (|m|, 0)) with their Jacobian w.r.t. x
+  const auto trial = model.clone();
+  const auto* d = dynamic_cast<const DifferentiableDistortion*>(trial.get());
+  BlockArrowProblem prob;
+  prob.n_shared = 1 + np;
+  prob.block_sizes = {0};
+  prob.admissible = [](const Eigen::VectorXd& x) { return x.allFinite() && x[0] > 0; };
+  prob.residuals = [&](int, const Eigen::VectorXd& x, const Eigen::VectorXd&, Eigen::VectorXd& r, Eigen::MatrixXd* J,
+                       Eigen::MatrixXd*) {
+    trial->set_params(std::vector<double>(x.data() + 1, x.data() + 1 + np));
     r.resize(kSamples);
     if (J) J->resize(kSamples, 1 + np);
     Matrix2Xd Jp;
     for (int i = 0; i < kSamples; ++i) {
       const double t = theta_top * (i + 1) / kSamples;
       const auto m = d->project_ray_with_jacobians({std::sin(t), 0, std::cos(t)}, nullptr, J ? &Jp : nullptr);
-      if (!m) return false;
-      r[i] = scale * m->x - t;
+      if (!m) return false;  // a law that leaves the model's domain at some angle is refused
+      r[i] = x[0] * m->x - t;
       if (J) {
         (*J)(i, 0) = m->x;
-        J->row(i).tail(np) = scale * Jp.row(0);
+        J->row(i).tail(np) = x[0] * Jp.row(0);
       }
     }
     return true;
   };
-  double scale = 1.0;
-  Eigen::VectorXd r;
-  Eigen::MatrixXd J;
-  if (!residuals(model, scale, r, &J)) return scale;  // the default law cannot hold the span: the rounds will do
-  double cost = r.squaredNorm(), lambda = 1e-3;
-  const auto trial = model.clone();
-  for (int it = 0; it < 100 && std::sqrt(cost / kSamples) > 1e-12; ++it) {
-    const Eigen::MatrixXd A = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
-    bool improved = false;
-    while (!improved && lambda < 1e12) {
-      Eigen::MatrixXd Ad = A;
-      Ad.diagonal() += lambda * A.diagonal().cwiseMax(1e-12);  // Marquardt's scaling
-      const Eigen::VectorXd step = Ad.ldlt().solve(-g);
-      std::vector<double> p = model.params();
-      for (int k = 0; k < np; ++k) p[k] += step[1 + k];
-      const double s2 = scale + step[0];
-      Eigen::VectorXd r2;
-      trial->set_params(p);
-      if (step.allFinite() && s2 > 0 && residuals(*trial, s2, r2, nullptr) && r2.squaredNorm() < cost) {
-        improved = true;
-        const bool converged = cost - r2.squaredNorm() <= 1e-14 * cost;
-        model.set_params(p);
-        scale = s2;
-        residuals(model, scale, r, &J);
-        cost = r.squaredNorm();
-        lambda = std::max(lambda / 10, 1e-9);
-        if (converged) break;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!improved) break;
-  }
-  return scale;
+  Eigen::VectorXd x(1 + np);
+  x[0] = 1.0;
+  for (int k = 0; k < np; ++k) x[1 + k] = model.params()[k];
+  std::vector<Eigen::VectorXd> none(1);
+  double cost = 0;
+  // the default law cannot hold the span: the rounds will do
+  if (!block_arrow_cost(prob, x, none, cost, nullptr, nullptr)) return 1.0;
+  LmSettings lm;
+  lm.relative_tolerance = 1e-14;
+  lm.damping = LmSettings::Damping::MarquardtFloor;
+  lm.damping_down = lm.damping_up = lm.damping_up_bad = 10;
+  lm.max_damping = 1e12;
+  lm.max_tries = 40;
+  if (cost > 0) solve_block_arrow(prob, x, none, lm, &cost);
+  model.set_params(std::vector<double>(x.data() + 1, x.data() + 1 + np));
+  return x[0];
 }
 
 
