@@ -12,21 +12,8 @@ set -u
 DECAL=${1:?usage: calibrate_fisheye_models.sh DECAL_BINARY SOURCE_DIR}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "${2:?usage: calibrate_fisheye_models.sh DECAL_BINARY SOURCE_DIR}/tests/support/cli_checks.sh"
 
-matrix() {  # KEY FILE -> the numbers of the matrix's data, one a line
-  awk -v key="$1:" '
-    $1 == key { inside = 1; next }
-    inside && /data:/ { sub(/.*\[/, ""); grab = 1 }
-    grab { line = $0; sub(/\].*/, "", line); gsub(/,/, " ", line); n = split(line, a, " ");
-           for (i = 1; i <= n; i++) print a[i]; if ($0 ~ /\]/) exit }' "$2"
-}
-scalar() { awk -v key="$1:" '$1 == key { print $2; exit }' "$2"; }
-near() {  # NAME GOT WANT TOL
-  awk -v g="$2" -v w="$3" -v t="$4" 'BEGIN { d = g - w; if (d < 0) d = -d; exit !(d <= t) }' ||
-    fail "$1 = $2, expected $3 +- $4"
-}
-below() { awk -v g="$2" -v t="$3" 'BEGIN { exit !(g < t) }' || fail "$1 = $2, expected below $3"; }
 
 # --- a double-sphere lens (near Usenko et al.'s fits) seen to ~117 degrees off the axis
 "$DECAL" simulate --lens double-sphere --fx 300 --fy 300.5 --principal-point 620.5,381.9 --ds -0.2,0.589 \

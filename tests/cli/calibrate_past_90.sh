@@ -9,18 +9,7 @@ set -u
 DECAL=${1:?usage: calibrate_past_90.sh DECAL_BINARY SOURCE_DIR}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-matrix() {  # KEY FILE -> the numbers of the matrix's data, one a line
-  awk -v key="$1:" '
-    $1 == key { inside = 1; next }
-    inside && /data:/ { sub(/.*\[/, ""); grab = 1 }
-    grab { line = $0; sub(/\].*/, "", line); gsub(/,/, " ", line); n = split(line, a, " ");
-           for (i = 1; i <= n; i++) print a[i]; if ($0 ~ /\]/) exit }' "$2"
-}
-near() {  # NAME GOT WANT TOL
-  awk -v g="$2" -v w="$3" -v t="$4" 'BEGIN { d = g - w; if (d < 0) d = -d; exit !(d <= t) }' ||
-    fail "$1 = $2, expected $3 +- $4"
-}
+. "${2:?usage: calibrate_past_90.sh DECAL_BINARY SOURCE_DIR}/tests/support/cli_checks.sh"
 
 "$DECAL" simulate --lens kannala-brandt --fx 380 --fy 380 --principal-point 620.46,381.94 \
   --kb -0.016881,0.018542,-0.0086582,0.00046161 --max-incidence-deg 100 --image-size 1280x800 --board 10x7 \

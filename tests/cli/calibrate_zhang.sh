@@ -10,24 +10,9 @@ SRC=${2:?usage: calibrate_zhang.sh DECAL_BINARY SOURCE_DIR}
 DATA="$SRC/samples/zhang"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$SRC/tests/support/cli_checks.sh"
 
 BOARD=(--board 16x16 --object-points "$DATA/object-points-16x16.txt" --units in --image-size 640x480)
-
-# value KEY FILE: the first number after "KEY:" (scalar) or the first entries of its data (matrix).
-matrix() {  # KEY FILE -> the numbers of the matrix's data, one a line
-  awk -v key="$1:" '
-    $1 == key { inside = 1; next }
-    inside && /data:/ { sub(/.*\[/, ""); grab = 1 }
-    grab { line = $0; sub(/\].*/, "", line); gsub(/,/, " ", line); n = split(line, a, " ");
-           for (i = 1; i <= n; i++) print a[i]; if ($0 ~ /\]/) exit }' "$2"
-}
-scalar() { awk -v key="$1:" '$1 == key { print $2; exit }' "$2"; }
-near() {  # NAME GOT WANT TOL [rel]
-  awk -v g="$2" -v w="$3" -v t="$4" -v rel="${5:-}" 'BEGIN {
-    d = g - w; if (d < 0) d = -d; lim = (rel == "rel") ? t * (w < 0 ? -w : w) : t; exit !(d <= lim) }' ||
-    fail "$1 = $2, expected $3 +- $4 ${5:-}"
-}
 
 # model J alpha gamma u0 beta v0 k1 k2  (paper 2, Table II)
 while read -r model J alpha gamma u0 beta v0 k1 k2; do
