@@ -28,6 +28,7 @@
 #include "core/io/read_file.h"
 #include "core/io/atomic_file.h"
 #include "core/io/nesting_depth.h"
+#include "core/io/xml_shape.h"
 #include "core/io/yaml_shape.h"
 #include "core/board.h"
 #include "core/camera/registry.h"
@@ -330,6 +331,7 @@ Calibration parse_calibration_yaml(const std::string& text, const std::string& p
   if (text.find('\0') != std::string::npos) throw InputError(path, 0, "contains a NUL byte: not a text file");
   refuse_deep_nesting(text, path);
   refuse_misindented_yaml(text, path);
+  refuse_truncated_xml(text, path);
   cv::FileStorage fs;
   try {
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))

@@ -1,5 +1,7 @@
 #include "core/io/yaml_shape.h"
 
+#include <algorithm>
+
 #include "core/error.h"
 
 namespace decal {
@@ -7,7 +9,7 @@ namespace decal {
 namespace {
 
 bool blank_or_comment(const std::string& text, size_t from, size_t end) {
-  const size_t c = text.find_first_not_of(" \t\r", from);
+  const size_t c = text.find_first_not_of(" \t", from);
   return c >= end || text[c] == '#';
 }
 
@@ -23,12 +25,15 @@ void refuse_misindented_yaml(const std::string& text, const std::string& path) {
   long first_key = -1;  // column of the top collection, as OpenCV counts it
   bool top_is_sequence = false, started = false, ended = false;
   int line_no = 0;
-  for (size_t pos = 0; pos < text.size();) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
+  for (size_t pos = start; pos < text.size();) {  // (the mark is no content of the first line)
+    const size_t newline = std::min(text.find('\n', pos), text.size());
+    const size_t next = newline + 1;
+    // OpenCV's parser takes a '\r' it meets for the end of the line: what follows is not read
+    const size_t end = static_cast<size_t>(
+        std::find(text.begin() + static_cast<long>(pos), text.begin() + static_cast<long>(newline), '\r') -
+        text.begin());
     ++line_no;
-    size_t content = text.find_first_not_of(" \t\r", pos);
-    const size_t next = end + 1;
+    size_t content = text.find_first_not_of(" \t", pos);
     if (content >= end || text[content] == '#') {
       pos = next;
       continue;
@@ -38,10 +43,11 @@ void refuse_misindented_yaml(const std::string& text, const std::string& path) {
       pos = next;
       continue;
     }
-    if (text.compare(content, 3, "---") == 0) {
+    const auto marker = [&](const char* m) { return content + 3 <= end && text.compare(content, 3, m) == 0; };
+    if (marker("---")) {
       if (first_key >= 0 || started) refuse(line_no, "a second document '---'");
       started = true;
-      content = text.find_first_not_of(" \t\r", content + 3);
+      content = text.find_first_not_of(" \t", content + 3);
       if (content >= end || text[content] == '#') {
         pos = next;
         continue;
@@ -49,14 +55,14 @@ void refuse_misindented_yaml(const std::string& text, const std::string& path) {
     }
     started = true;
     const long column = static_cast<long>(content - pos);
-    if (text.compare(content, 3, "...") == 0 && (first_key < 0 || column <= first_key)) {
+    if (marker("...") && (first_key < 0 || column <= first_key)) {
       if (!blank_or_comment(text, content + 3, end)) refuse(line_no, "text after the document end '...'");
       ended = true;
       pos = next;
       continue;
     }
     const char after = content + 1 < end ? text[content + 1] : ' ';
-    const bool entry = text[content] == '-' && (after == ' ' || after == '\t' || after == '\r');
+    const bool entry = text[content] == '-' && (after == ' ' || after == '\t');
     if (first_key < 0) {
       first_key = column;
       top_is_sequence = entry;  // a top-level list: read, then refused as no map of keys

@@ -5,7 +5,7 @@
 // that does not begin "---" (found by fuzzing, e.g. "%YAML:1.0\n n: 1\nm  -\n "). decal's files
 // are one document, so such texts are refused before the parser sees them: a line left of the
 // first key, a second "---", anything after a "..." end, and a sequence entry "- " at the column
-// of the top mapping's keys.
+// of the top mapping's keys. Lines end where OpenCV ends them: at a '\n' or at a '\r'.
 #pragma once
 #include <string>
 

@@ -10,12 +10,14 @@ using namespace decal;
 
 TEST_CASE("a YAML text indented left of its first key is refused before OpenCV parses it", "[yaml]") {
   // OpenCV 4.6's parser loops forever on this one (found by fuzzing)
-  const std::string loops = "%YAML:1.0\n n: 1\nm  -\n ";
-  try {
-    parse_calibration_yaml(loops, "x.yaml");
-    FAIL("not refused");
-  } catch (const InputError& e) {
-    CHECK(std::string(e.what()).find("x.yaml:3: indented less than the first key") != std::string::npos);
+  for (const std::string loops : {"%YAML:1.0\n n: 1\nm  -\n ", "\xEF\xBB\xBF%YAML:1.\n n:\"\"\nm  -\n "}) {
+    INFO(loops);  // the second after a UTF-8 byte order mark, which OpenCV skips
+    try {
+      parse_calibration_yaml(loops, "x.yaml");
+      FAIL("not refused");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find("x.yaml:3: indented less than the first key") != std::string::npos);
+    }
   }
   // what cv::FileStorage writes, comments, directives and document markers pass
   CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\n---\n# c\na: 1\nb: !!opencv-matrix\n   rows: 1\n", "y"));
@@ -63,6 +65,11 @@ TEST_CASE("texts OpenCV 4.6 loops forever on are refused with the line that ends
   } catch (const InputError& e) {
     CHECK(std::string(e.what()).find("x.yaml:3: indented less than the first key (column 4)") != std::string::npos);
   }
+  // OpenCV takes a '\r' for the end of its line: the first key is the one of line 3 (found by
+  // a differential test against OpenCV)
+  const std::string cr = "%YAML:1.0\n\ra: [1,#c\n   x..- :x\n }a:--\n   ...\r\n  \xEF\xBB\xBF[]\n";
+  CHECK_THROWS_WITH(refuse_misindented_yaml(cr, "x.yaml"), Catch::Contains("x.yaml:4: indented less than the first key (column 4)"));
+  CHECK_NOTHROW(refuse_misindented_yaml("%YAML:1.0\r\n---\r\na: 1\r\nb:\r\n   - 2\r\n", "y"));
 }
 
 TEST_CASE("texts that YAML reads as structure are written quoted and read back", "[yaml]") {
