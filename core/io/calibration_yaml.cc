@@ -101,6 +101,12 @@ class YamlReader {
     }
     if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt() || !n["dt"].isString() || n["data"].isNone())
       fail(key, "is not an !!opencv-matrix");
+    // before cv::read, which allocates rows x cols first: a size its data cannot fill is refused
+    const long long declared = static_cast<long long>(static_cast<int>(n["rows"])) * static_cast<int>(n["cols"]);
+    const long long numbers = n["data"].isSeq() ? static_cast<long long>(n["data"].size()) : 1;
+    if (static_cast<int>(n["rows"]) < 0 || static_cast<int>(n["cols"]) < 0 || declared > numbers)
+      fail(key, "declares " + std::to_string(static_cast<int>(n["rows"])) + "x" +
+                    std::to_string(static_cast<int>(n["cols"])) + " but holds " + std::to_string(numbers) + " numbers");
     cv::Mat m;
     try {
       n >> m;

@@ -302,6 +302,11 @@ TEST_CASE("malformed calibration files name the file and the key", "[yaml]") {
        "   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\ndistortion_coefficients: !!opencv-matrix\n"
        "   rows: 1\n   cols: 6\n   dt: d\n   data: [ 0., 0., 0., 0., 0., 0. ]\n",
        "key distortion_coefficients: has 6 elements"},
+      // cv::read would allocate 3 x 333333333 doubles (8 GB) before finding the data short (fuzzer)
+      {"camera_matrix larger than its data",
+       "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n"
+       "   cols: 333333333\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n",
+       "key camera_matrix: declares 3x333333333 but holds 9 numbers"},
   };
   for (const Case& c : cases) {
     INFO("case: " << c.what);
