@@ -95,10 +95,10 @@ double held_out_sse(const Calibration& cal, const Board& board, const Observatio
     LmOptions loose;
     loose.max_iterations = 30;
     loose.cost_tolerance = 1e-10;
-    const std::vector<Pose> pose{fit_view_pose(cal, board, test, view, loose)};
+    const Pose pose = fit_view_pose(cal, board, test, view, loose);
     for (int j = 0; j < board.size(); ++j) {
       if (!view.present(j)) continue;
-      const auto q = cal.project_board(pose[0], board.points[j]);
+      const auto q = cal.project_board(pose, board.points[j]);
       if (!q) throw NumericalError("test view " + view.name + ": a corner does not project");
       const cv::Point2d e = *q - view.points[j];
       sse += e.dot(e);

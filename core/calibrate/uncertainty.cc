@@ -14,6 +14,7 @@
 #include "core/calibrate/options.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
+#include "core/solve/scaled_inverse.h"
 
 namespace decal {
 
@@ -243,15 +244,9 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
     Mrr += Vi.topLeftCorner(3, 3) / (double(n_views) * n_views);
   }
   // Invert S with its diagonal scaled to 1 (the parameters' units differ by many decades).
-  const Eigen::VectorXd d = S.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd Sn = d.asDiagonal() * S * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Sn);
-  if (es.info() != Eigen::Success || !(es.eigenvalues().minCoeff() > 1e-12 * es.eigenvalues().maxCoeff()))
-    throw NumericalError("projection uncertainty: the normal equations are singular");
-  const Eigen::MatrixXd Sinv = d.asDiagonal() *
-                               (es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() *
-                                es.eigenvectors().transpose()) *
-                               d.asDiagonal();
+  const ScaledInverse si = scaled_pseudo_inverse(S, 1e-12);
+  if (si.dropped > 0) throw NumericalError("projection uncertainty: the normal equations are singular");
+  const Eigen::MatrixXd& Sinv = si.inverse;
   // Covariance of (a, bow, rho).
   Eigen::MatrixXd C(mw + 3, mw + 3);
   C.topLeftCorner(mw, mw) = Sinv;

@@ -102,11 +102,11 @@ class YamlReader {
     if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt() || !n["dt"].isString() || n["data"].isNone())
       fail(key, "is not an !!opencv-matrix");
     // before cv::read, which allocates rows x cols first: a size its data cannot fill is refused
-    const long long declared = static_cast<long long>(static_cast<int>(n["rows"])) * static_cast<int>(n["cols"]);
+    const int declared_rows = n["rows"], declared_cols = n["cols"];
     const long long numbers = n["data"].isSeq() ? static_cast<long long>(n["data"].size()) : 1;
-    if (static_cast<int>(n["rows"]) < 0 || static_cast<int>(n["cols"]) < 0 || declared > numbers)
-      fail(key, "declares " + std::to_string(static_cast<int>(n["rows"])) + "x" +
-                    std::to_string(static_cast<int>(n["cols"])) + " but holds " + std::to_string(numbers) + " numbers");
+    if (declared_rows < 0 || declared_cols < 0 || static_cast<long long>(declared_rows) * declared_cols > numbers)
+      fail(key, "declares " + std::to_string(declared_rows) + "x" + std::to_string(declared_cols) + " but holds " +
+                    std::to_string(numbers) + " numbers");
     cv::Mat m;
     try {
       n >> m;

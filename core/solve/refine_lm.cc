@@ -9,6 +9,7 @@
 #include "core/camera/differentiable.h"
 #include "core/error.h"
 #include "core/solve/block_arrow_lm.h"
+#include "core/solve/scaled_inverse.h"
 
 namespace decal {
 
@@ -34,30 +35,15 @@ int num_model_params(const DistortionModel* model) {
   return model ? static_cast<int>(model->params().size()) : 0;
 }
 
-// The inverse of a symmetric positive semi-definite S for a covariance, on S scaled to unit
-// diagonal (the intrinsics' scales differ by orders of magnitude: fx in px against rational
-// coefficients). Directions with an eigenvalue below 1e-6 of the largest are not determined by
-// the views (e.g. OpenCV's rational numerator and denominator trading off): a parameter with
-// more than 1 % of its weight in them gets an infinite variance; the others the pseudo-inverse's,
-// which is their spread with those directions held.
+// sigma^2-free covariance of the free intrinsics from S: directions with an eigenvalue below 1e-6
+// of the largest (scaled) are not determined by the views (e.g. OpenCV's rational numerator and
+// denominator trading off); a parameter with more than 1 % of its weight in them gets an
+// infinite variance, the others the pseudo-inverse's (their spread with those directions held).
 Eigen::MatrixXd covariance_inverse(const Eigen::MatrixXd& S) {
-  const Eigen::Index m = S.rows();
-  Eigen::VectorXd d(m);
-  for (Eigen::Index i = 0; i < m; ++i) d[i] = S(i, i) > 0 ? 1.0 / std::sqrt(S(i, i)) : 0.0;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(d.asDiagonal() * S * d.asDiagonal());
-  const Eigen::VectorXd& lambda = es.eigenvalues();
-  const Eigen::MatrixXd& V = es.eigenvectors();
-  const double floor = 1e-6 * std::max(0.0, lambda.maxCoeff());
-  Eigen::VectorXd inv_lambda(m), null_weight = Eigen::VectorXd::Zero(m);
-  for (Eigen::Index k = 0; k < m; ++k) {
-    const bool null = !(lambda[k] > floor);
-    inv_lambda[k] = null ? 0.0 : 1.0 / lambda[k];
-    if (null) null_weight += V.col(k).cwiseAbs2();
-  }
-  Eigen::MatrixXd inv = d.asDiagonal() * V * inv_lambda.asDiagonal() * V.transpose() * d.asDiagonal();
-  for (Eigen::Index i = 0; i < m; ++i)
-    if (d[i] == 0 || null_weight[i] > 1e-4) inv(i, i) = std::numeric_limits<double>::infinity();
-  return inv;
+  ScaledInverse si = scaled_pseudo_inverse(S, 1e-6);
+  for (Eigen::Index i = 0; i < S.rows(); ++i)
+    if (si.null_weight[i] > 1e-4) si.inverse(i, i) = std::numeric_limits<double>::infinity();
+  return si.inverse;
 }
 }  // namespace
 
