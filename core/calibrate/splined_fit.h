@@ -8,10 +8,9 @@
 // Past the outer knot rows the spline is extrapolated, so the grid is chosen to hold the
 // observed region: fov_x_deg the smallest whole degree whose u_edge >= max |u_x| of the
 // samples (+2 %), Ny the smallest with (Ny - 3) / 2 spacings >= max |u_y| (+2 %), at most
-// 2 Nx (a region taller than that widens the grid instead). Nx = 12: on the
-// BoofCV fisheye (corners to 93 degrees, kannala-brandt) the fit's RMS / max over the region
-// is 0.031 / 0.13 px with Nx = 10, 0.0087 / 0.049 px with 12, 0.0053 / 0.047 px with 14 (the
-// cost grows with Nx Ny; at 12 the whole export is 0.16 G instructions, ~0.04 s, callgrind).
+// 2 Nx (a region taller than that widens the grid instead). Nx = 12, the width past which a
+// finer grid barely lowers the fit's error and its cost keeps growing with Nx Ny
+// (docs/results.md).
 //
 // Samples: the observed region of opencv_fit.h (a 41x41 grid over the bounding box of the
 // detected corners, inside their convex hull, plus the hull's vertices), each pixel q with

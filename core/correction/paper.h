@@ -5,17 +5,13 @@
 //     (principal point at the image centre, no skew; two focal lengths, or one, fx = fy, when
 //     the two-parameter fit gives a non-positive 1/f^2) on the detected corners inside a
 //     central disc (0.3 x the image half-diagonal, widened to 0.45, 0.6, 1 until >= 3
-//     orthogonal pairs are usable): the least distorted corners, the CAI idea before f is known
-//     (measured on 640x480 stereographic f = 250 px: all corners give 390/530 px, the central
-//     ones 245-260 px; 5 seeds: 251-253 px; equidistant f = 200: 200; equisolid f = 320: 314;
-//     stereographic f = 750: 734-749). Optionally (focal_rounds > 1) steps 2-3 are run in
-//     rounds (the paper recomputes fx, fy inside J_FL, §III-G): a loose correction (ftol
-//     focal_round_ftol) with the current estimate, then the estimate from all the corrected
-//     points, until it changes by less than focal_rtol or focal_rounds - 1 rounds were run;
-//     then the final correction with the last estimate (the CAI re-selected each round, its
-//     corners the detected ones, the others starting from the previous round's result). Off by
-//     default: where the CAI covers nearly everything (f = 750) nothing moves and the
-//     re-estimate brings back the all-corners bias (780 px);
+//     orthogonal pairs are usable): the least distorted corners, the CAI idea before f is known.
+//     Optionally (focal_rounds > 1, off by default) steps 2-3 are run in rounds (the paper
+//     recomputes fx, fy inside J_FL, §III-G): a loose correction (ftol focal_round_ftol) with
+//     the current estimate, then the estimate from all the corrected points, until it changes
+//     by less than focal_rtol or focal_rounds - 1 rounds were run; then the final correction
+//     with the last estimate (the CAI re-selected each round, its corners the detected ones,
+//     the others starting from the previous round's result);
 //  2. central area of the image (CAI, §III-F): a present corner q with incidence angle
 //       theta = atan( sqrt( ((u - cu)/fx)^2 + ((v - cv)/fy)^2 ) ) < cai_deg
 //     (c = image centre) is held fixed; cai_radius_px = sqrt(fx fy) tan(cai_deg);
@@ -34,42 +30,26 @@
 //     points corrected, repeated). Round 1 holds phi at the focal length of step 1 (the fit to
 //     the detected points is far off: their outer lines are bent); then phi <- its fit to the
 //     corrected points, accelerated by a secant (Anderson(1)) step on the residual fit - phi,
-//     because the plain update crawls: the views follow phi, so the fit moves a little each
-//     round (measured: 9x7 board, f = 300, 4 views, the per-view result 2.28 px RMS from the
-//     joint minimum after 2 plain rounds, 1.29 after 20; with the secant step 0.99 after 5). A
-//     secant step that raises J is undone (the plain fit from the last points instead), so
-//     after round 1 J never rises, and a fixed point (phi = its fit, every view stationary) is
-//     a stationary point of the paper's J (envelope theorem on phi): with tight tolerances the
-//     result is the joint minimum (tests/correction/paper_test.cc: 2e-4 px RMS apart).
-//     Measured (bench/correction_bench.cc speed: stereographic f = 250, sigma 0.1, seed 1,
-//     estimated focal, one core, 3 runs on a shared machine): 15 / 60 / 240 views in
-//     0.31-0.44 / 0.92-1.26 / 3.3-3.9 s, 5 rounds, 531 / 481 / 451 evaluations per view
-//     (one L-BFGS over all views at once: 0.15-0.17 / 1.1-1.2 / 5.6-5.9 s, 351 / 657 / 716
-//     evaluations of the whole J, growing with the views). coupling_ftol = 1e-2 stops after 2
-//     rounds (15 views 0.17 s) but 2.3 px RMS from the minimum of J instead of 1.0 (test case).
+//     because the plain update crawls (the views follow phi, so the fit moves a little each
+//     round). A secant step that raises J is undone (the plain fit from the last points
+//     instead), so after round 1 J never rises, and a fixed point (phi = its fit, every view
+//     stationary) is a stationary point of the paper's J (envelope theorem on phi): with tight
+//     tolerances the result is the joint minimum. Measurements: docs/results.md.
 //
 // Stopping criteria (options), per view solve: relative change of J_v below ftol_rel, or every
 // coordinate changing by less than xtol_px, or max_evaluations evaluations of J_v; over the
 // whole correction: coupling_ftol / coupling_rounds, and max_seconds. NLopt's roundoff_limited /
 // forced_stop keep the last x, not the best; the best point evaluated is kept in every
-// solve; NLopt's generic failure (L-BFGS's line search giving up where J_FL jumps, measured on
-// a floating view) keeps the best point too. "iterations" counts evaluations of one view's J_v
+// solve; NLopt's generic failure (L-BFGS's line search giving up where J_FL jumps, as on a
+// floating view) keeps the best point too. "iterations" counts evaluations of one view's J_v
 // and its gradient, summed over views, rounds and focal rounds (one evaluation of the whole J
 // costs one per view).
 //
-// Known limitations, measured (bench/correction_bench.cc, `decal simulate` data):
-//  - the CAI corners themselves carry the lens's distortion (the CAI only bounds it to ~10 %),
-//    and the correction inherits it: at f = 750 px (stereographic, 640x480) nearly every corner
-//    is in the CAI and nothing moves (6 px RMS from the pin-hole positions, as detected);
+// Limitations of the method:
+//  - the CAI corners themselves carry the lens's distortion (the CAI only bounds it), and the
+//    correction inherits it: where nearly every corner is in the CAI nothing moves;
 //  - J is invariant under a homography of one view's points, so a view with no (or < 4) CAI
-//    corners is fixed only through J_FL and its correction floats (stereographic f = 250,
-//    seed 1, sigma 0: 64-148 px RMS from the pin-hole positions on the views with <= 6 CAI
-//    corners, 6-15 px on the views with 24-114);
-//  - minimising J further lets those views drift further: against the former single L-BFGS
-//    over all views (which stopped earlier, at a higher J), the accuracy table of
-//    correction_bench has raw errors 1-4 px and anchored-view errors 5-11 px lower but "sim"
-//    errors 1-2 px higher (stereographic f = 250, sigma 0.1: 36.6 -> 37.8 px); with tight
-//    tolerances (ftol_rel = coupling_ftol = 1e-9) "sim" rises to 39.5 px, raw falls to 66.7.
+//    corners is fixed only through J_FL and its correction floats.
 //
 // Degenerate views (§III-I): views whose vanishing points are all (nearly) at infinity are
 // excluded from J_FL with a warning; when every view is degenerate -> NumericalError. Lens

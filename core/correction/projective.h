@@ -14,8 +14,7 @@
 // with its Jacobians from U's by the implicit function theorem. The start uses the cheaper
 // whitened form  || M_vi (U(q_d,vi) - H_v p_i) ||^2,  M_vi = (dU/dq_d at q_d,vi)^-1 held
 // fixed (equal to first order), but not the end: its minimum is biased by the curvature of
-// U at the noisy q_d, by ~sigma^2 (stereographic f = 250, sigma = 0.5 px, 5 seeds: corrected
-// points 2.56 px from the truth with it, 0.65 px with the exact form; f = 750: 0.70 -> 0.26).
+// U at the noisy q_d, by ~sigma^2.
 //
 // Gauge: U fixes its centre (U(c) = c) and has unit scale there (dU/dq(c) = I): the
 // middle of the image is not moved (the paper's CAI idea taken to its limit). This fixes
@@ -32,13 +31,11 @@
 // Schur complement on the 8-unknown view blocks: core/solve/block_arrow_lm.h), then a check of the
 // same objective by NLopt LD_LBFGS (<= 10 evaluations) with the analytic gradient 2 J^T r
 // (roundoff_limited / forced_stop / failure keep the best x). LM rather than NLopt alone:
-// LM converges in a few iterations per stage (a few ms each on 15 x 165 corners); the
-// L-BFGS step moves the corrected points' error to the truth by < 0.003 px (5 seeds x 10 cases).
+// LM converges in a few iterations per stage.
 // Initialised from homographies of the central points (DLT, cv::findHomography) and
 // Fitzgibbon's linear estimate of the coefficients, centre at the image centre. With
 // terms = 0 the BIC choice fits 1, 2 and 3 coefficients, each from the previous fit, to
 // 1e-6 relative (enough for the BIC's margin), then finishes the chosen one (1e-10, L-BFGS).
-// Cost (bench/projective_correction_speed, 640x480, one core): see the README.
 //
 // J_FL (paper eq. 17-21, §III-G) as a regulariser over views (focal_weight w > 0; off by
 // default, and then the problem is exactly the one without it: no extra unknown, no extra
@@ -64,14 +61,8 @@
 // start) and held fixed so that the objective stays smooth. A view with no usable pair
 // (nearly fronto-parallel board) is excluded from J_FL and named in `warnings`; all views
 // excluded with w > 0 -> NumericalError.
-// Measured (bench/correction_bench focal, 15 views, 5 seeds, similarity-removed RMS to the
-// ideal points, mean (max)): with the principal point AT the distortion centre it helps a
-// little: stereographic f = 250 sigma 0.1: 0.086 (0.143) -> 0.067 (0.114) px at w = 1,
-// sigma 0.5: 0.43 -> 0.34 px, equisolid f = 320 sigma 0.1: 0.083 -> 0.064 px, sqrt(phi)
-// within 0.15 % of f; w = 10 is no better than w = 1. It HURTS as soon as they differ, because
-// the principal point is assumed at c and J_FL drags c (the distortion centre) towards it:
-// 5 px apart: 0.086 -> 1.8 px; 33 px apart (the accuracy table's set-up): 0.084 -> 10 px. Hence off by
-// default. Cost: +0-12 ms on 25-35 ms (more LM iterations when it fights the data).
+// It assumes the principal point at c, so it drags c (the distortion centre) towards the
+// principal point wherever the two differ: off by default. Measurements: docs/results.md.
 // Only the division family supports it (others: InputError).
 #pragma once
 #include <array>
