@@ -14,6 +14,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(DECAL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(DECAL_BUILD_TESTS "Build the unit tests and register the CTest suite" ON)
 if(DECAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -22,13 +23,17 @@ endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs aruco)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
-find_package(Catch2 REQUIRED)
+if(DECAL_BUILD_TESTS)
+  find_package(Catch2 REQUIRED)
+endif()
 find_package(nlohmann_json 3.11 REQUIRED)
 find_path(MRCAL_INCLUDE_DIR mrcal/mrcal.h REQUIRED)
 find_library(MRCAL_LIBRARY mrcal REQUIRED)
 
-# core/: the library everything else uses. Shared, so that the self-registering
-# distortion models are always linked in.
+# core/: the library everything else uses. Shared, so that decal and the module it dlopens
+# (decal_validate) share one copy of it, and because core/plugin.cc finds decal's modules
+# (decal_imageio, decal_validate) in the directory of libdecal_core.so. The camera models are
+# listed explicitly in core/camera/registry.h.
 file(GLOB_RECURSE DECAL_CORE_SOURCES CONFIGURE_DEPENDS core/*.cc)
 add_library(decal_core SHARED ${DECAL_CORE_SOURCES})
 target_include_directories(decal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
@@ -75,7 +80,8 @@ foreach(src ${DECAL_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE decal_core decal_validate)
 endforeach()
 
-# tests/
+# tests/ (not indented down to the matching endif)
+if(DECAL_BUILD_TESTS)
 enable_testing()
 include(Catch)
 file(GLOB_RECURSE DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
@@ -98,4 +104,26 @@ file(GLOB DECAL_CLI_TESTS CONFIGURE_DEPENDS tests/cli/*.sh)
 foreach(script ${DECAL_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:decal> ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+# tests/cli/install.sh installs this build tree with this cmake.
+set_tests_properties(cli.install PROPERTIES ENVIRONMENT "CMAKE=${CMAKE_COMMAND}")
+
+# docs/cli.md is scripts/gen-cli-doc.sh's output for the built binary.
+add_test(NAME docs.cli_fresh COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-cli-doc.sh
+         $<TARGET_FILE:decal> ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+
+# Installed layout: bin/decal, and lib/decal/ holding libdecal_core.so with the modules it
+# dlopens from its own directory (libdecal_imageio.so, libdecal_validate.so).
+include(GNUInstallDirs)
+set(DECAL_INSTALL_LIBDIR ${CMAKE_INSTALL_LIBDIR}/decal)
+file(RELATIVE_PATH DECAL_BIN_TO_LIB /${CMAKE_INSTALL_BINDIR} /${DECAL_INSTALL_LIBDIR})
+set_target_properties(decal PROPERTIES INSTALL_RPATH "$ORIGIN/${DECAL_BIN_TO_LIB}")
+install(TARGETS decal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(lib decal_core decal_imageio decal_validate)
+  get_target_property(type ${lib} TYPE)
+  if(NOT type STREQUAL "INTERFACE_LIBRARY")
+    set_target_properties(${lib} PROPERTIES INSTALL_RPATH "$ORIGIN")
+    install(TARGETS ${lib} LIBRARY DESTINATION ${DECAL_INSTALL_LIBDIR})
+  endif()
 endforeach()
