@@ -1,5 +1,5 @@
 #!/bin/bash
-# The README's accuracy table for one simulated set-up: simulates with `decal simulate`,
+# The accuracy table of docs/results.md for one simulated set-up: simulates with `decal simulate`,
 # fits OpenCV (CALIB_RATIONAL_MODEL), mrcal (LENSMODEL_OPENCV8 and a splined model) and
 # `decal calibrate` on the same corners, and prints one markdown row per tool against truth
 # (bench/accuracy_baselines.py and bench/accuracy_eval.cc say exactly what is measured).

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Fits the baselines of the README's accuracy table on one `decal simulate` directory and
+"""Fits the baselines of the accuracy table of docs/results.md on one `decal simulate` directory and
 scores every tool with bench/accuracy_eval (the same code for all, against truth.yaml).
 
 usage: accuracy_baselines.py --dir SIMDIR --eval ACCURACY_EVAL [--decal DECAL]

@@ -1,4 +1,4 @@
-// accuracy_eval: one row of the README's accuracy table for one calibrated model against the
+// accuracy_eval: one row of the accuracy table of docs/results.md for one calibrated model against the
 // simulator's truth (core/sim/truth_io.h). Used by bench/accuracy.sh for every tool, so that every
 // tool is scored by the same code.
 //

@@ -10,7 +10,7 @@
 
 namespace decal {
 
-// The line limit of decal's text inputs (corners, object points, map's stdin): README "Limits".
+// The line limit of decal's text inputs (corners, object points, map's stdin): docs/formats.md, "Limits".
 constexpr size_t kMaxLineBytes = 8192;
 
 // Next line of `in` into `text` (without the '\n'); false at the end of the stream.

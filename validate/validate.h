@@ -1,5 +1,5 @@
 // decal validate: cross-check a calibration against mrcal's fit of the same corners
-// (README, "Cross-check with mrcal").
+// (docs/results.md, "Cross-check with mrcal"; validate/README.md).
 //
 //   model to check   decal YAML (native model) or any mrcal .cameramodel   -> m0
 //   mrcal's fit      --mrcal-model FILE, or mrcal-calibrate-cameras run     -> m1

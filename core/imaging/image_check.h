@@ -8,7 +8,7 @@
 
 namespace decal {
 
-// Largest image decal reads (README "Limits"): 100 Mpixel, e.g. 12000x8000.
+// Largest image decal reads (docs/formats.md, "Limits"): 100 Mpixel, e.g. 12000x8000.
 constexpr long long kMaxImagePixels = 100000000;
 
 // Throws InputError("PATH: problem") when the file cannot be opened, is not a regular file

@@ -1,4 +1,4 @@
-// Calibration <-> YAML (README, "Output YAML") through cv::FileStorage.
+// Calibration <-> YAML (docs/formats.md, "Calibration YAML") through cv::FileStorage.
 //
 // Writer: the keys of OpenCV's calibration sample first (so its loaders work unchanged;
 // both frame-count keys nr_of_frames and nframes), then decal's own keys. Scalars that are

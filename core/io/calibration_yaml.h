@@ -1,4 +1,4 @@
-// Calibration <-> YAML via cv::FileStorage (README, "Output YAML"), written atomically.
+// Calibration <-> YAML via cv::FileStorage (docs/formats.md, "Calibration YAML"), written atomically.
 // Keys shared with OpenCV's calibration sample (camera_matrix, distortion_coefficients
 // 1x8, nr_of_frames and nframes, ...) plus decal's own (distortion_model,
 // distortion_params, distortion_center, distortion_domain, correction, ...).

@@ -19,7 +19,7 @@
 
 namespace decal {
 
-// Resource limits (README "Limits"): an input beyond them is refused before its memory is
+// Resource limits (docs/formats.md, "Limits"): an input beyond them is refused before its memory is
 // taken. Generous: real data sets are a few hundred views of at most a few hundred corners.
 // (line length: kMaxLineBytes, core/bounded_line.h)
 constexpr long kMaxViews = 100000;           // images in all the corner files of one run

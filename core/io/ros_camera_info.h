@@ -4,10 +4,10 @@
 // distortion_coefficients, rectification_matrix, projection_matrix; matrices as
 // {rows, cols, data: [row-major]}.
 //
-// - distortion_model rational_polynomial with the 8 coefficients k1 k2 p1 p2 k3 k4 k5 k6 of
-//   the YAML's distortion_coefficients (OpenCV's rational model fitted to decal's native
-//   model; a comment line gives the fit's RMS and maximum). ROS's equidistant model would
-//   suit fisheyes, but decal fits no such model.
+// - distortion_model equidistant with D = k1 k2 k3 k4 when the native model is cv::fisheye's
+//   law (kannala-brandt: exact); else rational_polynomial with the 8 coefficients k1 k2 p1 p2
+//   k3 k4 k5 k6 of the YAML's distortion_coefficients (OpenCV's rational model fitted to
+//   decal's native model; a comment line gives the fit's RMS and maximum).
 // - rectification_matrix the identity, projection_matrix [K | 0] (a monocular camera, as
 //   ROS's CameraInfo message describes it).
 // - Numbers with 17 significant digits (exact round trip), always with a '.' before an

@@ -1,4 +1,4 @@
-// The accuracy targets of the projective correction (README, "Point correction") on `decal simulate` data (640x480,
+// The accuracy targets of the projective correction (docs/results.md, "Point correction") on `decal simulate` data (640x480,
 // 11x15 board, 15 views, principal point and distortion centre at the image centre):
 // corrected corners vs the simulator's ideal ones up to the gauge's similarity
 // (core/sim/ideal_errors.h, incidence <= 65 deg), 3 seeds each (bench/correction_bench.cc
