@@ -1,7 +1,7 @@
 // Loading decal's own shared modules at run time (dlopen), so that the libraries only one
 // sub-command needs (OpenCV's image codecs with GDAL; mrcal with CHOLMOD, FreeImage, ...)
-// are not loaded, relocated and initialised by every process: they cost ~0.01-0.08 s CPU
-// at each start, which a production line pays once per camera.
+// are not loaded, relocated and initialised by every process: a start-up cost a production
+// line would pay once per camera (measured in docs/results.md, "Speed").
 #pragma once
 #include <string>
 
