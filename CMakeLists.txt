@@ -58,14 +58,20 @@ else()  # until validate/ has sources
   target_link_libraries(decal_validate INTERFACE decal_core ${MRCAL_LIBRARY})
 endif()
 
+# splined/: the least squares of the splined .cameramodel export on libmrcal, dlopen-ed by
+# core/calibrate/splined_fit.cc only when a spline is written.
+add_library(decal_splined MODULE splined/splined_fit.cc)
+target_include_directories(decal_splined PRIVATE ${MRCAL_INCLUDE_DIR})
+target_link_libraries(decal_splined PRIVATE decal_core ${MRCAL_LIBRARY})
+
 # tool/: the decal executable, one file per sub-command.
 file(GLOB DECAL_TOOL_SOURCES CONFIGURE_DEPENDS tool/*.cc)
 add_executable(decal ${DECAL_TOOL_SOURCES})
-# Not linked with decal_validate: `decal validate` dlopen-s it (core/plugin.h), so that mrcal
+# Not linked with decal_validate: `decal validate` dlopen-s it (core/os/plugin.h), so that mrcal
 # and its ~30 libraries are not loaded by every other command (~12 ms CPU per start).
 target_link_libraries(decal PRIVATE decal_core nlohmann_json::nlohmann_json)
 target_include_directories(decal PRIVATE ${MRCAL_INCLUDE_DIR})
-add_dependencies(decal decal_validate)
+add_dependencies(decal decal_validate decal_splined)
 
 # bench/: small C++ helpers used by the benchmark scripts.
 file(GLOB DECAL_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cc)
@@ -74,12 +80,14 @@ foreach(src ${DECAL_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE decal_core decal_validate)
 endforeach()
+target_sources(opencv_calibrate PRIVATE tool/args.cc)  # its --board and --spacing texts
 
 # tests/
 enable_testing()
 include(Catch)
 file(GLOB_RECURSE DECAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
-add_executable(decal_tests ${DECAL_TEST_SOURCES})
+# tool/args.cc: the argument parser's own tests (tests/tool/).
+add_executable(decal_tests ${DECAL_TEST_SOURCES} tool/args.cc)
 target_include_directories(decal_tests PRIVATE tests)
 target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgcodecs opencv_aruco nlohmann_json::nlohmann_json
                       Catch2::Catch2WithMain)
@@ -99,3 +107,8 @@ foreach(script ${DECAL_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:decal> ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
+
+# The layer table of docs/architecture.md holds for every include; and its checker catches
+# planted violations (in a temporary copy of the tree).
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-layers.sh ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME layers.checker COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/scripts/check_layers_test.sh ${CMAKE_CURRENT_SOURCE_DIR})

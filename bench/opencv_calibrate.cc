@@ -19,6 +19,7 @@
 #include "core/board.h"
 #include "core/io/corners_io.h"
 #include "core/error.h"
+#include "tool/args.h"
 
 namespace {
 
@@ -47,8 +48,8 @@ int main(int argc, char** argv) {
     }
     if (corners.empty() || board_text.empty() || spacing_text.empty() || size_text.empty())
       throw decal::InputError("usage: opencv_calibrate --corners FILE --board WxH --spacing LEN --image-size WxH [--lu] [--repeat N]");
-    const auto [w, h] = decal::parse_board_size(board_text);
-    const auto [spacing, unit] = decal::parse_length(spacing_text);
+    const auto [w, h] = decal::tool::parse_board_size(board_text);
+    const auto [spacing, unit] = decal::tool::parse_length(spacing_text);
     const auto x = size_text.find('x');
     if (x == std::string::npos) throw decal::InputError("--image-size: '" + size_text + "' is not WxH");
     const int iw = std::stoi(size_text.substr(0, x)), ih = std::stoi(size_text.substr(x + 1));

@@ -51,16 +51,6 @@ Board make_uniform_board(int width, int height, double spacing, const std::strin
 Board make_charuco_board(int squares_x, int squares_y, double square, double marker, const std::string& unit,
                          const std::string& dictionary);
 
-// "--board WxH" -> (W, H). Throws InputError naming `flag` on bad text.
-std::pair<int, int> parse_board_size(const std::string& text, const std::string& flag = "--board");
-
-// "19.8mm" -> (19.8, "mm"); accepted units mm, cm, m, in. Throws InputError.
-std::pair<double, std::string> parse_length(const std::string& text, const std::string& flag = "--spacing");
-
-// Reads an object-points file: '#' comment lines, then width*height lines "X Y" or "X Y 0".
-// Throws InputError("FILE:LINE: problem") on any malformed line or wrong count.
-Board read_object_points(const std::string& path, int width, int height, const std::string& unit);
-
 // Conversion factor from `unit` to metres (mm, cm, m, in). Throws InputError on others.
 double metres_per_unit(const std::string& unit);
 

@@ -1,4 +1,4 @@
-// libFuzzer target: read_object_points (core/board.h) on arbitrary bytes. The reader takes
+// libFuzzer target: read_object_points (core/io/object_points.h) on arbitrary bytes. The reader takes
 // a path, so each input is written to a private temporary file first.
 // It may only answer with a Board or InputError; anything else is a finding.
 #include <unistd.h>
@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/board.h"
+#include "core/io/object_points.h"
 #include "core/error.h"
 
 namespace {

@@ -19,10 +19,9 @@ mkdir -p "$OUT"
 FLAGS=(-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
        -fno-sanitize-recover=undefined -I. $(pkg-config --cflags opencv4 eigen3) -DDECAL_VERSION=\"fuzz\")
 # the readers: corners.vnl, object points, the calibration YAML (with the camera models it
-# names) and the .cameramodel check (its file also writes, with the splined fit and the plug-in loader)
-CORE=(core/io/corners_io.cc core/board.cc core/io/atomic_file.cc core/io/calibration_yaml.cc
-      core/io/nesting_depth.cc core/io/yaml_shape.cc core/io/xml_shape.cc core/io/cameramodel_io.cc core/camera/*.cc
-      core/calibrate/splined_fit.cc core/plugin.cc)
+# names) and the .cameramodel check (its file also writes)
+CORE=(core/io/corners_io.cc core/board.cc core/io/object_points.cc core/io/atomic_file.cc core/io/calibration_yaml.cc
+      core/io/nesting_depth.cc core/io/yaml_shape.cc core/io/xml_shape.cc core/io/cameramodel_io.cc core/camera/*.cc)
 LIBS=(-lopencv_core -lopencv_imgproc -lopencv_calib3d -lmrcal -ldl)
 objs=()
 for src in "${CORE[@]}"; do

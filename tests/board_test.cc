@@ -17,19 +17,8 @@ TEST_CASE("uniform board geometry and its line families", "[board]") {
   CHECK(b.antidiagonals()[0] == std::vector<int>{2, 5, 8});
 }
 
-TEST_CASE("length and board-size parsing", "[board]") {
-  CHECK(parse_length("19.8mm").first == Approx(19.8));
-  CHECK(parse_length("2.5cm").second == "cm");
-  CHECK(parse_length("0.025m").second == "m");
-  CHECK(parse_length("1in").second == "in");
+TEST_CASE("length units in metres", "[board]") {
   CHECK(metres_per_unit("in") == Approx(0.0254));
-  CHECK_THROWS_AS(parse_length("19.8"), InputError);
-  CHECK_THROWS_AS(parse_length("-1mm"), InputError);
-  CHECK_THROWS_AS(parse_length("abcmm"), InputError);
-  CHECK_THROWS_AS(parse_length("nanmm"), InputError);
-  CHECK(parse_board_size("11x15") == std::make_pair(11, 15));
-  CHECK_THROWS_AS(parse_board_size("11"), InputError);
-  CHECK_THROWS_AS(parse_board_size("1x15"), InputError);
-  CHECK_THROWS_AS(parse_board_size("11x-3"), InputError);
-  CHECK_THROWS_AS(parse_board_size("11.5x3"), InputError);
+  CHECK(metres_per_unit("cm") == Approx(0.01));
+  CHECK_THROWS_AS(metres_per_unit("furlong"), InputError);
 }

@@ -7,10 +7,21 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/io/object_points.h"
 #include "core/imaging/charuco.h"
 #include "core/imaging/image_check.h"
 
 namespace decal::tool {
+namespace {
+bool parse_decimal(const std::string& s, double* v) {
+  // Decimal only: strtod would also take hex ("0x1p3"), "inf" and "nan".
+  if (s.empty() || s.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+  errno = 0;
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size() && errno != ERANGE && std::isfinite(*v);
+}
+}  // namespace
 
 std::string flag_text(const std::string& name) { return name == "o" ? "-o" : "--" + name; }
 
@@ -102,6 +113,31 @@ long parse_int(const std::string& text, const std::string& what) {
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE)
     throw InputError(what + ": " + quote_input(text) + " is not an integer");
   return v;
+}
+
+std::pair<int, int> parse_board_size(const std::string& text, const std::string& flag) {
+  const auto x = text.find('x');
+  double w = 0, h = 0;
+  if (x == std::string::npos || !parse_decimal(text.substr(0, x), &w) ||
+      !parse_decimal(text.substr(x + 1), &h) || w != std::floor(w) || h != std::floor(h) ||
+      text.find_first_not_of("0123456789x") != std::string::npos)
+    throw InputError(flag + ": " + quote_input(text) + " is not of the form WxH (corners per row x rows)");
+  if (w < 2 || h < 2 || w > 10000 || h > 10000 || w * h > 1e6)
+    throw InputError(flag + ": " + quote_input(text) + " must have 2..10000 corners per side");
+  return {static_cast<int>(w), static_cast<int>(h)};
+}
+
+std::pair<double, std::string> parse_length(const std::string& text, const std::string& flag) {
+  for (const char* unit : {"mm", "cm", "in", "m"}) {
+    const std::string u(unit);
+    if (text.size() > u.size() && text.compare(text.size() - u.size(), u.size(), u) == 0) {
+      double v = 0;
+      if (!parse_decimal(text.substr(0, text.size() - u.size()), &v) || !(v > 0))
+        throw InputError(flag + ": " + quote_input(text) + " is not a positive length");
+      return {v, u};
+    }
+  }
+  throw InputError(flag + ": " + quote_input(text) + " needs a unit suffix mm, cm, m or in (e.g. 19.8mm)");
 }
 
 std::pair<int, int> parse_size(const std::string& text, const std::string& what) {

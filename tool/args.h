@@ -47,6 +47,10 @@ class Args {
 // "FLAG: 'TEXT' is not a number".
 double parse_double(const std::string& text, const std::string& what);
 long parse_int(const std::string& text, const std::string& what);
+// "--board WxH" -> (W, H). Throws InputError naming `flag` on bad text.
+std::pair<int, int> parse_board_size(const std::string& text, const std::string& flag = "--board");
+// "19.8mm" -> (19.8, "mm"); accepted units mm, cm, m, in. Throws InputError.
+std::pair<double, std::string> parse_length(const std::string& text, const std::string& flag = "--spacing");
 // "W,H" / "WxH" helpers
 std::pair<int, int> parse_size(const std::string& text, const std::string& what);  // "640x480"
 std::vector<double> parse_list(const std::string& text, size_t n, const std::string& what);  // "1,2,3"

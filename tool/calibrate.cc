@@ -9,7 +9,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
-#include "core/io/cameramodel_io.h"
+#include "core/calibrate/cameramodel_export.h"
 #include "core/io/corners_io.h"
 #include "core/io/ros_camera_info.h"
 #include "core/error.h"
@@ -17,7 +17,7 @@
 #include "core/calibrate/cross_validate.h"
 #include "core/calibrate/heldout.h"
 #include "core/imaging/image_set.h"
-#include "core/imaging/plots.h"
+#include "core/plots/plots.h"
 #include "tool/args.h"
 #include "tool/calibrate_report.h"
 #include "tool/command.h"

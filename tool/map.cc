@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "core/bounded_line.h"
+#include "core/io/bounded_line.h"
 #include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
 #include "core/error.h"

@@ -1,5 +1,5 @@
 #include "tool/process_pool.h"
-#include "core/child_signals.h"
+#include "core/os/child_signals.h"
 
 #include <fcntl.h>
 #include <sched.h>

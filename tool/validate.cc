@@ -1,11 +1,11 @@
 // decal validate: cross-check a calibration against mrcal's fit of the same corners.
 #include <iostream>
 
+#include "core/calibrate/mrcal_check.h"
 #include "core/error.h"
-#include "core/plugin.h"
+#include "core/os/plugin.h"
 #include "tool/args.h"
 #include "tool/command.h"
-#include "validate/validate.h"
 
 namespace decal::tool {
 namespace {
@@ -56,7 +56,7 @@ int run(const std::vector<std::string>& argv) {
                                                  {"mrcal-timeout"}})
     spec.push_back(f);
   const Args args("validate", argv, spec);
-  validate::ValidateOptions o;
+  MrcalCheckRequest o;
   o.calib_path = args.get("calib");
   args.require("corners");
   o.corners_paths = args.all("corners");
@@ -76,19 +76,17 @@ int run(const std::vector<std::string>& argv) {
   if (!(o.mrcal_timeout_seconds >= 0)) throw InputError("--mrcal-timeout: must be a number of seconds >= 0 (0 = none)");
   if (o.mrcal_flat_board && o.mrcal_model_path)
     throw InputError("decal validate: --mrcal-flat-board applies to the mrcal run, not to --mrcal-model");
-  // libdecal_validate.so (with mrcal) is loaded only here: see core/plugin.h.
+  // libdecal_validate.so (with mrcal) is loaded only here: see core/os/plugin.h.
   const std::string file = "libdecal_validate.so";
   std::string error;
   void* handle = open_decal_module(file, error);
-  using Entry = void (*)(validate::ValidateOptions*, validate::ValidationResult*, std::string*);
-  const auto entry = reinterpret_cast<Entry>(decal_module_symbol(handle, file, "decal_validate_entry", error));
+  const auto entry = reinterpret_cast<MrcalCheckEntry>(decal_module_symbol(handle, file, kMrcalCheckEntry, error));
   if (!entry) throw InputError("decal validate: " + error);
-  validate::ValidationResult r;
-  std::string summary;
-  entry(&o, &r, &summary);
-  std::cout << summary << std::endl;
+  MrcalCheckVerdict r;
+  entry(&o, &r);
+  std::cout << r.summary << std::endl;
   if (!r.pass)
-    throw GateFailure("validate: observed-region projection difference " + std::to_string(r.observed.rms) +
+    throw GateFailure("validate: observed-region projection difference " + std::to_string(r.observed_rms_px) +
                       " px exceeds --tolerance-px " + std::to_string(o.tolerance_px));
   return kExitOk;
 }

@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/imaging/image_io.h"
-#include "core/imaging/plot_frame.h"
+#include "core/plots/plot_frame.h"
 #include "core/io/atomic_file.h"
 #include "core/error.h"
 

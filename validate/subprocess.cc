@@ -16,7 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "core/child_signals.h"
+#include "core/os/child_signals.h"
 #include "core/io/read_file.h"
 #include "core/error.h"
 

@@ -163,12 +163,15 @@ ValidationResult run_validation(const ValidateOptions& opt) {
 }  // namespace decal::validate
 
 // Entry point of libdecal_validate.so for the decal executable, which loads this library
-// (and mrcal with it) only when `decal validate` runs (core/plugin.h). Exceptions
+// (and mrcal with it) only when `decal validate` runs (core/os/plugin.h). Exceptions
 // (InputError, NumericalError) pass through: both sides share libdecal_core and libstdc++.
-extern "C" void decal_validate_entry(decal::validate::ValidateOptions* options,
-                                     decal::validate::ValidationResult* result, std::string* summary) {
-  options->tools = decal::validate::mrcal_tools_from_env();
-  options->tools.timeout_seconds = options->mrcal_timeout_seconds;
-  *result = decal::validate::run_validation(*options);
-  *summary = decal::validate::summary_line(*result);
+extern "C" void decal_validate_entry(const decal::MrcalCheckRequest* request, decal::MrcalCheckVerdict* verdict) {
+  decal::validate::ValidateOptions options;
+  static_cast<decal::MrcalCheckRequest&>(options) = *request;
+  options.tools = decal::validate::mrcal_tools_from_env();
+  options.tools.timeout_seconds = options.mrcal_timeout_seconds;
+  const decal::validate::ValidationResult result = decal::validate::run_validation(options);
+  verdict->pass = result.pass;
+  verdict->observed_rms_px = result.observed.rms;
+  verdict->summary = decal::validate::summary_line(result);
 }

@@ -18,24 +18,15 @@
 #include <opencv2/core.hpp>
 
 #include "core/board.h"
-#include "validate/mrcal_fit.h"
+#include "core/calibrate/mrcal_check.h"
 #include "core/calibrate/observed_region.h"
 #include "core/calibrate/projection_diff.h"
+#include "validate/mrcal_fit.h"
 
 namespace decal::validate {
 
-struct ValidateOptions {
-  std::string calib_path;
-  std::vector<std::string> corners_paths;
-  Board board;
-  cv::Size image_size;
-  std::optional<std::string> mrcal_model_path;  // else run mrcal-calibrate-cameras
-  std::optional<std::string> lensmodel;         // for the run; default: default_mrcal_lensmodel()
-  double tolerance_px = 0.5;
-  std::optional<std::string> report_path;
-  std::optional<std::string> plots_dir;
-  bool mrcal_flat_board = false;  // run mrcal with --skip-calobject-warp-solve
-  double mrcal_timeout_seconds = 600;  // --mrcal-timeout: bound on each run of mrcal's tools (0 = none)
+// The request of tool/validate.cc with the paths of mrcal's tools (from the environment).
+struct ValidateOptions : MrcalCheckRequest {
   MrcalTools tools;
 };
 

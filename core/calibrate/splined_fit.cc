@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
-#include "core/plugin.h"
+#include "core/os/plugin.h"
 
 namespace decal {
 
@@ -98,8 +98,8 @@ SplinedFit fit_splined_stereographic(const Calibration& cal, const Observations&
   if (p.fit.empty()) throw NumericalError("splined fit: no usable sample in the observed region");
   p.config = splined_config_for(p.check);
   p.K = cal.K;
-  // libdecal_validate.so (with mrcal) is loaded only here and by `decal validate`: core/plugin.h.
-  const std::string file = "libdecal_validate.so";
+  // libdecal_splined.so (with mrcal) is loaded only here: core/os/plugin.h.
+  const std::string file = "libdecal_splined.so";
   std::string error;
   void* handle = open_decal_module(file, error);
   using Entry = void (*)(const SplinedFitProblem*, SplinedFit*);

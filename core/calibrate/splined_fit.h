@@ -1,5 +1,5 @@
 // mrcal's LENSMODEL_SPLINED_STEREOGRAPHIC fitted to decal's native model, for the
-// .cameramodel export of lenses LENSMODEL_OPENCV8 cannot hold (core/io/cameramodel_io.h).
+// .cameramodel export of lenses LENSMODEL_OPENCV8 cannot hold (core/calibrate/cameramodel_export.h).
 //
 // The splined model (mrcal 2.2): u = 2 (X, Y) / (|X| + Z), the stereographic projection of
 // the ray; q = f * (u + du(u)) + c, du a cubic (order=3) B-spline surface on an Nx x Ny grid
@@ -18,13 +18,13 @@
 // its ray Calibration::unproject_ray(q) (past 90 degrees too), kept when the ray projects
 // back to q within 1e-3 px. fx fy cx cy are the linear least-squares fit of the pure
 // stereographic law q = f u + c; then the knots minimise sum |splined(ray) - q|^2 over every
-// 2nd grid line and the hull, plus a small bending penalty (validate/splined_fit.cc). A cubic
+// 2nd grid line and the hull, plus a small bending penalty (splined/splined_fit.cc). A cubic
 // spline holds constants and slopes exactly, so refitting f and c with the knots would only
 // add a gauge freedom: the knots carry every correction. The figures are the RMS and max of
 // |splined(ray) - q| over all samples (every grid line).
 //
 // The fit itself needs libmrcal (mrcal_project and its gradient): it runs in
-// libdecal_validate.so, loaded only when a spline is written (core/plugin.h), so that no
+// libdecal_splined.so (splined/), loaded only when a spline is written (core/os/plugin.h), so that no
 // other run of decal loads mrcal.
 #pragma once
 #include <string>
@@ -76,7 +76,7 @@ SplinedConfig splined_config_for(const std::vector<RaySample>& samples, int nx =
 // past 90 degrees and the corners reach at least kSplinedIncidenceDeg off the axis (where
 // OPENCV8's tan(theta) runs away), or the OPENCV8 fit's max error over the observed region
 // exceeds kSplinedNoiseFactor x the calibration's RMS (and 0.05 px). In the second case the
-// spline is written only when its own max error is below OPENCV8's (core/io/cameramodel_io).
+// spline is written only when its own max error is below OPENCV8's (core/calibrate/cameramodel_export.h).
 constexpr double kSplinedIncidenceDeg = 80;
 constexpr double kSplinedNoiseFactor = 2;
 struct SplinedReason {
@@ -85,7 +85,7 @@ struct SplinedReason {
 };
 SplinedReason splined_export_reason(const Calibration& cal);
 
-// Samples, grid and the fit (in libdecal_validate.so). Throws NumericalError when there is
+// Samples, grid and the fit (in libdecal_splined.so). Throws NumericalError when there is
 // no usable sample or the fit fails; InputError when the module cannot be loaded.
 SplinedFit fit_splined_stereographic(const Calibration& cal, const Observations& obs);
 

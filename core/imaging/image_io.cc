@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "core/imaging/image_check.h"
-#include "core/plugin.h"
+#include "core/os/plugin.h"
 
 namespace decal {
 

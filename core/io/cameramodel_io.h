@@ -2,12 +2,9 @@
 // dict literal after '#' comment lines), so that mrcal's tools (mrcal-show-projection-diff,
 // mrcal-to-cahvor, mrcal.cameramodel() in Python, mrcal_read_cameramodel_file in C) load it.
 //
-// write_cameramodel picks the lens model by splined_export_reason (core/calibrate/splined_fit.h):
-// LENSMODEL_OPENCV8 when it holds the lens (below 80 degrees, and its fit within twice the
-// calibration's RMS), else LENSMODEL_SPLINED_STEREOGRAPHIC fitted to the native model over
-// the observed region, its fit's RMS and max stated in the comments "# cameramodel_fit_rms_px: X"
-// and "# cameramodel_fit_max_px: Y". Both carry the same valid_intrinsics_region, extrinsics
-// and imagersize.
+// The formats only: which lens model a calibration is exported with, and the splined fit,
+// are decided by core/calibrate/cameramodel_export.h. Both formats carry the same
+// valid_intrinsics_region, extrinsics and imagersize.
 //
 // OPENCV8 lens model: LENSMODEL_OPENCV8, intrinsics = fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6
 // (mrcal's order = OpenCV's), i.e. K and Calibration::opencv8 — the OpenCV
@@ -23,10 +20,9 @@
 //     pixel by skew * y_normalized, at most |skew| * max(cy, H-1-cy) / fy px on the imager.
 #pragma once
 #include <string>
+#include <vector>
 
-#include "core/calibrate/splined_fit.h"
 #include "core/camera/calibration.h"
-#include "core/observations.h"
 
 namespace decal {
 
@@ -36,12 +32,18 @@ std::string format_cameramodel_opencv8(const Calibration& cal);
 // format + write_file_atomic. Throws InputError naming `path` when it cannot be written.
 void write_cameramodel_opencv8(const std::string& path, const Calibration& cal);
 
-// The text of the splined .cameramodel; `reason` (why OPENCV8 does not serve) goes into a comment.
-std::string format_cameramodel_splined(const Calibration& cal, const SplinedFit& fit, const std::string& reason);
+// A LENSMODEL_SPLINED_STEREOGRAPHIC lens as the file holds it, and its fit's figures
+// (written as the comments "# cameramodel_fit_rms_px: X" and "# cameramodel_fit_max_px: Y").
+struct SplinedLens {
+  std::string lensmodel;           // "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=12_Ny=8_fov_x_deg=200"
+  int nx = 0;                      // knots per row: the intrinsics are written a row per line
+  std::vector<double> intrinsics;  // fx fy cx cy, then 2 Nx Ny knot values
+  double rms_px = 0, max_px = 0;   // the fit's, over the observed region
+  int samples = 0;                 // rays of the observed region the figures are over
+};
 
-// The export of `decal calibrate --cameramodel`: OPENCV8 or splined as above; `obs` gives
-// the observed region. Throws as the writers and fit_splined_stereographic do.
-void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs);
+// The text of the splined .cameramodel; `reason` (why OPENCV8 does not serve) goes into a comment.
+std::string format_cameramodel_splined(const Calibration& cal, const SplinedLens& lens, const std::string& reason);
 
 // Checks a .cameramodel's text before it is handed to libmrcal's parser
 // (mrcal_read_cameramodel_string), which reads past the end of a text whose last comment

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "core/io/atomic_file.h"
-#include "core/bounded_line.h"
+#include "core/io/bounded_line.h"
 #include "core/error.h"
 
 namespace decal {

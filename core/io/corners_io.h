@@ -14,14 +14,14 @@
 
 #include <opencv2/core/types.hpp>
 
-#include "core/bounded_line.h"
+#include "core/io/bounded_line.h"
 #include "core/observations.h"
 
 namespace decal {
 
 // Resource limits (README "Limits"): an input beyond them is refused before its memory is
 // taken. Generous: real data sets are a few hundred views of at most a few hundred corners.
-// (line length: kMaxLineBytes, core/bounded_line.h)
+// (line length: kMaxLineBytes, core/io/bounded_line.h)
 constexpr long kMaxViews = 100000;           // images in all the corner files of one run
 constexpr long kMaxCornerRows = 10000000;    // corner rows in all the corner files of one run
 // A view needs 4 detected corners (a homography) on at least 2 board rows and 2 columns;

@@ -119,7 +119,9 @@ TEST_CASE("splined fit of kannala-brandt past 90 degrees: mrcal projects and unp
   // The file libmrcal reads: the fitted model and its stated error.
   Calibration with_region = c;
   with_region.incidence_range_deg = cv::Vec2d(0, 95);
-  const std::string text = format_cameramodel_splined(with_region, fit, splined_export_reason(with_region).text);
+  const std::string text = format_cameramodel_splined(
+      with_region, {fit.config.lensmodel(), fit.config.nx, fit.intrinsics, fit.rms_px, fit.max_px, fit.samples},
+      splined_export_reason(with_region).text);
   CHECK(text.find("# cameramodel_fit_max_px: ") != std::string::npos);
   CHECK(text.find("reach 95.0 degrees") != std::string::npos);
   mrcal_cameramodel_t* m = mrcal_read_cameramodel_string(text.c_str(), static_cast<int>(text.size()));

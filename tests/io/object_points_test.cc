@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "core/board.h"
+#include "core/io/object_points.h"
 #include "core/error.h"
 
 using namespace decal;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/board.h"
+#include "core/io/object_points.h"
 #include "core/io/corners_io.h"
 #include "core/observations.h"
 

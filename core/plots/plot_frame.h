@@ -1,4 +1,4 @@
-// Text, pixel axes and legends shared by decal's PNG plots (core/imaging/plots.h and
+// Text, pixel axes and legends shared by decal's PNG plots (core/plots/plots.h and
 // validate's heat maps), drawn with OpenCV's Hershey font: titles that always fit the
 // canvas (wrapped at spaces, long words shortened in the middle with "..."), ticks and
 // labels in image pixels around a plot area, and legend rows of swatch + label.

@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/camera/registry.h"
-#include "core/imaging/plot_frame.h"
-#include "core/imaging/plots.h"
+#include "core/plots/plot_frame.h"
+#include "core/plots/plots.h"
 
 using namespace decal;
 

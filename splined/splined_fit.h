@@ -2,12 +2,12 @@
 #pragma once
 #include "core/calibrate/splined_fit.h"
 
-namespace decal::validate {
+namespace decal::splined {
 
 // Throws NumericalError when libmrcal rejects the configuration or a projection fails.
 SplinedFit fit_splined(const SplinedFitProblem& problem);
 
-}  // namespace decal::validate
+}  // namespace decal::splined
 
 // The module's entry point for core/calibrate/splined_fit.cc.
 extern "C" void decal_splined_fit_entry(const decal::SplinedFitProblem* problem, decal::SplinedFit* fit);

@@ -1,4 +1,4 @@
-#include "core/imaging/plot_frame.h"
+#include "core/plots/plot_frame.h"
 
 #include <algorithm>
 #include <cmath>

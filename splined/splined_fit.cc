@@ -7,7 +7,7 @@
 // for the arrow to exploit, and the normal equations are one dense ~300 x 300 Cholesky (built
 // from the sparse J and regularisation). With the core fixed, q is linear in the knots (u is
 // fixed by the rays), so it converges in 2-3 steps; LM's damping guards the steps all the same.
-#include "validate/splined_fit.h"
+#include "splined/splined_fit.h"
 
 #include <cmath>
 #include <vector>
@@ -16,9 +16,12 @@
 #include <Eigen/Sparse>
 
 #include "core/error.h"
-#include "validate/mrcal_api.h"
 
-namespace decal::validate {
+extern "C" {  // mrcal.h has no extern "C" guard of its own
+#include <mrcal/mrcal.h>
+}
+
+namespace decal::splined {
 namespace {
 
 // The regularisation, in px per (f * knot value): a bending penalty (second differences of
@@ -185,10 +188,10 @@ SplinedFit fit_splined(const SplinedFitProblem& p) {
   return out;
 }
 
-}  // namespace decal::validate
+}  // namespace decal::splined
 
-// Entry point of libdecal_validate.so for core/calibrate/splined_fit.cc (loaded only when a
-// splined .cameramodel is written). Exceptions pass through, as for decal_validate_entry.
+// Entry point of libdecal_splined.so for core/calibrate/splined_fit.cc (loaded only when a
+// splined .cameramodel is written). Exceptions (NumericalError) pass through: both sides share libdecal_core and libstdc++.
 extern "C" void decal_splined_fit_entry(const decal::SplinedFitProblem* problem, decal::SplinedFit* fit) {
-  *fit = decal::validate::fit_splined(*problem);
+  *fit = decal::splined::fit_splined(*problem);
 }

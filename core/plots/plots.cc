@@ -1,4 +1,4 @@
-#include "core/imaging/plots.h"
+#include "core/plots/plots.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "core/imaging/image_io.h"
-#include "core/imaging/plot_frame.h"
+#include "core/plots/plot_frame.h"
 #include "core/calibrate/outliers.h"
 
 namespace decal {

@@ -1,4 +1,4 @@
-#include "core/plugin.h"
+#include "core/os/plugin.h"
 
 #include <dlfcn.h>
 
