@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/batch_summary.h"
+#include "tool/calibrate_flags.h"
 #include "tool/command.h"
 #include "tool/process_pool.h"
 
@@ -65,14 +66,6 @@ const char* kUsage =
     "stderr; a last line on stdout with the counts by status. --quiet: only the failed cameras.\n"
     "Exit: 0 all cameras calibrated, 1 one or more failed, 2 bad usage; killed by the signal that\n"
     "stopped it.\n";
-
-// calibrate flags that batch forwards unchanged, with their number of values.
-const std::vector<FlagSpec> kForwarded = {
-    {"board"},      {"spacing"},    {"object-points"}, {"units"}, {"image-size"}, {"method"},
-    {"correction"}, {"refine", 0},  {"no-refine", 0},  {"model"}, {"cai-deg"},    {"focal"},
-    {"focal-weight"}, {"max-rms"},  {"board-warp", 0}, {"flat-board", 0}, {"max-uncertainty"}, {"min-coverage"},
-    {"marker"}, {"dictionary"},  // ChArUco boards
-    {"cross-validate", 0}};
 
 // calibrate's extra outputs: a switch of batch, a file (or folder) per camera in the output directory.
 struct PerCameraOutput {
@@ -159,7 +152,8 @@ int run(const std::vector<std::string>& argv) {
   ::setenv("OMP_NUM_THREADS", "1", 0);
   std::vector<FlagSpec> spec = {{"jobs"}, {"out-dir"}, {"quiet", 0}, {"timeout"}};
   for (const auto& o : kOutputs) spec.push_back({o.flag, 0});
-  spec.insert(spec.end(), kForwarded.begin(), kForwarded.end());
+  const std::vector<FlagSpec>& forwarded_flags = calibration_flags();
+  spec.insert(spec.end(), forwarded_flags.begin(), forwarded_flags.end());
   const Args a("batch", argv, spec, /*allow_positionals=*/true);
   a.require("out-dir");
   a.require("board");
@@ -201,7 +195,7 @@ int run(const std::vector<std::string>& argv) {
 
   // Flags passed to every camera's calibrate, in the order given.
   std::vector<std::string> forwarded;
-  for (const FlagSpec& f : kForwarded) {
+  for (const FlagSpec& f : forwarded_flags) {
     if (!a.has(f.name)) continue;
     forwarded.push_back("--" + f.name);
     if (f.values > 0)

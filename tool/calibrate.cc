@@ -14,11 +14,12 @@
 #include "core/io/ros_camera_info.h"
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
-#include "core/calibrate/cross_validate.h"
-#include "core/calibrate/heldout.h"
+#include "core/calibrate/gates.h"
+#include "core/calibrate/out_of_sample.h"
 #include "core/imaging/image_set.h"
 #include "core/plots/plots.h"
 #include "tool/args.h"
+#include "tool/calibrate_flags.h"
 #include "tool/calibrate_report.h"
 #include "tool/command.h"
 
@@ -104,15 +105,6 @@ const char* kUsage =
     "Prints a summary on stdout unless --quiet. Exit 2 on bad input, 3 on a numerical failure\n"
     "(e.g. degenerate views, named in the message).\n";
 
-// Corners checked against the imager; the decoupled method's correction needs 8 per view.
-CornersReadOptions corner_checks(cv::Size image_size, const std::string& method, bool quiet) {
-  CornersReadOptions opt;
-  opt.warn_skipped = !quiet;
-  opt.image_size = image_size;
-  if (method == "decoupled") opt.min_corners_per_view = kMinCornersProjective;
-  return opt;
-}
-
 // Detections from --images: as many views as the corner-file reader demands of corner files.
 const Observations& enough_views(const Observations& obs) {
   const int needed = CornersReadOptions{}.min_views;
@@ -123,37 +115,8 @@ const Observations& enough_views(const Observations& obs) {
   return obs;
 }
 
-int run(const std::vector<std::string>& argv) {
-  auto flags = board_flag_specs();
-  flags.push_back({"corners", 1, true});
-  flags.push_back({"images", 1, true});
-  flags.push_back({"save-corners"});
-  flags.push_back({"ros-camera-info"});
-  for (const char* f : {"image-size", "o", "method", "correction", "model", "cai-deg", "focal", "focal-weight", "test-corners",
-                        "max-rms", "max-uncertainty", "min-coverage", "cameramodel", "report", "plots"})
-    flags.push_back({f});
-  flags.push_back({"refine", 0});
-  flags.push_back({"no-refine", 0});
-  flags.push_back({"board-warp", 0});
-  flags.push_back({"cross-validate", 0});
-  flags.push_back({"flat-board", 0});
-  flags.push_back({"quiet", 0});
-  const Args a("calibrate", argv, flags, /*allow_positionals=*/true);
-  const bool from_images = a.has("images");
-  if (from_images == a.has("corners")) throw InputError("decal calibrate: give --corners FILE or --images IMAGE..., one of them");
-  if (!from_images && !a.positionals().empty())
-    throw InputError("decal calibrate: unexpected argument '" + a.positionals().front() + "' (see 'decal help calibrate')");
-  if (!from_images && a.has("save-corners")) throw InputError("--save-corners goes with --images");
-  if (!from_images) a.require("image-size");
-  a.require("o");
-  const Board board = board_from_args(a);
-  const bool quiet = a.has("quiet");
-  std::optional<cv::Size> given_size;
-  if (a.has("image-size")) {
-    const auto [gw, gh] = parse_size(a.get("image-size"), "--image-size");
-    given_size = cv::Size(gw, gh);
-  }
-
+// --method, --model, --correction and the rest: CalibrateOptions, checked.
+CalibrateOptions calibrate_options(const Args& a) {
   CalibrateOptions opt;
   opt.method = a.get_or("method", opt.method);
   opt.correction = a.get_or("correction", opt.correction);
@@ -173,20 +136,54 @@ int run(const std::vector<std::string>& argv) {
   if (a.has("focal")) opt.focal_px = a.get_double("focal");
   if (a.has("focal-weight")) opt.focal_weight = a.get_double("focal-weight");
   validate_options(opt);
-  std::optional<double> max_rms;
-  if (a.has("max-rms")) {
-    max_rms = a.get_double("max-rms");
-    if (!(*max_rms > 0)) throw InputError("--max-rms: must be positive");
+  return opt;
+}
+
+// --max-rms, --max-uncertainty, --min-coverage, each checked as it is read.
+std::vector<GateLimit> gate_limits(const Args& a) {
+  std::vector<GateLimit> limits;
+  for (Gate gate : kGates)
+    if (a.has(gate_flag(gate))) {
+      limits.push_back({gate, a.get_double(gate_flag(gate))});
+      check_gate_limit(limits.back());
+    }
+  return limits;
+}
+
+// -o and the optional outputs, each written atomically (committed by the caller's transaction).
+void write_outputs(const Args& a, const Calibration& cal, const Board& board, const Observations& obs) {
+  const std::string out = a.get("o");
+  write_calibration_yaml(out, cal);
+  if (a.has("cameramodel")) write_cameramodel(a.get("cameramodel"), cal, obs);
+  if (a.has("ros-camera-info"))
+    write_ros_camera_info(a.get("ros-camera-info"), cal, std::filesystem::path(out).stem().string());
+  if (a.has("save-corners"))
+    write_corners_vnl(a.get("save-corners"), obs,
+                      "decal " DECAL_VERSION " calibrate --images: " + std::to_string(board.width) + "x" +
+                          std::to_string(board.height) + ", " + std::to_string(obs.views.size()) + " of " +
+                          std::to_string(obs.views.size() + obs.skipped.size()) + " images with the board");
+  if (a.has("report")) write_file_atomic(a.get("report"), format_calibrate_report_json(cal));
+  if (a.has("plots")) write_plots(a.get("plots"), cal, board, obs);
+}
+
+int run(const std::vector<std::string>& argv) {
+  const Args a("calibrate", argv, calibrate_flags(), /*allow_positionals=*/true);
+  const bool from_images = a.has("images");
+  if (from_images == a.has("corners")) throw InputError("decal calibrate: give --corners FILE or --images IMAGE..., one of them");
+  if (!from_images && !a.positionals().empty())
+    throw InputError("decal calibrate: unexpected argument '" + a.positionals().front() + "' (see 'decal help calibrate')");
+  if (!from_images && a.has("save-corners")) throw InputError("--save-corners goes with --images");
+  if (!from_images) a.require("image-size");
+  a.require("o");
+  const Board board = board_from_args(a);
+  const bool quiet = a.has("quiet");
+  std::optional<cv::Size> given_size;
+  if (a.has("image-size")) {
+    const auto [gw, gh] = parse_size(a.get("image-size"), "--image-size");
+    given_size = cv::Size(gw, gh);
   }
-  std::optional<double> max_uncertainty, min_coverage;
-  if (a.has("max-uncertainty")) {
-    max_uncertainty = a.get_double("max-uncertainty");
-    if (!(*max_uncertainty > 0)) throw InputError("--max-uncertainty: must be positive");
-  }
-  if (a.has("min-coverage")) {
-    min_coverage = a.get_double("min-coverage");
-    if (!(*min_coverage >= 0 && *min_coverage <= 1)) throw InputError("--min-coverage: must be in [0, 1]");
-  }
+  const CalibrateOptions opt = calibrate_options(a);
+  const std::vector<GateLimit> gates = gate_limits(a);
 
   std::vector<std::string> image_paths;
   if (from_images) {
@@ -215,35 +212,20 @@ int run(const std::vector<std::string>& argv) {
   const cv::Size image_size = images ? images->size : *given_size;
   const Observations obs =
       images ? enough_views(images->observations)
-             : read_corners_files(a.all("corners"), board.width, board.height, corner_checks(image_size, opt.method, quiet));
+             : read_corners_files(a.all("corners"), board.width, board.height, corner_checks(image_size, opt.method, !quiet));
   Calibration cal = calibrate(board, obs, image_size, opt);
   if (!quiet)
     for (const auto& warning : cal.warnings) std::fprintf(stderr, "decal: warning: %s\n", warning.c_str());
-  if (a.has("test-corners")) {
-    CornersReadOptions topt = corner_checks(image_size, "", quiet);
-    topt.min_views = 1;
-    const Observations test = read_corners_vnl(a.get("test-corners"), board.width, board.height, topt);
-    const HeldOut h = heldout_reprojection(cal, board, test);
-    cal.test_rms = h.rms_px;
-    cal.test_rms_all = h.rms_all_px;
-    cal.test_outliers = h.outliers;
-  }
-  if (a.has("cross-validate")) cal.cross_validation = cross_validate(board, obs, image_size, opt, cal).figures;
+  OutOfSample checks;
+  if (a.has("test-corners")) checks.test_corners_path = a.get("test-corners");
+  checks.cross_validate = a.has("cross-validate");
+  checks.warn_skipped = !quiet;
+  add_out_of_sample(cal, board, obs, image_size, opt, checks);
 
-  const std::string out = a.get("o");
-  write_calibration_yaml(out, cal);
-  if (a.has("cameramodel")) write_cameramodel(a.get("cameramodel"), cal, obs);
-  if (a.has("ros-camera-info"))
-    write_ros_camera_info(a.get("ros-camera-info"), cal, std::filesystem::path(out).stem().string());
-  if (a.has("save-corners"))
-    write_corners_vnl(a.get("save-corners"), obs,
-                      "decal " DECAL_VERSION " calibrate --images: " + std::to_string(board.width) + "x" +
-                          std::to_string(board.height) + ", " + std::to_string(obs.views.size()) + " of " +
-                          std::to_string(obs.views.size() + obs.skipped.size()) + " images with the board");
-  if (a.has("report")) write_file_atomic(a.get("report"), format_calibrate_report_json(cal));
-  if (a.has("plots")) write_plots(a.get("plots"), cal, board, obs);
+  write_outputs(a, cal, board, obs);
   outputs.commit();
 
+  const std::string out = a.get("o");
   if (!quiet) {
     std::printf("%s: method %s, model %s, %zu views, %d corners\n", out.c_str(), cal.method.c_str(),
                 cal.distortion ? cal.distortion->name().c_str() : "none", cal.poses.size(), cal.used_points);
@@ -264,24 +246,7 @@ int run(const std::vector<std::string>& argv) {
     }
     std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2));
   }
-  if (max_rms && !(cal.rms <= *max_rms)) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "quality gate failed: RMS %.4f px > --max-rms %.4f px (outputs written)", cal.rms,
-                  *max_rms);
-    throw GateFailure(buf);
-  }
-  if (max_uncertainty && !(cal.projection_uncertainty_px && (*cal.projection_uncertainty_px)[1] <= *max_uncertainty)) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "quality gate failed: projection uncertainty median %.4f px > --max-uncertainty %.4f px (outputs written)",
-                  cal.projection_uncertainty_px ? (*cal.projection_uncertainty_px)[1] : NAN, *max_uncertainty);
-    throw GateFailure(buf);
-  }
-  if (min_coverage && !(cal.imager_coverage && *cal.imager_coverage >= *min_coverage)) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "quality gate failed: imager coverage %.2f < --min-coverage %.2f (outputs written)",
-                  cal.imager_coverage ? *cal.imager_coverage : NAN, *min_coverage);
-    throw GateFailure(buf);
-  }
+  judge_gates(cal, gates);
   return kExitOk;
 }
 

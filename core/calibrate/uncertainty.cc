@@ -125,32 +125,9 @@ Eigen::Matrix3d skew_of(const cv::Point3d& v) {
 
 cv::Matx22d to_matx(const Eigen::Matrix2d& m) { return {m(0, 0), m(0, 1), m(1, 0), m(1, 1)}; }
 
-}  // namespace
-
-RefinedParameters parameters_refined(const Calibration& cal, const CalibrateOptions& options) {
-  RefinedParameters r;
-  r.board_warp = cal.board_warp_refined;
-  if (method_from_string(options.method) == Method::Zhang) {
-    r.skew = true;  // Zhang's LM refines the skew and every coefficient; its models have no centre
-    return r;
-  }
-  const ModelInfo& info = model_info(chosen_model(options));
-  r.distortion = info.refine_jointly;
-  r.centre = info.refine_jointly && info.fit_centre;
-  return r;
-}
-
-double worst_direction_sigma(const cv::Matx22d& c) {
-  const double m = 0.5 * (c(0, 0) + c(1, 1)), d = 0.5 * (c(0, 0) - c(1, 1));
-  return std::sqrt(std::max(0.0, m + std::sqrt(d * d + c(0, 1) * c(1, 0))));
-}
-
-ProjectionCovariances projection_covariances(const Calibration& cal, const Board& board, const Observations& obs,
-                                             const RefinedParameters& refined, const std::vector<cv::Point2d>& pixels) {
+// The used corners (weight > 0 in the calibration, else in `obs`), on the bowed board.
+std::vector<Corner> used_corners(const Calibration& cal, const Board& board, const Observations& obs) {
   const int n_views = static_cast<int>(obs.views.size());
-  if (static_cast<int>(cal.poses.size()) != n_views)
-    throw NumericalError("projection uncertainty: the calibration has no pose per view");
-  // The used corners.
   std::vector<Corner> corners;
   for (int v = 0; v < n_views; ++v) {
     cv::Matx33d R;
@@ -166,17 +143,28 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
                          cal.board_warp.basis(board.points[j]), w});
     }
   }
-  std::vector<cv::Point2d> q0;
-  if (!project_all(cal, corners, q0)) throw NumericalError("projection uncertainty: a used corner does not project");
+  return corners;
+}
 
-  // d q / d intrinsics by central differences, each step scaled to move the corners ~1e-3 px.
-  const std::vector<Param> params = free_parameters(cal, refined);
-  const int m = static_cast<int>(params.size()), mw = m + (refined.board_warp ? 2 : 0);
-  const int n = static_cast<int>(corners.size());
-  Eigen::MatrixXd Ja(2 * n, mw);
-  Ja.setZero();
-  std::vector<std::pair<Calibration, Calibration>> pm;  // the +h and -h copies, for the query rays
+// d q / d intrinsics by central differences, each step scaled to move the corners ~1e-3 px;
+// with the +h and -h copies of the calibration and the steps, for the query rays. The
+// columns past the intrinsics' (the bow's) are left zero.
+struct IntrinsicsJacobian {
+  Eigen::MatrixXd Ja;
+  std::vector<std::pair<Calibration, Calibration>> pm;
   std::vector<double> steps;
+};
+
+IntrinsicsJacobian intrinsics_jacobian(const Calibration& cal, const std::vector<Corner>& corners,
+                                       const std::vector<cv::Point2d>& q0, const std::vector<Param>& params, int mw) {
+  const int m = static_cast<int>(params.size());
+  const int n = static_cast<int>(corners.size());
+  IntrinsicsJacobian out;
+  Eigen::MatrixXd& Ja = out.Ja;
+  Ja.resize(2 * n, mw);
+  Ja.setZero();
+  std::vector<std::pair<Calibration, Calibration>>& pm = out.pm;
+  std::vector<double>& steps = out.steps;
   std::vector<cv::Point2d> qa, qb;
   for (int k = 0; k < m; ++k) {
     const double x = value_of(cal, params[k]);
@@ -199,18 +187,36 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
       Ja(2 * c + 1, k) = (qa[c].y - qb[c].y) / (2 * h);
     }
   }
+  return out;
+}
 
-  // Normal equations, block-arrow: U (intrinsics + bow), V_i (pose i), W_i (cross terms).
-  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(mw, mw);
-  std::vector<Eigen::Matrix<double, 6, 6>> V(n_views, Eigen::Matrix<double, 6, 6>::Zero());
-  std::vector<Eigen::MatrixXd> W(n_views, Eigen::MatrixXd::Zero(mw, 6));
+// Normal equations, block-arrow: U (intrinsics + bow), V_i (pose i), W_i (cross terms);
+// and the cost at the solution.
+struct NormalEquations {
+  Eigen::MatrixXd U;
+  std::vector<Eigen::Matrix<double, 6, 6>> V;
+  std::vector<Eigen::MatrixXd> W;
   double cost = 0;
+};
+
+NormalEquations normal_equations(const Calibration& cal, const std::vector<Corner>& corners,
+                                 const std::vector<cv::Point2d>& q0, const Eigen::MatrixXd& Ja, int m, int mw,
+                                 bool board_warp, int n_views) {
+  const int n = static_cast<int>(corners.size());
+  NormalEquations ne;
+  ne.U = Eigen::MatrixXd::Zero(mw, mw);
+  ne.V.assign(n_views, Eigen::Matrix<double, 6, 6>::Zero());
+  ne.W.assign(n_views, Eigen::MatrixXd::Zero(mw, 6));
+  Eigen::MatrixXd& U = ne.U;
+  std::vector<Eigen::Matrix<double, 6, 6>>& V = ne.V;
+  std::vector<Eigen::MatrixXd>& W = ne.W;
+  double& cost = ne.cost;
   for (int c = 0; c < n; ++c) {
     const Corner& k = corners[c];
     const double s = std::sqrt(k.w);
     const Eigen::Matrix<double, 2, 3> JX = d_q_d_point(cal, k.X);
     Eigen::MatrixXd A = Ja.middleRows(2 * c, 2);
-    if (refined.board_warp) {
+    if (board_warp) {
       const Eigen::Vector2d dz = JX * Eigen::Vector3d(k.Rz[0], k.Rz[1], k.Rz[2]);
       A.col(m) = dz * k.bow[0];
       A.col(m + 1) = dz * k.bow[1];
@@ -226,12 +232,16 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
     const cv::Point2d e = k.detected - q0[c];
     cost += k.w * e.dot(e);
   }
-  const int n_res = 2 * n, n_par = mw + 6 * n_views;
-  if (n_res <= n_par) throw NumericalError("projection uncertainty: fewer residuals than parameters");
-  const double sigma2 = cost / (n_res - n_par);
+  return ne;
+}
 
-  // Schur complement on (intrinsics, bow); G = sum_i W_i V_i^-1 M_i^T, M_i = [I 0] / n_views picks
-  // the mean rotation rho of the poses' updates.
+// Covariance of (a, bow, rho) from the normal equations: the Schur complement on
+// (intrinsics, bow); G = sum_i W_i V_i^-1 M_i^T, M_i = [I 0] / n_views picks the mean
+// rotation rho of the poses' updates.
+Eigen::MatrixXd parameter_covariance(const NormalEquations& ne, int mw, int n_views, double sigma2) {
+  const Eigen::MatrixXd& U = ne.U;
+  const std::vector<Eigen::Matrix<double, 6, 6>>& V = ne.V;
+  const std::vector<Eigen::MatrixXd>& W = ne.W;
   Eigen::MatrixXd S = U, G = Eigen::MatrixXd::Zero(mw, 3);
   Eigen::Matrix3d Mrr = Eigen::Matrix3d::Zero();
   for (int v = 0; v < n_views; ++v) {
@@ -254,7 +264,15 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
   C.bottomLeftCorner(3, mw) = C.topRightCorner(mw, 3).transpose();
   C.bottomRightCorner(3, 3) = Mrr + G.transpose() * Sinv * G;
   C *= sigma2;
+  return C;
+}
 
+// The covariances of the projections of `pixels`' rays: with the ray fixed, and through the
+// implied rotation (C over (a, bow, rho)).
+ProjectionCovariances propagate_to_rays(const Calibration& cal, const IntrinsicsJacobian& dq, const Eigen::MatrixXd& C,
+                                        int m, int mw, double sigma2, const std::vector<cv::Point2d>& pixels) {
+  const std::vector<std::pair<Calibration, Calibration>>& pm = dq.pm;
+  const std::vector<double>& steps = dq.steps;
   ProjectionCovariances out;
   out.noise_px = std::sqrt(sigma2);
   const cv::Matx22d nan2(kNaN, kNaN, kNaN, kNaN);
@@ -286,6 +304,47 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
     out.implied_rotation.push_back(to_matx(Jq * C * Jq.transpose()));
   }
   return out;
+}
+
+}  // namespace
+
+RefinedParameters parameters_refined(const Calibration& cal, const CalibrateOptions& options) {
+  RefinedParameters r;
+  r.board_warp = cal.board_warp_refined;
+  if (method_from_string(options.method) == Method::Zhang) {
+    r.skew = true;  // Zhang's LM refines the skew and every coefficient; its models have no centre
+    return r;
+  }
+  const ModelInfo& info = model_info(chosen_model(options));
+  r.distortion = info.refine_jointly;
+  r.centre = info.refine_jointly && info.fit_centre;
+  return r;
+}
+
+double worst_direction_sigma(const cv::Matx22d& c) {
+  const double m = 0.5 * (c(0, 0) + c(1, 1)), d = 0.5 * (c(0, 0) - c(1, 1));
+  return std::sqrt(std::max(0.0, m + std::sqrt(d * d + c(0, 1) * c(1, 0))));
+}
+
+ProjectionCovariances projection_covariances(const Calibration& cal, const Board& board, const Observations& obs,
+                                             const RefinedParameters& refined, const std::vector<cv::Point2d>& pixels) {
+  const int n_views = static_cast<int>(obs.views.size());
+  if (static_cast<int>(cal.poses.size()) != n_views)
+    throw NumericalError("projection uncertainty: the calibration has no pose per view");
+  const std::vector<Corner> corners = used_corners(cal, board, obs);
+  std::vector<cv::Point2d> q0;
+  if (!project_all(cal, corners, q0)) throw NumericalError("projection uncertainty: a used corner does not project");
+
+  const std::vector<Param> params = free_parameters(cal, refined);
+  const int m = static_cast<int>(params.size()), mw = m + (refined.board_warp ? 2 : 0);
+  const int n = static_cast<int>(corners.size());
+  const IntrinsicsJacobian dq = intrinsics_jacobian(cal, corners, q0, params, mw);
+  const NormalEquations ne = normal_equations(cal, corners, q0, dq.Ja, m, mw, refined.board_warp, n_views);
+  const int n_res = 2 * n, n_par = mw + 6 * n_views;
+  if (n_res <= n_par) throw NumericalError("projection uncertainty: fewer residuals than parameters");
+  const double sigma2 = ne.cost / (n_res - n_par);
+  const Eigen::MatrixXd C = parameter_covariance(ne, mw, n_views, sigma2);
+  return propagate_to_rays(cal, dq, C, m, mw, sigma2, pixels);
 }
 
 void fill_projection_uncertainty(Calibration& cal, const Board& board, const Observations& obs,

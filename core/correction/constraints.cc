@@ -317,31 +317,61 @@ TermValues ProjectiveConstraints::evaluate_view(int v, const std::vector<double>
                         phi.has_value());
 }
 
-TermValues ProjectiveConstraints::evaluate_range(int v0, int v1, const double* x, double* grad, unsigned terms,
-                                                 const cv::Vec2d* fixed_phi, bool with_focal) const {
+// One evaluate_range call: the fits of views [v0, v1) and, when the gradient is asked for,
+// dJ/d (points, line coefficients, vanishing points) in the range's local indices. Each term
+// adds its value and, by the envelope theorem, its gradient; back_to_points then carries the
+// line and vanishing-point gradients down to the points.
+struct ProjectiveConstraints::Range {
+  Range(const ProjectiveConstraints& cons, int v0, int v1, const double* x, unsigned terms, bool with_grad);
+  void straightness(TermValues& out);
+  void cross_ratios(TermValues& out);
+  void vanishing_points(TermValues& out);
+  void horizons(TermValues& out);
+  void focal(TermValues& out, const cv::Vec2d* fixed_phi);
+  void back_to_points(double* grad);
+
+  const ProjectiveConstraints& cons;
+  const int v0, v1;
+  const unsigned terms;
+  const bool with_grad;
   Work w;
-  fit(v0, v1, x, &w);
-  const int pb = v0 * n_, lb = line_begin_[v0], fb = family_begin_[v0];
-  TermValues out;
+  const int pb, lb, fb;  // the range's first point, line and family
   std::vector<Vector2d> gy;
   std::vector<Vector3d> g_line, g_vp;  // dJ/d lh_l, dJ/d v_F (local indices)
-  if (grad) {
+};
+
+ProjectiveConstraints::Range::Range(const ProjectiveConstraints& cons, int v0, int v1, const double* x, unsigned terms,
+                                    bool with_grad)
+    : cons(cons),
+      v0(v0),
+      v1(v1),
+      terms(terms),
+      with_grad(with_grad),
+      pb(v0 * cons.n_),
+      lb(cons.line_begin_[v0]),
+      fb(cons.family_begin_[v0]) {
+  cons.fit(v0, v1, x, &w);
+  if (with_grad) {
     gy.assign(w.y.size(), Vector2d::Zero());
     g_line.assign(w.line.size(), Vector3d::Zero());
     g_vp.assign(w.vp.size(), Vector3d::Zero());
   }
+}
 
-  // J_ST: squared distances to the TLS line; envelope: dJ/dy_k = 2 (n.r_k) n.
-  for (int l = lb; l < line_begin_[v1]; ++l) {
+// J_ST: squared distances to the TLS line; envelope: dJ/dy_k = 2 (n.r_k) n.
+void ProjectiveConstraints::Range::straightness(TermValues& out) {
+  for (int l = lb; l < cons.line_begin_[v1]; ++l) {
     const LineFit& f = w.line[l - lb];
     out.straight += f.lambda1;
-    if (grad && (terms & kTermStraight))
-      for (int k : lines_[l].idx) gy[k - pb] += 2 * f.n.dot(w.y[k - pb] - f.m) * f.n;
+    if (with_grad && (terms & kTermStraight))
+      for (int k : cons.lines_[l].idx) gy[k - pb] += 2 * f.n.dot(w.y[k - pb] - f.m) * f.n;
   }
+}
 
-  // J_CR (squared distances: one sqrt and one division per quadruple)
-  for (int qi = quad_begin_[v0]; qi < quad_begin_[v1]; ++qi) {
-    const Quad& q = quads_[qi];
+// J_CR (squared distances: one sqrt and one division per quadruple)
+void ProjectiveConstraints::Range::cross_ratios(TermValues& out) {
+  for (int qi = cons.quad_begin_[v0]; qi < cons.quad_begin_[v1]; ++qi) {
+    const Quad& q = cons.quads_[qi];
     const int ia = q.idx[0] - pb, ib = q.idx[1] - pb, ic = q.idx[2] - pb, id = q.idx[3] - pb;
     const Vector2d& a = w.y[ia];
     const Vector2d& b = w.y[ib];
@@ -354,7 +384,7 @@ TermValues ProjectiveConstraints::evaluate_range(int v0, int v1, const double* x
     const double cr = std::sqrt(num * num * inv);  // sqrt(num / den)
     const double e = cr - q.cr_board;
     out.cross_ratio += q.weight * e * e;
-    if (grad && (terms & kTermCrossRatio)) {
+    if (with_grad && (terms & kTermCrossRatio)) {
       // d log cr = dac/ac + dbd/bd - dbc/bc - dad/ad, dac/ac = (c - a).d(c - a) / ac^2
       const double k = 2 * q.weight * e * cr;
       const double inv_ac2 = bd2 * den * inv, inv_bd2 = ac2 * den * inv;
@@ -366,49 +396,55 @@ TermValues ProjectiveConstraints::evaluate_range(int v0, int v1, const double* x
       gy[id] += k * (ubd - uad);
     }
   }
+}
 
-  // J_VP; envelope on v: dJ/d lh_l = 2 w_l (lh_l.v) v.
-  for (int fi = fb; fi < family_begin_[v1]; ++fi) {
+// J_VP; envelope on v: dJ/d lh_l = 2 w_l (lh_l.v) v.
+void ProjectiveConstraints::Range::vanishing_points(TermValues& out) {
+  for (int fi = fb; fi < cons.family_begin_[v1]; ++fi) {
     const Vector3d v = w.vp[fi - fb].v();
-    for (int l : families_[fi].lines) {
+    for (int l : cons.families_[fi].lines) {
       const double r = w.line[l - lb].lh.dot(v);
-      out.vanishing += lines_[l].weight * r * r;
-      if (grad && (terms & kTermVanishing)) g_line[l - lb] += 2 * lines_[l].weight * r * v;
+      out.vanishing += cons.lines_[l].weight * r * r;
+      if (with_grad && (terms & kTermVanishing)) g_line[l - lb] += 2 * cons.lines_[l].weight * r * v;
     }
   }
+}
 
-  // J_HL; envelope on h: dJ/dv_F = 2 W_F (h.v_F) h.
+// J_HL; envelope on h: dJ/dv_F = 2 W_F (h.v_F) h.
+void ProjectiveConstraints::Range::horizons(TermValues& out) {
   for (int v = v0; v < v1; ++v) {
-    const auto& fams = view_families_[v];
+    const auto& fams = cons.view_families_[v];
     if (fams.size() < 3) continue;
     Matrix3d m = Matrix3d::Zero();
-    for (int f : fams) m += families_[f].weight * w.vp[f - fb].v() * w.vp[f - fb].v().transpose();
+    for (int f : fams) m += cons.families_[f].weight * w.vp[f - fb].v() * w.vp[f - fb].v().transpose();
     const Vector3d h = smallest_eigen(m).v();
     for (int f : fams) {
       const double r = h.dot(w.vp[f - fb].v());
-      out.horizon += families_[f].weight * r * r;
-      if (grad && (terms & kTermHorizon)) g_vp[f - fb] += 2 * families_[f].weight * r * h;
+      out.horizon += cons.families_[f].weight * r * r;
+      if (with_grad && (terms & kTermHorizon)) g_vp[f - fb] += 2 * cons.families_[f].weight * r * h;
     }
   }
+}
 
-  // J_FL: phi fixed (no dependence on x), or fitted over the range's pairs (envelope on phi).
-  const int p0 = pair_begin_[v0], p1 = pair_begin_[v1];
-  if (with_focal && p1 > p0) {
+// J_FL: phi fixed (no dependence on x), or fitted over the range's pairs (envelope on phi).
+void ProjectiveConstraints::Range::focal(TermValues& out, const cv::Vec2d* fixed_phi) {
+  const int p0 = cons.pair_begin_[v0], p1 = cons.pair_begin_[v1];
+  if (p1 > p0) {
     std::vector<FocalRow> rows;
     rows.reserve(p1 - p0);
     for (int pi = p0; pi < p1; ++pi) {
-      const Pair& p = pairs_[pi];
+      const Pair& p = cons.pairs_[pi];
       const Vector3d va = w.vp[p.a - fb].v(), vb = w.vp[p.b - fb].v();
       rows.push_back({va.x() * vb.x(), va.y() * vb.y(), va.z() * vb.z(), p.weight});
     }
     const auto phi = fixed_phi ? std::optional<Vector2d>(Vector2d((*fixed_phi)[0], (*fixed_phi)[1]))
-                               : solve_phi(rows, equal_focal_);
+                               : solve_phi(rows, cons.equal_focal_);
     if (phi) {
       for (int r = 0; r < p1 - p0; ++r) {
         const double g = rows[r].dx * (*phi)(0) + rows[r].dy * (*phi)(1) + rows[r].e;
         out.focal += rows[r].w * g * g;
-        if (grad && (terms & kTermFocal)) {
-          const Pair& p = pairs_[p0 + r];
+        if (with_grad && (terms & kTermFocal)) {
+          const Pair& p = cons.pairs_[p0 + r];
           const Vector3d va = w.vp[p.a - fb].v(), vb = w.vp[p.b - fb].v();
           const Vector3d omega((*phi)(0), (*phi)(1), 1.0);
           g_vp[p.a - fb] += 2 * rows[r].w * g * omega.cwiseProduct(vb);
@@ -417,29 +453,30 @@ TermValues ProjectiveConstraints::evaluate_range(int v0, int v1, const double* x
       }
     }
   }
+}
 
-  if (!grad) return out;
-
+// The chain rule from the vanishing points and lines down to the points; grad: 2N (v1 - v0).
+void ProjectiveConstraints::Range::back_to_points(double* grad) {
   // v_F -> lh_l: (dJ/dv).dv = u^T dM v, dM = sum w_l (dlh lh^T + lh dlh^T)
   //   => dJ/dlh_l += w_l ((lh_l.v) u + (u.lh_l) v).
-  for (int fi = fb; fi < family_begin_[v1]; ++fi) {
+  for (int fi = fb; fi < cons.family_begin_[v1]; ++fi) {
     if (g_vp[fi - fb].isZero(0)) continue;
     const EigenFit& e = w.vp[fi - fb];
     const Vector3d u = eigen_backprop(e, g_vp[fi - fb]);
     const Vector3d v = e.v();
-    for (int l : families_[fi].lines)
-      g_line[l - lb] += lines_[l].weight * (w.line[l - lb].lh.dot(v) * u + u.dot(w.line[l - lb].lh) * v);
+    for (int l : cons.families_[fi].lines)
+      g_line[l - lb] += cons.lines_[l].weight * (w.line[l - lb].lh.dot(v) * u + u.dot(w.line[l - lb].lh) * v);
   }
 
   // lh_l = (n, -n.m/s) -> points. dn = t (a_k . dy_k), a_k = ((n.r_k) t + (t.r_k) n)/(l1 - l2);
   // dm = dy_k / N.
-  for (int l = lb; l < line_begin_[v1]; ++l) {
+  for (int l = lb; l < cons.line_begin_[v1]; ++l) {
     const Vector3d& g = g_line[l - lb];
     if (g.isZero(0)) continue;
     const LineFit& f = w.line[l - lb];
-    const auto& idx = lines_[l].idx;
-    const double coef_t = g.head<2>().dot(f.t) - g.z() * f.t.dot(f.m) / s_;
-    const Vector2d along_n = -g.z() / (s_ * static_cast<double>(idx.size())) * f.n;
+    const auto& idx = cons.lines_[l].idx;
+    const double coef_t = g.head<2>().dot(f.t) - g.z() * f.t.dot(f.m) / cons.s_;
+    const Vector2d along_n = -g.z() / (cons.s_ * static_cast<double>(idx.size())) * f.n;
     const double gap = f.lambda1 - f.lambda2;
     for (int k : idx) {
       const Vector2d r = w.y[k - pb] - f.m;
@@ -452,6 +489,18 @@ TermValues ProjectiveConstraints::evaluate_range(int v0, int v1, const double* x
     grad[2 * i] = gy[i].x();
     grad[2 * i + 1] = gy[i].y();
   }
+}
+
+TermValues ProjectiveConstraints::evaluate_range(int v0, int v1, const double* x, double* grad, unsigned terms,
+                                                 const cv::Vec2d* fixed_phi, bool with_focal) const {
+  Range range(*this, v0, v1, x, terms, grad != nullptr);
+  TermValues out;
+  range.straightness(out);
+  range.cross_ratios(out);
+  range.vanishing_points(out);
+  range.horizons(out);
+  if (with_focal) range.focal(out, fixed_phi);
+  if (grad) range.back_to_points(grad);
   return out;
 }
 

@@ -160,7 +160,8 @@ class ProjectiveConstraints {
     int a = 0, b = 0;        // families_
     double weight = 0;       // W_pair
   };
-  struct Work;  // per-evaluation fits of views [v0, v1)
+  struct Work;   // per-evaluation fits of views [v0, v1)
+  struct Range;  // one evaluate_range: the fits and the gradients, term by term
   // x: the 2N (v1 - v0) coordinates of views v0..v1-1.
   void fit(int v0, int v1, const double* x, Work* w) const;
   // The terms of views [v0, v1); J_FL with phi fixed when given, else with phi fitted over

@@ -92,18 +92,21 @@ std::string solve_view(ViewProblem& p, const PaperCorrectionOptions& options, do
   return reason;
 }
 
-// Steps 2-4 for a given focal length. J before is evaluated at the detected points.
-PaperCorrection correct_with_focal(const Board& board, const Observations& obs, cv::Size image_size,
-                                   const PaperCorrectionOptions& options, cv::Vec2d focal,
-                                   const Observations* start) {
-  PaperCorrection out;
-  out.focal_px = focal;
-  const double f_mean = std::sqrt(focal[0] * focal[1]);
+// The paper correction's figures after one focal length: the coupling rounds' counts and
+// the last round's NLopt results, for PaperCorrection::stop_reason.
+struct Coupling {
+  int evaluations = 0, rounds = 0, reverted = 0;
+  bool converged = false, out_of_time = false;
+  std::map<std::string, int> reasons;  // of the last round's per-view solves
+};
 
-  // 2. The objective, normalised by the focal length (phi ~ 1 in J_FL).
+// 2. The objective, normalised by the focal length (phi ~ 1 in J_FL); the views without
+// J_FL's pair named in `out`'s warnings.
+ProjectiveConstraints focal_constraints(const Board& board, const Observations& obs, cv::Size image_size,
+                                        const PaperCorrectionOptions& options, double f_mean, PaperCorrection& out) {
   ConstraintOptions copt = options.constraints;
   copt.normalization_px = f_mean;
-  const ProjectiveConstraints constraints(board, obs, image_size, copt);
+  ProjectiveConstraints constraints(board, obs, image_size, copt);
   for (size_t v = 0; v < obs.views.size(); ++v)
     if (constraints.degenerate_views()[v]) {
       out.degenerate_views.push_back(static_cast<int>(v));
@@ -111,11 +114,14 @@ PaperCorrection correct_with_focal(const Board& board, const Observations& obs, 
                              ": no orthogonal pair of finite vanishing points (nearly fronto-parallel board or "
                              "too few lines): excluded from the focal-length constraint J_FL");
     }
+  return constraints;
+}
 
-  // 3. CAI: held fixed. One problem per view (its moved corners).
+// 3. CAI: held fixed. One problem per view (its moved corners); the CAI's figures in `out`.
+std::vector<ViewProblem> cai_problems(const ProjectiveConstraints& constraints, const Observations& obs, int n,
+                                      cv::Vec2d focal, double f_mean, double cai_deg, PaperCorrection& out) {
   const cv::Point2d c = constraints.centre();
-  const double tan_cai = std::tan(options.cai_deg * CV_PI / 180.0);
-  const int n = board.size();
+  const double tan_cai = std::tan(cai_deg * CV_PI / 180.0);
   std::vector<ViewProblem> problems(obs.views.size());
   int moved = 0;
   for (size_t v = 0; v < obs.views.size(); ++v) {
@@ -143,24 +149,87 @@ PaperCorrection correct_with_focal(const Board& board, const Observations& obs, 
   out.stats.kind = "paper";
   out.stats.cai_radius_px = f_mean * tan_cai;
   out.stats.moved_points = moved;
-  std::vector<double> x = constraints.pack(obs);
-  out.before = constraints.evaluate(x);
-  out.stats.objective_before = out.before.total();
+  return problems;
+}
 
-  // 4. Minimise J over the moved corners, block-coordinate (header, step 3): with phi held
-  // the views are independent problems, each minimised alone; then phi is updated. With phi =
-  // its fit, every round lowers J(x, phi) = sum_v J_v(x_v; phi), whose minimum over phi is the
-  // paper's J(x); a secant step on phi that raises J is undone.
-  // The moved corners start from `start` (a previous round's result) when given.
-  if (start) {
-    const std::vector<double> xs = constraints.pack(*start);
-    for (size_t v = 0; v < problems.size(); ++v)
-      for (int k : problems[v].free_index) x[2 * v * n + k] = xs[2 * v * n + k];
+// The end of the time allowed (options.max_seconds after the start).
+using Deadline = decltype(std::chrono::steady_clock::now() + std::chrono::duration<double>(1));
+
+// One round of 4.: each view's problem solved alone with `phi` held, x updated in place;
+// the time left is checked before each view.
+void solve_views(std::vector<ViewProblem>& problems, std::vector<double>& x, const std::optional<cv::Vec2d>& phi,
+                 int n, const PaperCorrectionOptions& options, Deadline deadline,
+                 Coupling& c) {
+  for (size_t v = 0; v < problems.size() && !c.out_of_time; ++v) {
+    ViewProblem& p = problems[v];
+    if (p.free_index.empty()) continue;
+    p.phi = phi;
+    p.xv.assign(x.begin() + 2 * v * n, x.begin() + 2 * (v + 1) * n);
+    p.best_z.clear();
+    p.best_j = std::numeric_limits<double>::infinity();
+    p.evaluations = 0;
+    double left = 0;
+    if (options.max_seconds > 0) {
+      left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+      if (!(left > 0)) {
+        c.out_of_time = true;
+        c.reasons["maxtime reached"]++;
+        break;
+      }
+    }
+    const std::string reason = solve_view(p, options, left);
+    c.reasons[reason]++;
+    c.out_of_time = reason == "maxtime reached";
+    c.evaluations += p.evaluations;
+    std::copy(p.xv.begin(), p.xv.end(), x.begin() + 2 * v * n);
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options.max_seconds);
-  int evaluations = 0, rounds = 0, reverted = 0;
-  bool converged = moved == 0, out_of_time = false;
-  std::map<std::string, int> reasons;  // of the last round's per-view solves
+}
+
+// The plain block-coordinate step phi <- fit(x) crawls (the views follow phi, so the
+// fit moves only a little each round): Anderson(1) / secant on the residual
+// r(phi) = fit - phi, whose zero is the fixed point. Kept only if J falls (the caller
+// forgets the last step when it does not).
+struct PhiSecant {
+  cv::Vec2d last_phi, last_residual;  // the previous round's
+  bool have_last = false;
+
+  // The next phi after `phi`, whose views' points fit `fit`; `extrapolated` when a secant step.
+  cv::Vec2d next(const cv::Vec2d& phi, const cv::Vec2d& fit, double max_step, bool& extrapolated) {
+    const cv::Vec2d r = fit - phi;
+    cv::Vec2d next = fit;
+    extrapolated = false;
+    if (have_last) {
+      const cv::Vec2d dr = r - last_residual, dphi = phi - last_phi;
+      const double drr = dr.dot(dr);
+      if (drr > 0) {
+        const double gamma = dr.dot(r) / drr;
+        cv::Vec2d step = r - gamma * (dphi + dr);
+        const double limit = max_step * cv::norm(r);
+        if (cv::norm(step) > limit) step *= limit / cv::norm(step);
+        const cv::Vec2d trial = phi + step;
+        if (trial[0] > 0 && trial[1] > 0) {
+          next = trial;
+          extrapolated = true;
+        }
+      }
+    }
+    last_phi = phi;
+    last_residual = r;
+    have_last = true;
+    return next;
+  }
+};
+
+// 4. Minimise J over the moved corners, block-coordinate (header, step 3): with phi held
+// the views are independent problems, each minimised alone; then phi is updated. With phi =
+// its fit, every round lowers J(x, phi) = sum_v J_v(x_v; phi), whose minimum over phi is the
+// paper's J(x); a secant step on phi that raises J is undone.
+Coupling couple_views(const ProjectiveConstraints& constraints, std::vector<ViewProblem>& problems,
+                      std::vector<double>& x, int n, cv::Vec2d focal, double f_mean, int moved,
+                      const PaperCorrectionOptions& options) {
+  const Deadline deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options.max_seconds);
+  Coupling c;
+  c.converged = moved == 0;
   // The first round's phi from the focal length that chose the CAI (the detected points' own
   // fit is far off: their outer lines are bent, 390/530 px for 250).
   std::optional<cv::Vec2d> phi;
@@ -168,94 +237,76 @@ PaperCorrection correct_with_focal(const Board& board, const Observations& obs, 
     phi = constraints.equal_focal() ? cv::Vec2d(1, 1)
                                     : cv::Vec2d(f_mean * f_mean / (focal[0] * focal[0]),
                                                 f_mean * f_mean / (focal[1] * focal[1]));
-  cv::Vec2d last_phi, last_residual;  // the previous round's, for the secant step
-  bool have_last = false;
+  PhiSecant secant;
   bool extrapolated = false;
   std::vector<double> x_last = x;
   double j_last = constraints.evaluate(x).total();
-  while (!converged && !out_of_time && rounds < options.coupling_rounds) {
-    ++rounds;
-    reasons.clear();
-    for (size_t v = 0; v < problems.size() && !out_of_time; ++v) {
-      ViewProblem& p = problems[v];
-      if (p.free_index.empty()) continue;
-      p.phi = phi;
-      p.xv.assign(x.begin() + 2 * v * n, x.begin() + 2 * (v + 1) * n);
-      p.best_z.clear();
-      p.best_j = std::numeric_limits<double>::infinity();
-      p.evaluations = 0;
-      double left = 0;
-      if (options.max_seconds > 0) {
-        left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-        if (!(left > 0)) {
-          out_of_time = true;
-          reasons["maxtime reached"]++;
-          break;
-        }
-      }
-      const std::string reason = solve_view(p, options, left);
-      reasons[reason]++;
-      out_of_time = reason == "maxtime reached";
-      evaluations += p.evaluations;
-      std::copy(p.xv.begin(), p.xv.end(), x.begin() + 2 * v * n);
-    }
+  while (!c.converged && !c.out_of_time && c.rounds < options.coupling_rounds) {
+    ++c.rounds;
+    c.reasons.clear();
+    solve_views(problems, x, phi, n, options, deadline, c);
     const double j = constraints.evaluate(x).total();
     if (extrapolated && !(j <= j_last)) {
       // the secant step overshot: back to the last round's points and the plain fit
       x = x_last;
       phi = constraints.fitted_phi(x);
-      have_last = false;
+      secant.have_last = false;
       extrapolated = false;
-      ++reverted;
+      ++c.reverted;
       continue;
     }
-    converged = !(j_last - j > options.coupling_ftol * std::abs(j));
+    c.converged = !(j_last - j > options.coupling_ftol * std::abs(j));
     const std::optional<cv::Vec2d> fit = constraints.fitted_phi(x);
     if (!phi || !fit) {  // no J_FL: the views are independent, one round solves them
-      converged = true;
+      c.converged = true;
     } else {
-      // The plain block-coordinate step phi <- fit(x) crawls (the views follow phi, so the
-      // fit moves only a little each round): Anderson(1) / secant on the residual
-      // r(phi) = fit - phi, whose zero is the fixed point. Kept only if J falls.
-      const cv::Vec2d r = *fit - *phi;
-      cv::Vec2d next = *fit;
-      extrapolated = false;
-      if (have_last) {
-        const cv::Vec2d dr = r - last_residual, dphi = *phi - last_phi;
-        const double drr = dr.dot(dr);
-        if (drr > 0) {
-          const double gamma = dr.dot(r) / drr;
-          cv::Vec2d step = r - gamma * (dphi + dr);
-          const double limit = options.coupling_max_step * cv::norm(r);
-          if (cv::norm(step) > limit) step *= limit / cv::norm(step);
-          const cv::Vec2d trial = *phi + step;
-          if (trial[0] > 0 && trial[1] > 0) {
-            next = trial;
-            extrapolated = true;
-          }
-        }
-      }
-      last_phi = *phi;
-      last_residual = r;
-      have_last = true;
-      phi = next;
+      phi = secant.next(*phi, *fit, options.coupling_max_step, extrapolated);
     }
     x_last = x;
     j_last = j;
   }
-  if (moved == 0) {
-    out.stop_reason = "no corner outside the CAI";
-  } else {
-    out.stop_reason = std::to_string(rounds) + " round" + (rounds == 1 ? "" : "s") + " of per-view solves (" +
-                      (converged ? "J changed by < coupling_ftol"
-                       : out_of_time ? "maxtime reached"
-                                     : "coupling_rounds reached") +
-                      ")" + (reverted ? ", " + std::to_string(reverted) + " reverted" : std::string()) + "; last round:";
-    for (const auto& [reason, count] : reasons) out.stop_reason += " " + std::to_string(count) + " " + reason + ",";
-    out.stop_reason.pop_back();
+  return c;
+}
+
+// What stopped the coupling rounds, and the last round's per-view results.
+std::string stop_reason(int moved, const Coupling& c) {
+  if (moved == 0) return "no corner outside the CAI";
+  std::string reason = std::to_string(c.rounds) + " round" + (c.rounds == 1 ? "" : "s") + " of per-view solves (" +
+                       (c.converged ? "J changed by < coupling_ftol"
+                        : c.out_of_time ? "maxtime reached"
+                                        : "coupling_rounds reached") +
+                       ")" + (c.reverted ? ", " + std::to_string(c.reverted) + " reverted" : std::string()) +
+                       "; last round:";
+  for (const auto& [r, count] : c.reasons) reason += " " + std::to_string(count) + " " + r + ",";
+  reason.pop_back();
+  return reason;
+}
+
+// Steps 2-4 for a given focal length. J before is evaluated at the detected points.
+PaperCorrection correct_with_focal(const Board& board, const Observations& obs, cv::Size image_size,
+                                   const PaperCorrectionOptions& options, cv::Vec2d focal,
+                                   const Observations* start) {
+  PaperCorrection out;
+  out.focal_px = focal;
+  const double f_mean = std::sqrt(focal[0] * focal[1]);
+  const ProjectiveConstraints constraints = focal_constraints(board, obs, image_size, options, f_mean, out);
+  const int n = board.size();
+  std::vector<ViewProblem> problems = cai_problems(constraints, obs, n, focal, f_mean, options.cai_deg, out);
+  const int moved = out.stats.moved_points;
+  std::vector<double> x = constraints.pack(obs);
+  out.before = constraints.evaluate(x);
+  out.stats.objective_before = out.before.total();
+
+  // The moved corners start from `start` (a previous round's result) when given.
+  if (start) {
+    const std::vector<double> xs = constraints.pack(*start);
+    for (size_t v = 0; v < problems.size(); ++v)
+      for (int k : problems[v].free_index) x[2 * v * n + k] = xs[2 * v * n + k];
   }
-  out.coupling_rounds = rounds;
-  out.stats.iterations = evaluations;
+  const Coupling c = couple_views(constraints, problems, x, n, focal, f_mean, moved, options);
+  out.stop_reason = stop_reason(moved, c);
+  out.coupling_rounds = c.rounds;
+  out.stats.iterations = c.evaluations;
   out.after = constraints.evaluate(x);
   out.stats.objective_after = out.after.total();
   if (!std::isfinite(out.stats.objective_after))

@@ -107,24 +107,68 @@ cv::Point2d apply_h(const cv::Matx33d& H, const cv::Point2d& p) {
   return {(H(0, 0) * p.x + H(0, 1) * p.y + H(0, 2)) / w, (H(1, 0) * p.x + H(1, 1) * p.y + H(1, 2)) / w};
 }
 
-// `warm`: a correction with as many or fewer coefficients to start from (its centre,
-// coefficients padded with zeros, homographies); the growing-region start is then skipped.
-// `candidate`: a fit for the BIC choice only: solved to 1e-6 relative (J to ~1e-3 of the
-// BIC's margin ln(N) s^2), not polished; the chosen one is then finished from there.
-ProjectiveCorrection correct_with_terms(const Board& board, const Observations& obs, cv::Size image_size,
-                                        const ProjectiveOptions& options, const ProjectiveCorrection* warm = nullptr,
-                                        bool candidate = false) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (int(board.points.size()) != board.size()) throw InputError("board has no points");
+// correct_with_terms, stage by stage: the set-up (each view's corners and start
+// homography), the residuals, the start of the coefficients, the growing region, the
+// centre and J_FL freed, the final rounds and the result. The stages share the state below.
+class TermsFit {
+ public:
+  TermsFit(const Board& board, const Observations& obs, cv::Size image_size, const ProjectiveOptions& options,
+           const ProjectiveCorrection* warm);
+  TermsFit(const TermsFit&) = delete;
+  TermsFit& operator=(const TermsFit&) = delete;
 
-  const Normaliser nz = Normaliser::of(board, image_size);
-  const cv::Point2d centre0 = warm ? warm->model->centre() : options.centre_init.value_or(nz.o);
+  Eigen::VectorXd start();
+  void grow(Eigen::VectorXd& xs);
+  void free_centre(Eigen::VectorXd& xs);
+  void start_focal(Eigen::VectorXd& xs);
+  double converge(Eigen::VectorXd& xs, bool candidate);
+  ProjectiveCorrection finish(const Eigen::VectorXd& xs, double cost, std::chrono::steady_clock::time_point t0);
 
-  // Per-view point lists and initial homographies from the central points.
-  const double cai_radius = 0.3 * std::min(image_size.width, image_size.height);
-  std::vector<std::vector<PointRef>> pts(obs.views.size());
-  std::vector<Eigen::VectorXd> xb;
+ private:
+  bool residuals(int b, const Eigen::VectorXd& xs, const Eigen::VectorXd& h, Eigen::VectorXd& r, Eigen::MatrixXd* Js,
+                 Eigen::MatrixXd* Jb);
+  int activate(const Eigen::VectorXd& xs, double radius);
+  void reweight(const Eigen::VectorXd& xs);
+
+  const Board& board;
+  const Observations& obs;
+  cv::Size image_size;
+  const ProjectiveOptions& options;
+  const ProjectiveCorrection* warm;
+  const Normaliser nz;
+  const cv::Point2d centre0;
+  const double cai_radius;
+  std::vector<std::vector<PointRef>> pts;
+  std::vector<Eigen::VectorXd> xb;  // the views' normalised homographies
   int cai_points = 0, total_points = 0;
+  double far = 0;                   // the farthest corner from centre0
+  DivisionModel model;
+  Shared sh;
+  // J_FL state (focal_weight > 0, from the J_FL rounds on): residual scale, pairs used.
+  FocalScale fscale;
+  std::vector<std::array<bool, 2>> fuse;
+  bool exact = false;  // residual q_d - U^-1(H p) (else the whitened M (U(q_d) - H p))
+  BlockArrowProblem prob;
+  LmSettings lm, stage;  // the final solve's; the intermediate stages', which only need to reach the right basin
+  int iterations = 0;
+  ProjectiveCorrection out;
+};
+
+// Set-up: per-view point lists and initial homographies from the central points.
+TermsFit::TermsFit(const Board& board, const Observations& obs, cv::Size image_size, const ProjectiveOptions& options,
+                   const ProjectiveCorrection* warm)
+    : board(board),
+      obs(obs),
+      image_size(image_size),
+      options(options),
+      warm(warm),
+      nz(Normaliser::of(board, image_size)),
+      centre0(warm ? warm->model->centre() : options.centre_init.value_or(nz.o)),
+      cai_radius(0.3 * std::min(image_size.width, image_size.height)),
+      pts(obs.views.size()),
+      model(options.terms),
+      sh{options.terms, false, false, centre0, {}},
+      fuse(obs.views.size(), {false, false}) {
   for (size_t v = 0; v < obs.views.size(); ++v) {
     const View& view = obs.views[v];
     if (int(view.points.size()) != board.size()) throw InputError("view '" + view.name + "' has the wrong point count");
@@ -162,178 +206,179 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   }
   if (obs.views.empty()) throw NumericalError("projective correction: no views");
 
-  DivisionModel model(options.terms);
   model.set_domain(DistortionModel::Domain::Pixel);
-  Shared sh{options.terms, false, false, centre0, {}};
-  // J_FL state (focal_weight > 0, from the J_FL rounds on): residual scale, pairs used.
-  FocalScale fscale;
   fscale.image_centre = {nz.o.x, nz.o.y};
   fscale.image_scale = nz.si;
   fscale.sqrt_w = std::sqrt(options.focal_weight);
-  std::vector<std::array<bool, 2>> fuse(obs.views.size(), {false, false});
-  bool exact = false;  // residual q_d - U^-1(H p) (else the whitened M (U(q_d) - H p))
-
-  BlockArrowProblem prob;
   prob.block_sizes.assign(obs.views.size(), 8);
-  prob.residuals = [&](int b, const Eigen::VectorXd& xs, const Eigen::VectorXd& h, Eigen::VectorXd& r,
-                       Eigen::MatrixXd* Js, Eigen::MatrixXd* Jb) {
-    sh.apply(xs, model);
-    const auto& P = pts[b];
-    const int m = int(P.size());
-    const int nfl = sh.focal ? int(fuse[b][0]) + int(fuse[b][1]) : 0;  // J_FL rows (0 when off)
-    r.resize(2 * m + nfl);
-    if (Js) Js->resize(2 * m + nfl, sh.size());
-    if (Jb) Jb->resize(2 * m + nfl, 8);
-    if (Js && sh.focal) Js->col(sh.phi_index()).setZero();
-    Eigen::Matrix2d Jc;
-    Matrix2Xd Jp;
-    if (nfl > 0) {
-      double rf[2];
-      Eigen::Matrix<double, 2, 8> Jfh;
-      Eigen::Vector2d Jfp;
-      Eigen::Matrix2d Jfc;
-      const cv::Point2d c = model.centre();
-      const Eigen::Matrix<double, 8, 1> h8 = h;
-      focal_pair_residuals(h8, {c.x, c.y}, xs[sh.phi_index()], fscale, fuse[b].data(), rf, Jb ? &Jfh : nullptr,
-                           Js ? &Jfp : nullptr, Js ? &Jfc : nullptr);
-      for (int k = 0; k < nfl; ++k) {
-        r[2 * m + k] = rf[k];
-        if (Jb) Jb->row(2 * m + k) = Jfh.row(k);
-        if (Js) {
-          Js->row(2 * m + k).setZero();
-          if (sh.free_centre) Js->block<1, 2>(2 * m + k, sh.terms) = Jfc.row(k) * kCentreScale;
-          (*Js)(2 * m + k, sh.phi_index()) = Jfp[k];
-        }
-      }
-    }
-    for (int i = 0; i < m; ++i) {
-      const PointRef& pr = P[i];
-      if (!pr.active) {
-        r.segment<2>(2 * i).setZero();
-        if (Js) Js->middleRows(2 * i, 2).setZero();
-        if (Jb) Jb->middleRows(2 * i, 2).setZero();
-        continue;
-      }
-      const double x = pr.pn.x, y = pr.pn.y;
-      const double nx = h[0] * x + h[1] * y + h[2], ny = h[3] * x + h[4] * y + h[5], w = h[6] * x + h[7] * y + 1.0;
-      if (!(std::abs(w) > 1e-12)) return false;
-      const Eigen::Vector2d pred(nz.o.x + nz.si * nx / w, nz.o.y + nz.si * ny / w);
-      Eigen::Matrix2d SM;  // d r / d U(q_d) (whitened) or d r / d q_d-predicted (exact), times -1
-      if (exact) {
-        Eigen::Matrix2d Jin;
-        auto d = model.distort_with_jacobians_near({pred.x(), pred.y()}, pr.qd, Jb ? &Jin : nullptr, Js ? &Jp : nullptr,
-                                    Js && sh.free_centre ? &Jc : nullptr);
-        if (!d) return false;
-        r[2 * i] = pr.sqrt_w * (pr.qd.x - d->x);
-        r[2 * i + 1] = pr.sqrt_w * (pr.qd.y - d->y);
-        if (Js) {
-          Js->block(2 * i, 0, 2, sh.terms) = -pr.sqrt_w * Jp;
-          if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = -pr.sqrt_w * Jc * kCentreScale;
-        }
-        if (Jb) SM = pr.sqrt_w * Jin;
-      } else {
-        auto u = model.undistort_with_jacobians(pr.qd, nullptr, Js ? &Jp : nullptr, Js ? &Jc : nullptr);
-        if (!u) return false;
-        SM = pr.sqrt_w * pr.M;
-        r.segment<2>(2 * i) = SM * (Eigen::Vector2d(u->x, u->y) - pred);
-        if (Js) {
-          Js->block(2 * i, 0, 2, sh.terms) = SM * Jp;
-          if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = SM * Jc * kCentreScale;
-        }
-      }
-      if (Jb) {
-        Eigen::Matrix<double, 2, 8> dp;
-        const double iw = nz.si / w;
-        dp << x * iw, y * iw, iw, 0, 0, 0, -nx / w * x * iw, -nx / w * y * iw,
-              0, 0, 0, x * iw, y * iw, iw, -ny / w * x * iw, -ny / w * y * iw;
-        Jb->block<2, 8>(2 * i, 0) = -SM * dp;
-      }
-    }
-    return true;
-  };
-
-  // (De)activates the corners: inside `radius` about the start centre, inside the map's
-  // valid region and below kMaxStretch. Returns the number active.
-  auto activate = [&](const Eigen::VectorXd& xs, double radius) {
-    sh.apply(xs, model);
-    int n = 0;
-    for (auto& P : pts)
-      for (auto& pr : P) {
-        Eigen::Matrix2d J;
-        pr.active = std::hypot(pr.qd.x - centre0.x, pr.qd.y - centre0.y) <= radius &&
-                    model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr) &&
-                    largest_singular_value(J) < kMaxStretch;
-        n += pr.active;
-      }
-    return n;
-  };
-  auto reweight = [&](const Eigen::VectorXd& xs) {
-    sh.apply(xs, model);
-    for (auto& P : pts)
-      for (auto& pr : P) {
-        Eigen::Matrix2d J;
-        if (pr.active && model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr)) pr.M = J.inverse();
-      }
-  };
-  double far = 0;
+  prob.residuals = [this](int b, const Eigen::VectorXd& xs, const Eigen::VectorXd& h, Eigen::VectorXd& r,
+                          Eigen::MatrixXd* Js, Eigen::MatrixXd* Jb) { return residuals(b, xs, h, r, Js, Jb); };
   for (const auto& P : pts)
     for (const auto& pr : P) far = std::max(far, std::hypot(pr.qd.x - centre0.x, pr.qd.y - centre0.y));
-
-  ProjectiveCorrection out;
-  LmSettings lm;
   lm.max_iterations = options.max_iterations;
-  int iterations = 0;
+  stage = lm;
+  stage.max_iterations = std::min(lm.max_iterations, 20);
+  stage.relative_tolerance = 1e-6;
+}
 
-  // Round 0: centre fixed, unweighted (undistorted side). Start: Fitzgibbon's linear
-  // estimate of the coefficients with the central homographies' predictions H_v p standing
-  // for q_o:  (q_o - c) sum_k l_k s^k = (q_d - c) - (q_o - c)  (least squares over all
-  // corners); the identity distortion when that start is not valid for every corner.
+// View b's residuals: whitened on the undistorted side, or exact on the distorted side;
+// then its J_FL rows.
+bool TermsFit::residuals(int b, const Eigen::VectorXd& xs, const Eigen::VectorXd& h, Eigen::VectorXd& r,
+                         Eigen::MatrixXd* Js, Eigen::MatrixXd* Jb) {
+  sh.apply(xs, model);
+  const auto& P = pts[b];
+  const int m = int(P.size());
+  const int nfl = sh.focal ? int(fuse[b][0]) + int(fuse[b][1]) : 0;  // J_FL rows (0 when off)
+  r.resize(2 * m + nfl);
+  if (Js) Js->resize(2 * m + nfl, sh.size());
+  if (Jb) Jb->resize(2 * m + nfl, 8);
+  if (Js && sh.focal) Js->col(sh.phi_index()).setZero();
+  Eigen::Matrix2d Jc;
+  Matrix2Xd Jp;
+  if (nfl > 0) {
+    double rf[2];
+    Eigen::Matrix<double, 2, 8> Jfh;
+    Eigen::Vector2d Jfp;
+    Eigen::Matrix2d Jfc;
+    const cv::Point2d c = model.centre();
+    const Eigen::Matrix<double, 8, 1> h8 = h;
+    focal_pair_residuals(h8, {c.x, c.y}, xs[sh.phi_index()], fscale, fuse[b].data(), rf, Jb ? &Jfh : nullptr,
+                         Js ? &Jfp : nullptr, Js ? &Jfc : nullptr);
+    for (int k = 0; k < nfl; ++k) {
+      r[2 * m + k] = rf[k];
+      if (Jb) Jb->row(2 * m + k) = Jfh.row(k);
+      if (Js) {
+        Js->row(2 * m + k).setZero();
+        if (sh.free_centre) Js->block<1, 2>(2 * m + k, sh.terms) = Jfc.row(k) * kCentreScale;
+        (*Js)(2 * m + k, sh.phi_index()) = Jfp[k];
+      }
+    }
+  }
+  for (int i = 0; i < m; ++i) {
+    const PointRef& pr = P[i];
+    if (!pr.active) {
+      r.segment<2>(2 * i).setZero();
+      if (Js) Js->middleRows(2 * i, 2).setZero();
+      if (Jb) Jb->middleRows(2 * i, 2).setZero();
+      continue;
+    }
+    const double x = pr.pn.x, y = pr.pn.y;
+    const double nx = h[0] * x + h[1] * y + h[2], ny = h[3] * x + h[4] * y + h[5], w = h[6] * x + h[7] * y + 1.0;
+    if (!(std::abs(w) > 1e-12)) return false;
+    const Eigen::Vector2d pred(nz.o.x + nz.si * nx / w, nz.o.y + nz.si * ny / w);
+    Eigen::Matrix2d SM;  // d r / d U(q_d) (whitened) or d r / d q_d-predicted (exact), times -1
+    if (exact) {
+      Eigen::Matrix2d Jin;
+      auto d = model.distort_with_jacobians_near({pred.x(), pred.y()}, pr.qd, Jb ? &Jin : nullptr, Js ? &Jp : nullptr,
+                                  Js && sh.free_centre ? &Jc : nullptr);
+      if (!d) return false;
+      r[2 * i] = pr.sqrt_w * (pr.qd.x - d->x);
+      r[2 * i + 1] = pr.sqrt_w * (pr.qd.y - d->y);
+      if (Js) {
+        Js->block(2 * i, 0, 2, sh.terms) = -pr.sqrt_w * Jp;
+        if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = -pr.sqrt_w * Jc * kCentreScale;
+      }
+      if (Jb) SM = pr.sqrt_w * Jin;
+    } else {
+      auto u = model.undistort_with_jacobians(pr.qd, nullptr, Js ? &Jp : nullptr, Js ? &Jc : nullptr);
+      if (!u) return false;
+      SM = pr.sqrt_w * pr.M;
+      r.segment<2>(2 * i) = SM * (Eigen::Vector2d(u->x, u->y) - pred);
+      if (Js) {
+        Js->block(2 * i, 0, 2, sh.terms) = SM * Jp;
+        if (sh.free_centre) Js->block<2, 2>(2 * i, sh.terms) = SM * Jc * kCentreScale;
+      }
+    }
+    if (Jb) {
+      Eigen::Matrix<double, 2, 8> dp;
+      const double iw = nz.si / w;
+      dp << x * iw, y * iw, iw, 0, 0, 0, -nx / w * x * iw, -nx / w * y * iw,
+            0, 0, 0, x * iw, y * iw, iw, -ny / w * x * iw, -ny / w * y * iw;
+      Jb->block<2, 8>(2 * i, 0) = -SM * dp;
+    }
+  }
+  return true;
+}
+
+// (De)activates the corners: inside `radius` about the start centre, inside the map's
+// valid region and below kMaxStretch. Returns the number active.
+int TermsFit::activate(const Eigen::VectorXd& xs, double radius) {
+  sh.apply(xs, model);
+  int n = 0;
+  for (auto& P : pts)
+    for (auto& pr : P) {
+      Eigen::Matrix2d J;
+      pr.active = std::hypot(pr.qd.x - centre0.x, pr.qd.y - centre0.y) <= radius &&
+                  model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr) &&
+                  largest_singular_value(J) < kMaxStretch;
+      n += pr.active;
+    }
+  return n;
+}
+
+void TermsFit::reweight(const Eigen::VectorXd& xs) {
+  sh.apply(xs, model);
+  for (auto& P : pts)
+    for (auto& pr : P) {
+      Eigen::Matrix2d J;
+      if (pr.active && model.undistort_with_jacobians(pr.qd, &J, nullptr, nullptr)) pr.M = J.inverse();
+    }
+}
+
+// Round 0: centre fixed, unweighted (undistorted side). Start: Fitzgibbon's linear
+// estimate of the coefficients with the central homographies' predictions H_v p standing
+// for q_o:  (q_o - c) sum_k l_k s^k = (q_d - c) - (q_o - c)  (least squares over all
+// corners); the identity distortion when that start is not valid for every corner.
+// A warm start's coefficients, padded with zeros, instead.
+Eigen::VectorXd TermsFit::start() {
   Eigen::VectorXd xs = Eigen::VectorXd::Zero(options.terms);
   prob.n_shared = sh.size();
   if (warm) {
     const auto p = warm->model->params();
     for (size_t k = 0; k < p.size() && int(k) < options.terms; ++k) xs[k] = p[k];
-  } else {
-    Eigen::MatrixXd A(2 * total_points, options.terms);
-    Eigen::VectorXd rhs(2 * total_points);
-    int row = 0;
-    const double L = model.norm_length();
-    for (size_t v = 0; v < pts.size(); ++v) {
-      const cv::Matx33d H = nz.pixel_from_normalised(xb[v]);
-      for (const auto& pr : pts[v]) {
-        const cv::Point2d P(pr.pn.x * nz.sb + nz.pbar.x, pr.pn.y * nz.sb + nz.pbar.y);
-        const cv::Point2d qo = apply_h(H, P);
-        const Eigen::Vector2d o(qo.x - centre0.x, qo.y - centre0.y), d(pr.qd.x - centre0.x, pr.qd.y - centre0.y);
-        const double s = d.squaredNorm() / (L * L);
-        double sk = 1.0;
-        for (int k = 0; k < options.terms; ++k) {
-          sk *= s;
-          A(row, k) = o.x() * sk;
-          A(row + 1, k) = o.y() * sk;
-        }
-        rhs.segment<2>(row) = d - o;
-        row += 2;
+    return xs;
+  }
+  Eigen::MatrixXd A(2 * total_points, options.terms);
+  Eigen::VectorXd rhs(2 * total_points);
+  int row = 0;
+  const double L = model.norm_length();
+  for (size_t v = 0; v < pts.size(); ++v) {
+    const cv::Matx33d H = nz.pixel_from_normalised(xb[v]);
+    for (const auto& pr : pts[v]) {
+      const cv::Point2d P(pr.pn.x * nz.sb + nz.pbar.x, pr.pn.y * nz.sb + nz.pbar.y);
+      const cv::Point2d qo = apply_h(H, P);
+      const Eigen::Vector2d o(qo.x - centre0.x, qo.y - centre0.y), d(pr.qd.x - centre0.x, pr.qd.y - centre0.y);
+      const double s = d.squaredNorm() / (L * L);
+      double sk = 1.0;
+      for (int k = 0; k < options.terms; ++k) {
+        sk *= s;
+        A(row, k) = o.x() * sk;
+        A(row + 1, k) = o.y() * sk;
       }
-    }
-    const Eigen::VectorXd l0 = A.colPivHouseholderQr().solve(rhs);
-    double cost0;
-    if (l0.allFinite() && block_arrow_cost(prob, l0, xb, cost0, nullptr, nullptr)) {
-      double cost_id;
-      if (!block_arrow_cost(prob, xs, xb, cost_id, nullptr, nullptr) || cost0 < cost_id) xs = l0;
+      rhs.segment<2>(row) = d - o;
+      row += 2;
     }
   }
-  // Growing region: solve on the corners within a radius that grows by 1.3 from the CAI
-  // radius to the farthest corner, each stage starting from the last, so that a strongly
-  // distorted periphery cannot drag the start into a wrong basin; corners the current map
-  // cannot place (kMaxStretch, valid region) wait for a later stage or stay out.
+  const Eigen::VectorXd l0 = A.colPivHouseholderQr().solve(rhs);
+  double cost0;
+  if (l0.allFinite() && block_arrow_cost(prob, l0, xb, cost0, nullptr, nullptr)) {
+    double cost_id;
+    if (!block_arrow_cost(prob, xs, xb, cost_id, nullptr, nullptr) || cost0 < cost_id) xs = l0;
+  }
+  return xs;
+}
+
+// Growing region: solve on the corners within a radius that grows by 1.3 from the CAI
+// radius to the farthest corner, each stage starting from the last, so that a strongly
+// distorted periphery cannot drag the start into a wrong basin; corners the current map
+// cannot place (kMaxStretch, valid region) wait for a later stage or stay out. A warm start
+// skips it.
+void TermsFit::grow(Eigen::VectorXd& xs) {
   {
     double cost_start;
     activate(xs, std::numeric_limits<double>::infinity());
     if (block_arrow_cost(prob, xs, xb, cost_start, nullptr, nullptr)) out.stats.objective_before = cost_start;
   }
-  LmSettings stage = lm;  // intermediate stages only need to reach the right basin
-  stage.max_iterations = std::min(lm.max_iterations, 20);
-  stage.relative_tolerance = 1e-6;
   for (double radius = cai_radius; !warm; radius *= 1.3) {
     if (activate(xs, radius) >= 8) {
       auto rep0 = solve_block_arrow(prob, xs, xb, stage);
@@ -341,64 +386,68 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
     }
     if (radius >= far) break;
   }
+}
 
-  // Then the centre is freed.
-  if (options.free_centre) {
-    sh.free_centre = true;
-    Eigen::VectorXd xs2 = Eigen::VectorXd::Zero(sh.size());
-    xs2.head(options.terms) = xs;
-    xs = xs2;
-    prob.n_shared = sh.size();
-  }
-  // J_FL (focal_weight > 0): the pairs of vanishing points usable (degenerate views out),
-  // f_ref and the start of phi, judged here once (every corner in) and held fixed; a warm
-  // start keeps its own so that the BIC candidates minimise the same objective.
-  if (options.focal_weight > 0) {
-    sh.apply(xs, model);
-    double phi0 = 1.0;
-    if (warm && warm->focal_px) {
-      fscale.f_ref = warm->focal_reference_px;
-      fuse = warm->focal_pair_used;
-      phi0 = (*warm->focal_px / fscale.f_ref) * (*warm->focal_px / fscale.f_ref);
-    } else {
-      const double half_diagonal = 0.5 * std::hypot(double(image_size.width), double(image_size.height));
-      const Eigen::Vector2d ct((model.centre().x - nz.o.x) / nz.si, (model.centre().y - nz.o.y) / nz.si);
-      auto finite = [&](const Eigen::Vector3d& vp) {
-        return nz.si * vp.head<2>().norm() <= kFocalVpDistance * half_diagonal * std::abs(vp.z());
-      };
-      std::vector<double> f2s;
-      for (size_t v = 0; v < xb.size(); ++v) {
-        const Eigen::VectorXd& hv = xb[v];
-        const Eigen::Vector3d v1(hv[0], hv[3], hv[6]), v2(hv[1], hv[4], hv[7]);
-        for (int k = 0; k < 2; ++k) {
-          const Eigen::Vector3d a = k == 0 ? v1 : Eigen::Vector3d(v1 + v2), bb = k == 0 ? v2 : Eigen::Vector3d(v1 - v2);
-          const double f2 = nz.si * nz.si * focal_squared_from_vanishing_points(a, bb, ct);
-          fuse[v][k] = finite(a) && finite(bb) && std::isfinite(f2) && f2 > 0;
-          if (fuse[v][k]) f2s.push_back(f2);
-        }
+// Then the centre is freed.
+void TermsFit::free_centre(Eigen::VectorXd& xs) {
+  sh.free_centre = true;
+  Eigen::VectorXd xs2 = Eigen::VectorXd::Zero(sh.size());
+  xs2.head(options.terms) = xs;
+  xs = xs2;
+  prob.n_shared = sh.size();
+}
+
+// J_FL (focal_weight > 0): the pairs of vanishing points usable (degenerate views out),
+// f_ref and the start of phi, judged here once (every corner in) and held fixed; a warm
+// start keeps its own so that the BIC candidates minimise the same objective.
+void TermsFit::start_focal(Eigen::VectorXd& xs) {
+  sh.apply(xs, model);
+  double phi0 = 1.0;
+  if (warm && warm->focal_px) {
+    fscale.f_ref = warm->focal_reference_px;
+    fuse = warm->focal_pair_used;
+    phi0 = (*warm->focal_px / fscale.f_ref) * (*warm->focal_px / fscale.f_ref);
+  } else {
+    const double half_diagonal = 0.5 * std::hypot(double(image_size.width), double(image_size.height));
+    const Eigen::Vector2d ct((model.centre().x - nz.o.x) / nz.si, (model.centre().y - nz.o.y) / nz.si);
+    auto finite = [&](const Eigen::Vector3d& vp) {
+      return nz.si * vp.head<2>().norm() <= kFocalVpDistance * half_diagonal * std::abs(vp.z());
+    };
+    std::vector<double> f2s;
+    for (size_t v = 0; v < xb.size(); ++v) {
+      const Eigen::VectorXd& hv = xb[v];
+      const Eigen::Vector3d v1(hv[0], hv[3], hv[6]), v2(hv[1], hv[4], hv[7]);
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector3d a = k == 0 ? v1 : Eigen::Vector3d(v1 + v2), bb = k == 0 ? v2 : Eigen::Vector3d(v1 - v2);
+        const double f2 = nz.si * nz.si * focal_squared_from_vanishing_points(a, bb, ct);
+        fuse[v][k] = finite(a) && finite(bb) && std::isfinite(f2) && f2 > 0;
+        if (fuse[v][k]) f2s.push_back(f2);
       }
-      if (f2s.empty())
-        throw NumericalError("projective correction: all " + std::to_string(xb.size()) +
-                             " views are degenerate for the focal-length regulariser J_FL (vanishing points at "
-                             "infinity: nearly fronto-parallel boards, Ricolfe-Viala 2013 §III-I); use --focal-weight 0");
-      std::vector<double> sorted = f2s;
-      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-      fscale.f_ref = std::sqrt(sorted[sorted.size() / 2]);
-      double mean = 0;
-      for (double f2 : f2s) mean += f2 / double(f2s.size());
-      phi0 = mean / (fscale.f_ref * fscale.f_ref);  // the least-squares phi for these homographies
     }
-    sh.focal = true;
-    Eigen::VectorXd xs2(sh.size());
-    xs2.head(xs.size()) = xs;
-    xs2[sh.phi_index()] = phi0;
-    xs = xs2;
-    prob.n_shared = sh.size();
+    if (f2s.empty())
+      throw NumericalError("projective correction: all " + std::to_string(xb.size()) +
+                           " views are degenerate for the focal-length regulariser J_FL (vanishing points at "
+                           "infinity: nearly fronto-parallel boards, Ricolfe-Viala 2013 §III-I); use --focal-weight 0");
+    std::vector<double> sorted = f2s;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    fscale.f_ref = std::sqrt(sorted[sorted.size() / 2]);
+    double mean = 0;
+    for (double f2 : f2s) mean += f2 / double(f2s.size());
+    phi0 = mean / (fscale.f_ref * fscale.f_ref);  // the least-squares phi for these homographies
   }
-  // A whitened round (cheap: no inverse of U) brings a cold start near the optimum; then
-  // the exact distorted-side error, whose minimum is not biased by the curvature of U at
-  // noisy q_d (the whitened form is: at sigma = 0.5 px, stereographic f = 250, it left the
-  // corrected points 2.6 px from the truth; the exact form 0.6 px).
+  sh.focal = true;
+  Eigen::VectorXd xs2(sh.size());
+  xs2.head(xs.size()) = xs;
+  xs2[sh.phi_index()] = phi0;
+  xs = xs2;
+  prob.n_shared = sh.size();
+}
+
+// A whitened round (cheap: no inverse of U) brings a cold start near the optimum; then
+// the exact distorted-side error, whose minimum is not biased by the curvature of U at
+// noisy q_d (the whitened form is: at sigma = 0.5 px, stereographic f = 250, it left the
+// corrected points 2.6 px from the truth; the exact form 0.6 px). Returns the cost.
+double TermsFit::converge(Eigen::VectorXd& xs, bool candidate) {
   activate(xs, std::numeric_limits<double>::infinity());
   if (!warm) {
     reweight(xs);
@@ -415,7 +464,12 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   int nres = 0;
   if (!block_arrow_cost(prob, xs, xb, cost, nullptr, nullptr, &nres))
     throw NumericalError("projective correction diverged (points left the distortion's valid region)");
+  return cost;
+}
 
+// The result: the map, J_FL's figures, the corrected corners (H_v p) and the statistics.
+ProjectiveCorrection TermsFit::finish(const Eigen::VectorXd& xs, double cost,
+                                      std::chrono::steady_clock::time_point t0) {
   sh.apply(xs, model);
   if (sh.focal) {
     out.focal_reference_px = fscale.f_ref;
@@ -461,10 +515,26 @@ ProjectiveCorrection correct_with_terms(const Board& board, const Observations& 
   out.rms_px = std::sqrt((cost - out.focal_cost) / std::max(1, total_points));  // over the corners used, J_FL not
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.residual_count = 2 * total_points + out.focal_pairs;  // 2 per corner used + the J_FL rows
-  (void)nres;
-  return out;
+  return std::move(out);
 }
 
+// `warm`: a correction with as many or fewer coefficients to start from (its centre,
+// coefficients padded with zeros, homographies); the growing-region start is then skipped.
+// `candidate`: a fit for the BIC choice only: solved to 1e-6 relative (J to ~1e-3 of the
+// BIC's margin ln(N) s^2), not polished; the chosen one is then finished from there.
+ProjectiveCorrection correct_with_terms(const Board& board, const Observations& obs, cv::Size image_size,
+                                        const ProjectiveOptions& options, const ProjectiveCorrection* warm = nullptr,
+                                        bool candidate = false) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (int(board.points.size()) != board.size()) throw InputError("board has no points");
+  TermsFit fit(board, obs, image_size, options, warm);
+  Eigen::VectorXd xs = fit.start();
+  fit.grow(xs);
+  if (options.free_centre) fit.free_centre(xs);
+  if (options.focal_weight > 0) fit.start_focal(xs);
+  const double cost = fit.converge(xs, candidate);
+  return fit.finish(xs, cost, t0);
+}
 
 // The projective correction with any differentiable Pixel-domain family (poly-*, rational,
 // division through its implicit distort Jacobians), on the distorted side exactly:

@@ -1,0 +1,67 @@
+#include "core/calibrate/gates.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.h"
+
+namespace decal {
+
+const char* gate_flag(Gate gate) {
+  switch (gate) {
+    case Gate::MaxRms: return "max-rms";
+    case Gate::MaxUncertainty: return "max-uncertainty";
+    case Gate::MinCoverage: return "min-coverage";
+  }
+  return "";
+}
+
+void check_gate_limit(const GateLimit& g) {
+  switch (g.gate) {
+    case Gate::MaxRms:
+      if (!(g.limit > 0)) throw InputError("--max-rms: must be positive");
+      return;
+    case Gate::MaxUncertainty:
+      if (!(g.limit > 0)) throw InputError("--max-uncertainty: must be positive");
+      return;
+    case Gate::MinCoverage:
+      if (!(g.limit >= 0 && g.limit <= 1)) throw InputError("--min-coverage: must be in [0, 1]");
+      return;
+  }
+}
+
+namespace {
+
+// Throws GateFailure when `cal` fails the gate.
+void judge(const Calibration& cal, const GateLimit& g) {
+  char buf[160];
+  switch (g.gate) {
+    case Gate::MaxRms:
+      if (cal.rms <= g.limit) return;
+      std::snprintf(buf, sizeof buf, "quality gate failed: RMS %.4f px > --max-rms %.4f px (outputs written)", cal.rms,
+                    g.limit);
+      break;
+    case Gate::MaxUncertainty:
+      if (cal.projection_uncertainty_px && (*cal.projection_uncertainty_px)[1] <= g.limit) return;
+      std::snprintf(buf, sizeof buf,
+                    "quality gate failed: projection uncertainty median %.4f px > --max-uncertainty %.4f px (outputs written)",
+                    cal.projection_uncertainty_px ? (*cal.projection_uncertainty_px)[1] : NAN, g.limit);
+      break;
+    case Gate::MinCoverage:
+      if (cal.imager_coverage && *cal.imager_coverage >= g.limit) return;
+      std::snprintf(buf, sizeof buf, "quality gate failed: imager coverage %.2f < --min-coverage %.2f (outputs written)",
+                    cal.imager_coverage ? *cal.imager_coverage : NAN, g.limit);
+      break;
+  }
+  throw GateFailure(buf);
+}
+
+}  // namespace
+
+void judge_gates(const Calibration& cal, const std::vector<GateLimit>& limits) {
+  for (Gate gate : kGates)
+    for (const GateLimit& g : limits)
+      if (g.gate == gate) judge(cal, g);
+}
+
+}  // namespace decal

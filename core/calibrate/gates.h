@@ -1,0 +1,32 @@
+// The quality gates of decal calibrate (and of every camera of decal batch): judged after
+// the outputs are written, a failed one ends the run with GateFailure (exit 1).
+//   --max-rms PX          avg_reprojection_error (Calibration::rms) <= PX, PX > 0
+//   --max-uncertainty PX  the median projection 1-sigma over the observed region
+//                         (projection_uncertainty_px[1]) <= PX, PX > 0
+//   --min-coverage F      imager_coverage >= F, F in [0, 1]
+// A figure that was not computed fails its gate.
+#pragma once
+#include <vector>
+
+#include "core/camera/calibration.h"
+
+namespace decal {
+
+enum class Gate { MaxRms, MaxUncertainty, MinCoverage };
+constexpr Gate kGates[] = {Gate::MaxRms, Gate::MaxUncertainty, Gate::MinCoverage};  // the order judged
+
+// The gate's flag without its "--": "max-rms", "max-uncertainty", "min-coverage".
+const char* gate_flag(Gate gate);
+
+struct GateLimit {
+  Gate gate;
+  double limit;
+};
+
+// Throws InputError "--FLAG: must be ..." when `limit` is outside the gate's domain (above).
+void check_gate_limit(const GateLimit& limit);
+
+// Throws GateFailure naming the first of `limits` (in kGates' order) that `cal` fails.
+void judge_gates(const Calibration& cal, const std::vector<GateLimit>& limits);
+
+}  // namespace decal
