@@ -145,31 +145,8 @@ std::string remove_outputs(const fs::path& out, const std::string& name, bool ke
   return "";
 }
 
-int run(const std::vector<std::string>& argv) {
-  // The cameras run as parallel processes: each one single-threaded. OpenBLAS (loaded with
-  // OpenCV) otherwise starts a thread per core in every child, ~0.1 s CPU each for nothing.
-  ::setenv("OPENBLAS_NUM_THREADS", "1", 0);
-  ::setenv("OMP_NUM_THREADS", "1", 0);
-  std::vector<FlagSpec> spec = {{"jobs"}, {"out-dir"}, {"quiet", 0}, {"timeout"}};
-  for (const auto& o : kOutputs) spec.push_back({o.flag, 0});
-  const std::vector<FlagSpec>& forwarded_flags = calibration_flags();
-  spec.insert(spec.end(), forwarded_flags.begin(), forwarded_flags.end());
-  const Args a("batch", argv, spec, /*allow_positionals=*/true);
-  a.require("out-dir");
-  a.require("board");
-  const int jobs = static_cast<int>(a.get_int_or("jobs", available_cpus()));
-  if (jobs < 1 || jobs > 1024) throw InputError("--jobs: must be 1..1024");
-  PoolOptions pool;
-  pool.max_parallel = jobs;
-  if (a.has("timeout")) {
-    pool.timeout_seconds = a.get_double("timeout");
-    if (!(pool.timeout_seconds > 0)) throw InputError("--timeout: must be a positive number of seconds");
-  }
-  const std::vector<std::string>& dirs = a.positionals();
-  if (dirs.empty()) throw InputError("batch: no DATASET_DIR given (see 'decal help batch')");
-  for (const auto& d : dirs)
-    if (d.size() > 1 && d[0] == '-') throw InputError("batch: unknown flag " + d + " (see 'decal help batch')");
-
+// The data sets' camera names (name_of), refused when two are alike or one is "summary".
+std::vector<std::string> camera_names(const std::vector<std::string>& dirs) {
   std::vector<std::string> names;
   std::set<std::string> seen;
   for (const auto& d : dirs) {
@@ -178,33 +155,33 @@ int run(const std::vector<std::string>& argv) {
     if (!seen.insert(names.back()).second)
       throw InputError(printable(d), 0, "two data sets named '" + names.back() + "': their outputs would collide");
   }
+  return names;
+}
 
-  const fs::path out = a.get("out-dir");
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (!fs::is_directory(out)) throw InputError(out.string(), 0, "cannot create the output directory");
-
-  // From here on a termination signal is handled (forwarded, summary written), not fatal at once.
-  const TerminationSignalsHeld held;
-  // The output directory shows this run only: no camera keeps an earlier run's outputs, and
-  // no summary of an earlier run stays if this one is killed.
-  for (const auto& n : names)
-    if (const std::string why = remove_outputs(out, n); !why.empty())
-      throw InputError(why + " (an earlier run's output)");
-  for (const char* s : {"summary.csv", "summary.json"}) fs::remove(out / s, ec);
-
-  // Flags passed to every camera's calibrate, in the order given.
+// The calibrate flags given to batch, passed to every camera's calibrate as given.
+std::vector<std::string> forwarded_args(const Args& a) {
   std::vector<std::string> forwarded;
-  for (const FlagSpec& f : forwarded_flags) {
+  for (const FlagSpec& f : calibration_flags()) {
     if (!a.has(f.name)) continue;
     forwarded.push_back("--" + f.name);
     if (f.values > 0)
       for (const auto& v : a.all(f.name)) forwarded.push_back(v);
   }
+  return forwarded;
+}
 
-  std::vector<CameraSummary> cams(dirs.size());
-  std::vector<ChildJob> child_jobs;
-  std::vector<size_t> job_camera;  // child job -> camera index
+// One calibrate process per data set that can be calibrated; the others get their status
+// (bad-input) in `cams` at once.
+struct CameraJobs {
+  std::vector<ChildJob> jobs;
+  std::vector<size_t> camera;  // child job -> camera index
+};
+
+CameraJobs camera_jobs(const Args& a, const std::vector<std::string>& dirs, const std::vector<std::string>& names,
+                       const fs::path& out, const std::vector<std::string>& forwarded, std::vector<CameraSummary>& cams) {
+  CameraJobs cj;
+  std::vector<ChildJob>& child_jobs = cj.jobs;
+  std::vector<size_t>& job_camera = cj.camera;
   // An input file is anything but a directory (calibrate reports what it cannot read).
   auto is_input = [](const fs::path& p) { return fs::exists(p) && !fs::is_directory(p); };
   for (size_t i = 0; i < dirs.size(); ++i) {
@@ -251,76 +228,140 @@ int run(const std::vector<std::string>& argv) {
     child_jobs.push_back(std::move(j));
     job_camera.push_back(i);
   }
+  return cj;
+}
 
-  const bool quiet = a.has("quiet");
-  const bool progress = !quiet && ::isatty(STDERR_FILENO);
-  const auto start = std::chrono::steady_clock::now();
-  size_t done = 0, failed = 0;
-  const size_t total = dirs.size();
-  auto report_failure = [&](const CameraSummary& c) {
-    if (progress) std::cerr << "\r\033[K";
+// A finished child's status, figures (from its YAML) and error line in its camera's row;
+// a camera stopped half-way loses its outputs (all or none).
+void record_result(CameraSummary& c, const ChildResult& r, const fs::path& out, const Args& a) {
+  c.exit_code = r.exit_code;
+  c.seconds = r.seconds;
+  if (r.timed_out) c.status = "timeout";
+  else if (r.interrupted) c.status = "interrupted";
+  else c.status = r.spawn_error.empty() ? status_of_exit(r.exit_code) : "failed";
+  if (c.status == "ok" || c.status == "gate-failed") read_numbers_from_yaml((out / (c.name + ".yaml")).string(), &c);
+  // A camera stopped half-way keeps none of what it wrote: all of its outputs or none.
+  std::string not_removed;
+  if (c.status == "timeout" || c.status == "interrupted")
+    not_removed = remove_outputs(out, c.name, /*keep_log=*/true);
+  const std::string last = error_line_of_log(r.log);
+  if (!r.spawn_error.empty()) {
+    c.error = r.spawn_error;
+  } else if (r.timed_out) {
+    c.error = "still running after --timeout " + a.get("timeout") + " s: stopped";
+  } else if (r.interrupted) {
+    c.error = "stopped by " + signal_name(r.signal) + " (batch interrupted)";
+  } else if (r.signal != 0) {
+    c.error = "killed by signal " + std::to_string(r.signal) + (last.empty() ? "" : ": " + last);
+  } else if (r.exit_code != 0) {
+    c.error = last;
+  }
+  if (!not_removed.empty()) c.error += "; " + not_removed;
+}
+
+// The progress line (done/total, failures, ETA; on stderr when it is a terminal) and the
+// failed cameras' lines.
+class Progress {
+ public:
+  Progress(size_t total, bool shown) : total_(total), shown_(shown), start_(std::chrono::steady_clock::now()) {}
+
+  void failure(const CameraSummary& c) const {
+    if (shown_) std::cerr << "\r\033[K";
     std::cerr << "decal batch: " << c.name << ": " << c.status
               << (c.exit_code ? " (exit " + std::to_string(*c.exit_code) + ")" : std::string())
               << (c.error.empty() ? "" : ": " + c.error) << "\n";
-  };
-  auto show_progress = [&]() {
-    if (!progress) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cerr << "\r\033[Kdecal batch: " << done << "/" << total << " done, " << failed << " failed";
-    if (done > 0 && done < total) std::cerr << ", ETA " << clock_text(elapsed / done * (total - done));
+  }
+  void show() const {
+    if (!shown_) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    std::cerr << "\r\033[Kdecal batch: " << done << "/" << total_ << " done, " << failed << " failed";
+    if (done > 0 && done < total_) std::cerr << ", ETA " << clock_text(elapsed / done * (total_ - done));
     std::cerr << std::flush;
-  };
+  }
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  bool shown() const { return shown_; }
+
+  size_t done = 0, failed = 0;
+
+ private:
+  size_t total_;
+  bool shown_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+int run(const std::vector<std::string>& argv) {
+  // The cameras run as parallel processes: each one single-threaded. OpenBLAS (loaded with
+  // OpenCV) otherwise starts a thread per core in every child, ~0.1 s CPU each for nothing.
+  ::setenv("OPENBLAS_NUM_THREADS", "1", 0);
+  ::setenv("OMP_NUM_THREADS", "1", 0);
+  std::vector<FlagSpec> spec = {{"jobs"}, {"out-dir"}, {"quiet", 0}, {"timeout"}};
+  for (const auto& o : kOutputs) spec.push_back({o.flag, 0});
+  spec.insert(spec.end(), calibration_flags().begin(), calibration_flags().end());
+  const Args a("batch", argv, spec, /*allow_positionals=*/true);
+  a.require("out-dir");
+  a.require("board");
+  const int jobs = static_cast<int>(a.get_int_or("jobs", available_cpus()));
+  if (jobs < 1 || jobs > 1024) throw InputError("--jobs: must be 1..1024");
+  PoolOptions pool;
+  pool.max_parallel = jobs;
+  if (a.has("timeout")) {
+    pool.timeout_seconds = a.get_double("timeout");
+    if (!(pool.timeout_seconds > 0)) throw InputError("--timeout: must be a positive number of seconds");
+  }
+  const std::vector<std::string>& dirs = a.positionals();
+  if (dirs.empty()) throw InputError("batch: no DATASET_DIR given (see 'decal help batch')");
+  for (const auto& d : dirs)
+    if (d.size() > 1 && d[0] == '-') throw InputError("batch: unknown flag " + d + " (see 'decal help batch')");
+  const std::vector<std::string> names = camera_names(dirs);
+
+  const fs::path out = a.get("out-dir");
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (!fs::is_directory(out)) throw InputError(out.string(), 0, "cannot create the output directory");
+
+  // From here on a termination signal is handled (forwarded, summary written), not fatal at once.
+  const TerminationSignalsHeld held;
+  // The output directory shows this run only: no camera keeps an earlier run's outputs, and
+  // no summary of an earlier run stays if this one is killed.
+  for (const auto& n : names)
+    if (const std::string why = remove_outputs(out, n); !why.empty())
+      throw InputError(why + " (an earlier run's output)");
+  for (const char* s : {"summary.csv", "summary.json"}) fs::remove(out / s, ec);
+
+  std::vector<CameraSummary> cams(dirs.size());
+  const CameraJobs cj = camera_jobs(a, dirs, names, out, forwarded_args(a), cams);
+
+  const bool quiet = a.has("quiet");
+  Progress progress(dirs.size(), !quiet && ::isatty(STDERR_FILENO));
   for (const auto& c : cams)
     if (!c.status.empty()) {
-      ++done;
-      ++failed;
-      report_failure(c);
+      ++progress.done;
+      ++progress.failed;
+      progress.failure(c);
     }
-  show_progress();
+  progress.show();
 
-  const PoolRun ran = run_processes(child_jobs, pool, [&](size_t j, const ChildResult& r) {
-    CameraSummary& c = cams[job_camera[j]];
-    c.exit_code = r.exit_code;
-    c.seconds = r.seconds;
-    if (r.timed_out) c.status = "timeout";
-    else if (r.interrupted) c.status = "interrupted";
-    else c.status = r.spawn_error.empty() ? status_of_exit(r.exit_code) : "failed";
-    if (c.status == "ok" || c.status == "gate-failed") read_numbers_from_yaml((out / (c.name + ".yaml")).string(), &c);
-    // A camera stopped half-way keeps none of what it wrote: all of its outputs or none.
-    std::string not_removed;
-    if (c.status == "timeout" || c.status == "interrupted")
-      not_removed = remove_outputs(out, c.name, /*keep_log=*/true);
-    const std::string last = error_line_of_log(r.log);
-    if (!r.spawn_error.empty()) {
-      c.error = r.spawn_error;
-    } else if (r.timed_out) {
-      c.error = "still running after --timeout " + a.get("timeout") + " s: stopped";
-    } else if (r.interrupted) {
-      c.error = "stopped by " + signal_name(r.signal) + " (batch interrupted)";
-    } else if (r.signal != 0) {
-      c.error = "killed by signal " + std::to_string(r.signal) + (last.empty() ? "" : ": " + last);
-    } else if (r.exit_code != 0) {
-      c.error = last;
-    }
-    if (!not_removed.empty()) c.error += "; " + not_removed;
-    ++done;
+  const PoolRun ran = run_processes(cj.jobs, pool, [&](size_t j, const ChildResult& r) {
+    CameraSummary& c = cams[cj.camera[j]];
+    record_result(c, r, out, a);
+    ++progress.done;
     if (c.status != "ok") {
-      ++failed;
-      report_failure(c);
+      ++progress.failed;
+      progress.failure(c);
     }
-    show_progress();
+    progress.show();
   });
   if (ran.signal != 0)
-    for (size_t j = 0; j < child_jobs.size(); ++j)
+    for (size_t j = 0; j < cj.jobs.size(); ++j)
       if (!ran.results[j].started) {
-        CameraSummary& c = cams[job_camera[j]];
+        CameraSummary& c = cams[cj.camera[j]];
         c.status = "interrupted";
         c.error = "not started: batch stopped by " + signal_name(ran.signal);
-        ++failed;
+        ++progress.failed;
       }
-  if (progress) std::cerr << "\n";
+  if (progress.shown()) std::cerr << "\n";
 
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = progress.seconds();
   write_file_atomic((out / "summary.csv").string(), format_summary_csv(cams));
   write_file_atomic((out / "summary.json").string(), format_summary_json(cams, jobs, seconds));
   if (!quiet) {
@@ -335,7 +376,7 @@ int run(const std::vector<std::string>& argv) {
     ::signal(ran.signal, SIG_DFL);
     ::raise(ran.signal);
   }
-  return failed > 0 ? kExitGate : kExitOk;
+  return progress.failed > 0 ? kExitGate : kExitOk;
 }
 
 const bool registered =
