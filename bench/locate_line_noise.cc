@@ -20,8 +20,8 @@ int main(int argc, char** argv) {
   const double sigma = argc > 1 ? std::atof(argv[1]) : 0.5;
   const int n = argc > 2 ? std::atoi(argv[2]) : 10000;
   Calibration cal;
-  cal.K = cv::Matx33d(833.6623, 0.2074, 303.9771, 0, 833.6982, 206.5520, 0, 0, 1);
-  cal.distortion = make_distortion_model("poly-r-r2", {-0.0215, -0.1565});
+  cal.camera.K = cv::Matx33d(833.6623, 0.2074, 303.9771, 0, 833.6982, 206.5520, 0, 0, 1);
+  cal.camera.distortion = make_distortion_model("poly-r-r2", {-0.0215, -0.1565});
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> U(-1, 1);
   std::normal_distribution<double> N(0, sigma);

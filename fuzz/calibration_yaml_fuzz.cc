@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const decal::InputError&) {
     return 0;
   }
-  if (cal.image_width <= 0 || cal.image_height <= 0 || !(cal.K(0, 0) > 0) || !(cal.K(1, 1) > 0)) __builtin_trap();
+  if (cal.camera.image_width <= 0 || cal.camera.image_height <= 0 || !(cal.camera.K(0, 0) > 0) || !(cal.camera.K(1, 1) > 0)) __builtin_trap();
   std::string again;
   try {
     again = decal::format_calibration_yaml(cal);

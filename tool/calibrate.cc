@@ -246,7 +246,7 @@ int run(const std::vector<std::string>& argv) {
 
   if (!quiet) {
     std::printf("%s: method %s, model %s, %zu views, %d corners\n", out.c_str(), cal.method.c_str(),
-                cal.distortion ? cal.distortion->name().c_str() : "none", cal.poses.size(), cal.used_points);
+                cal.camera.distortion ? cal.camera.distortion->name().c_str() : "none", cal.poses.size(), cal.used_points);
     std::printf("RMS %.4f px", cal.rms);
     if (cal.test_rms)
       std::printf(", test RMS %.4f px (%d outliers excluded; all %.4f px)", *cal.test_rms, cal.test_outliers.value_or(0),
@@ -262,7 +262,7 @@ int run(const std::vector<std::string>& argv) {
       std::printf(" (held-out RMS); board bow %s (%s)", sel->board_warp_estimated ? "estimated" : "not estimated",
                   sel->board_warp_rule.c_str());
     }
-    std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2));
+    std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2), cal.camera.K(1, 2));
   }
   if (max_rms && !(cal.rms <= *max_rms)) {
     char buf[160];

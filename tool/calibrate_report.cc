@@ -21,25 +21,25 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   o["decal_version"] = DECAL_VERSION;
   o["method"] = cal.method;
   o["calibration_time"] = cal.calibration_time;
-  o["image_width"] = cal.image_width;
-  o["image_height"] = cal.image_height;
+  o["image_width"] = cal.camera.image_width;
+  o["image_height"] = cal.camera.image_height;
   o["board_width"] = cal.board_width;
   o["board_height"] = cal.board_height;
   o["square_size"] = cal.square_size;
   o["length_unit"] = cal.length_unit;
   o["nr_of_frames"] = cal.poses.size();
-  o["camera_matrix"] = std::vector<double>(cal.K.val, cal.K.val + 9);
-  o["fx"] = cal.K(0, 0);
-  o["fy"] = cal.K(1, 1);
-  o["cx"] = cal.K(0, 2);
-  o["cy"] = cal.K(1, 2);
-  o["skew"] = cal.K(0, 1);
-  if (cal.distortion) {
-    o["distortion_model"] = cal.distortion->name();
-    o["distortion_domain"] = to_string(cal.distortion->domain());
-    o["distortion_params"] = cal.distortion->params();
-    const cv::Point2d c = cal.distortion->centre();
-    o["distortion_center"] = cal.distortion->has_centre() ? Json{c.x, c.y} : Json();
+  o["camera_matrix"] = std::vector<double>(cal.camera.K.val, cal.camera.K.val + 9);
+  o["fx"] = cal.camera.K(0, 0);
+  o["fy"] = cal.camera.K(1, 1);
+  o["cx"] = cal.camera.K(0, 2);
+  o["cy"] = cal.camera.K(1, 2);
+  o["skew"] = cal.camera.K(0, 1);
+  if (cal.camera.distortion) {
+    o["distortion_model"] = cal.camera.distortion->name();
+    o["distortion_domain"] = to_string(cal.camera.distortion->domain());
+    o["distortion_params"] = cal.camera.distortion->params();
+    const cv::Point2d c = cal.camera.distortion->centre();
+    o["distortion_center"] = cal.camera.distortion->has_centre() ? Json{c.x, c.y} : Json();
   } else {
     o["distortion_model"] = nullptr;
     o["distortion_domain"] = nullptr;

@@ -62,14 +62,14 @@ int run(const std::vector<std::string>& argv) {
     std::optional<cv::Point2d> q;
     if (undistort) {
       const auto x = cal.unproject(p);
-      if (x) q = apply_K(cal.K, *x);
+      if (x) q = apply_K(cal.camera.K, *x);
     } else {
-      const cv::Point2d x = apply_K_inverse(cal.K, p);
+      const cv::Point2d x = apply_K_inverse(cal.camera.K, p);
       q = cal.project({x.x, x.y, 1.0});
     }
     if (!q) {
       std::snprintf(msg, sizeof msg, "stdin:%ld: (%.17g, %.17g) is outside the valid domain of model %s", lineno, p.x,
-                    p.y, cal.distortion ? cal.distortion->name().c_str() : "none");
+                    p.y, cal.camera.distortion ? cal.camera.distortion->name().c_str() : "none");
       throw NumericalError(msg);
     }
     std::snprintf(buf, sizeof buf, "%.17g %.17g\n", q->x, q->y);

@@ -88,7 +88,7 @@ int run(const std::vector<std::string>& argv) {
   }
 
   const Calibration cal = read_calibration_yaml(a.get("calib"));
-  const cv::Size size(cal.image_width, cal.image_height);
+  const cv::Size size(cal.camera.image_width, cal.camera.image_height);
   cv::Matx33d new_K;
   if (a.has("fov-deg")) {
     const double fov = a.get_double("fov-deg");

@@ -48,7 +48,7 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
     model->set_params(linear_distortion_guess(board, obs, init, *model, free));
   }
   Calibration cal;
-  cal.K = init.K;
+  cal.camera.K = init.K;
   cal.poses = init.poses;
   LmOptions lo;
   lo.fix_skew = info.zero_skew;  // the start has skew 0
@@ -58,12 +58,12 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
     lo.board_warp = &warp;
     lo.refine_board_warp = true;
   }
-  const LmResult r = refine_lm(board, obs, cal.K, model.get(), cal.poses, lo);
+  const LmResult r = refine_lm(board, obs, cal.camera.K, model.get(), cal.poses, lo);
   cal.iterations = r.iterations;
   cal.sigma_fxfycxcy = intrinsic_sigmas(r);
   cal.board_warp = warp;
   cal.board_warp_refined = board_warp;
-  cal.distortion = std::shared_ptr<DistortionModel>(std::move(model));
+  cal.camera.distortion = std::shared_ptr<DistortionModel>(std::move(model));
   cal.method = to_string(Method::Zhang);
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   echo_inputs(cal, board, image_size);
@@ -78,12 +78,12 @@ Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Siz
 void refuse_undetermined(const Calibration& cal, cv::Size image_size) {
   if (!cal.sigma_fxfycxcy) return;
   const cv::Vec4d& s = *cal.sigma_fxfycxcy;
-  const bool bad = s[0] > 0.1 * cal.K(0, 0) || s[1] > 0.1 * cal.K(1, 1) || s[2] > 0.1 * image_size.width ||
-                   s[3] > 0.1 * image_size.height || !(cal.K(0, 0) > 0 && cal.K(1, 1) > 0);
+  const bool bad = s[0] > 0.1 * cal.camera.K(0, 0) || s[1] > 0.1 * cal.camera.K(1, 1) || s[2] > 0.1 * image_size.width ||
+                   s[3] > 0.1 * image_size.height || !(cal.camera.K(0, 0) > 0 && cal.camera.K(1, 1) > 0);
   if (!bad) return;
   char buf[200];
-  std::snprintf(buf, sizeof buf, "fx %.1f +- %.1f, fy %.1f +- %.1f, cx %.1f +- %.1f, cy %.1f +- %.1f px", cal.K(0, 0), s[0],
-                cal.K(1, 1), s[1], cal.K(0, 2), s[2], cal.K(1, 2), s[3]);
+  std::snprintf(buf, sizeof buf, "fx %.1f +- %.1f, fy %.1f +- %.1f, cx %.1f +- %.1f, cy %.1f +- %.1f px", cal.camera.K(0, 0), s[0],
+                cal.camera.K(1, 1), s[1], cal.camera.K(0, 2), s[2], cal.camera.K(1, 2), s[3]);
   throw NumericalError(std::string("the views do not determine the camera (") + buf +
                        "): too few distinct board orientations, or boards too small in the image");
 }

@@ -9,7 +9,7 @@
 namespace decal {
 
 void fill_coverage(Calibration& cal, const Board& board, const Observations& obs) {
-  const int W = cal.image_width, H = cal.image_height;
+  const int W = cal.camera.image_width, H = cal.camera.image_height;
   if (W <= 0 || H <= 0 || cal.poses.size() != obs.views.size()) return;
   std::vector<char> hit(kCoverageGrid * kCoverageGrid, 0);
   double lo = 180, hi = -1;

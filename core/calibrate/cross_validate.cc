@@ -40,7 +40,7 @@ CrossValidationRun cross_validate(const Board& board, const Observations& obs, c
                      std::to_string(obs.views.size()) + ")");
   CalibrateOptions o = options;
   o.method = main.method;
-  if (main.distortion) o.model = main.distortion->name();
+  if (main.camera.distortion) o.model = main.camera.distortion->name();
   const Observations even = half_of(obs, 0), odd = half_of(obs, 1);
   CrossValidationRun run;
   run.even = calibrate_half(board, even, image_size, o, "even");

@@ -132,8 +132,8 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   // 5. Fill the calibration; reprojection error eq. 36.
   echo_inputs(cal, board, image_size);
   cal.method = to_string(Method::Decoupled);
-  cal.K = K;
-  cal.distortion = model;
+  cal.camera.K = K;
+  cal.camera.distortion = model;
   cal.poses = poses;
   for (const auto& v : obs.views) cal.image_names.push_back(v.name);
   fill_reprojection_stats(cal, board, used);  // eq. 36

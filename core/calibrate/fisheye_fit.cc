@@ -43,7 +43,7 @@ bool finite_params(const Eigen::VectorXd& p) { return p.allFinite() && p[0] > 0 
 }  // namespace
 
 std::optional<Calibration::FisheyeFit> fit_fisheye(const Calibration& cal, const Observations& obs) {
-  const DistortionModel* d = cal.distortion.get();
+  const DistortionModel* d = cal.camera.distortion.get();
   const auto exact = d ? d->fisheye_equivalent() : std::nullopt;
   if (!exact && !(cal.incidence_range_deg && (*cal.incidence_range_deg)[1] >= kFisheyeFitDeg)) return std::nullopt;
   const auto every = opencv_fit_samples(cal, obs);
@@ -52,11 +52,11 @@ std::optional<Calibration::FisheyeFit> fit_fisheye(const Calibration& cal, const
   Eigen::VectorXd p(8);
   if (exact) {
     fit.exact = true;
-    p << cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2), (*exact)[0], (*exact)[1], (*exact)[2], (*exact)[3];
+    p << cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2), cal.camera.K(1, 2), (*exact)[0], (*exact)[1], (*exact)[2], (*exact)[3];
   } else {
     const auto s = opencv_fit_samples(cal, obs, 2);  // the fit on the sub-grid, the figures on all
     // linear start: D for the native fx fy cx cy
-    p << cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2), 0, 0, 0, 0;
+    p << cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2), cal.camera.K(1, 2), 0, 0, 0, 0;
     {
       Eigen::MatrixXd A(2 * s.size(), 4);
       Eigen::VectorXd b(2 * s.size());
@@ -108,7 +108,7 @@ std::optional<Calibration::FisheyeFit> fit_fisheye(const Calibration& cal, const
     mx = std::max(mx, e);
     ++n;
   }
-  fit.K = fit.exact ? cal.K : f.K;  // exact: with the native skew (cv::fisheye::projectPoints' alpha)
+  fit.K = fit.exact ? cal.camera.K : f.K;  // exact: with the native skew (cv::fisheye::projectPoints' alpha)
   fit.D = {p[4], p[5], p[6], p[7]};
   fit.rms_px = std::sqrt(sum / n);
   fit.max_px = mx;

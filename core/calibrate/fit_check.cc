@@ -84,7 +84,7 @@ void refuse_unfollowed(const Calibration& cal, const Board& board, const Observa
                 "from %d 4x4 patches)",
                 median, cal.rms, median / (std::sqrt(2.0 * std::log(2.0)) * noise->sigma_px), noise->sigma_px,
                 noise->patches);
-  throw NumericalError("model " + (cal.distortion ? cal.distortion->name() : std::string("none")) +
+  throw NumericalError("model " + (cal.camera.distortion ? cal.camera.distortion->name() : std::string("none")) +
                        " does not follow the corners: " + buf + "; worst views:" + worst);
 }
 

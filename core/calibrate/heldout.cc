@@ -45,8 +45,8 @@ Pose fit_view_pose(const Calibration& cal, const Board& board, const Observation
   one.width = obs.width;
   one.height = obs.height;
   one.views = {view};
-  cv::Matx33d K = cal.K;
-  std::unique_ptr<DistortionModel> model = cal.distortion ? cal.distortion->clone() : nullptr;
+  cv::Matx33d K = cal.camera.K;
+  std::unique_ptr<DistortionModel> model = cal.camera.distortion ? cal.camera.distortion->clone() : nullptr;
   LmOptions o = lm;
   o.fix_intrinsics = true;
   BoardWarp warp = cal.board_warp;  // the same board

@@ -70,7 +70,7 @@ std::vector<FitSample> opencv_fit_samples(const Calibration& cal, const Observat
 
 OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   OpenCVFit fit;
-  cv::Matx33d K0 = cal.K;  // what OpenCV uses of camera_matrix: no skew
+  cv::Matx33d K0 = cal.camera.K;  // what OpenCV uses of camera_matrix: no skew
   K0(0, 1) = 0.0;
   const auto every = opencv_fit_samples(cal, obs);
   if (every.empty()) throw NumericalError("opencv8 fit: no usable sample in the observed region");
@@ -79,7 +79,7 @@ OpenCVFit fit_opencv8(const Calibration& cal, const Observations& obs) {
   // samples 0.0297 instead of 0.0287 px, max 0.16 instead of 0.23 px), the figures on all.
   auto s = opencv_fit_samples(cal, obs, 2);
   OpenCV8Model m;
-  const DistortionModel* d = cal.distortion.get();
+  const DistortionModel* d = cal.camera.distortion.get();
   if (!d) {
     fit.exact = true;
   } else if (const auto same = d->opencv8_equivalent()) {  // the native map is a special case of OpenCV's

@@ -21,11 +21,11 @@ class DecalProjector : public Projector {
     if (!v || !std::isfinite((*v)[0]) || !std::isfinite((*v)[1]) || !std::isfinite((*v)[2])) return std::nullopt;
     return v;
   }
-  cv::Size imager_size() const override { return {cal_.image_width, cal_.image_height}; }
+  cv::Size imager_size() const override { return {cal_.camera.image_width, cal_.camera.image_height}; }
   std::string lensmodel() const override {
-    return "decal:" + (cal_.distortion ? cal_.distortion->name() : std::string("pinhole"));
+    return "decal:" + (cal_.camera.distortion ? cal_.camera.distortion->name() : std::string("pinhole"));
   }
-  cv::Vec4d fxycxy() const override { return {cal_.K(0, 0), cal_.K(1, 1), cal_.K(0, 2), cal_.K(1, 2)}; }
+  cv::Vec4d fxycxy() const override { return {cal_.camera.K(0, 0), cal_.camera.K(1, 1), cal_.camera.K(0, 2), cal_.camera.K(1, 2)}; }
 
  private:
   Calibration cal_;  // shares the (immutable here) distortion model
@@ -34,7 +34,7 @@ class DecalProjector : public Projector {
 }  // namespace
 
 std::unique_ptr<Projector> make_decal_projector(const Calibration& cal) {
-  if (cal.image_width <= 0 || cal.image_height <= 0) throw InputError("calibration has no image size");
+  if (cal.camera.image_width <= 0 || cal.camera.image_height <= 0) throw InputError("calibration has no image size");
   return std::make_unique<DecalProjector>(cal);
 }
 

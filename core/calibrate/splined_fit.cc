@@ -73,11 +73,11 @@ SplinedConfig splined_config_for(const std::vector<RaySample>& samples, int nx) 
 
 SplinedReason splined_export_reason(const Calibration& cal) {
   char buf[256];
-  if (cal.distortion && cal.distortion->sees_past_90() && cal.incidence_range_deg &&
+  if (cal.camera.distortion && cal.camera.distortion->sees_past_90() && cal.incidence_range_deg &&
       (*cal.incidence_range_deg)[1] >= kSplinedIncidenceDeg) {
     std::snprintf(buf, sizeof buf,
                   "the corners reach %.1f degrees off the axis (>= %g) and the native model %s sees past 90",
-                  (*cal.incidence_range_deg)[1], kSplinedIncidenceDeg, cal.distortion->name().c_str());
+                  (*cal.incidence_range_deg)[1], kSplinedIncidenceDeg, cal.camera.distortion->name().c_str());
     return {SplinedReason::Kind::Incidence, buf};
   }
   const double limit = std::max(kSplinedNoiseFactor * cal.rms, 0.05);
@@ -97,7 +97,7 @@ SplinedFit fit_splined_stereographic(const Calibration& cal, const Observations&
   p.fit = observed_ray_samples(cal, obs, 2);
   if (p.fit.empty()) throw NumericalError("splined fit: no usable sample in the observed region");
   p.config = splined_config_for(p.check);
-  p.K = cal.K;
+  p.K = cal.camera.K;
   // libdecal_validate.so (with mrcal) is loaded only here and by `decal validate`: core/plugin.h.
   const std::string file = "libdecal_validate.so";
   std::string error;

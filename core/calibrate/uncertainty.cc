@@ -32,10 +32,10 @@ struct Param {
 std::vector<Param> free_parameters(const Calibration& cal, const RefinedParameters& r) {
   std::vector<Param> p = {{Kind::Fx}, {Kind::Fy}, {Kind::Cx}, {Kind::Cy}};
   if (r.skew) p.push_back({Kind::Skew});
-  if (cal.distortion) {
+  if (cal.camera.distortion) {
     if (r.distortion)
-      for (int k = 0; k < static_cast<int>(cal.distortion->params().size()); ++k) p.push_back({Kind::Dist, k});
-    if (r.centre && cal.distortion->has_centre()) {
+      for (int k = 0; k < static_cast<int>(cal.camera.distortion->params().size()); ++k) p.push_back({Kind::Dist, k});
+    if (r.centre && cal.camera.distortion->has_centre()) {
       p.push_back({Kind::CentreX});
       p.push_back({Kind::CentreY});
     }
@@ -45,14 +45,14 @@ std::vector<Param> free_parameters(const Calibration& cal, const RefinedParamete
 
 double value_of(const Calibration& c, const Param& p) {
   switch (p.kind) {
-    case Kind::Fx: return c.K(0, 0);
-    case Kind::Fy: return c.K(1, 1);
-    case Kind::Cx: return c.K(0, 2);
-    case Kind::Cy: return c.K(1, 2);
-    case Kind::Skew: return c.K(0, 1);
-    case Kind::Dist: return c.distortion->params()[p.index];
-    case Kind::CentreX: return c.distortion->centre().x;
-    case Kind::CentreY: return c.distortion->centre().y;
+    case Kind::Fx: return c.camera.K(0, 0);
+    case Kind::Fy: return c.camera.K(1, 1);
+    case Kind::Cx: return c.camera.K(0, 2);
+    case Kind::Cy: return c.camera.K(1, 2);
+    case Kind::Skew: return c.camera.K(0, 1);
+    case Kind::Dist: return c.camera.distortion->params()[p.index];
+    case Kind::CentreX: return c.camera.distortion->centre().x;
+    case Kind::CentreY: return c.camera.distortion->centre().y;
   }
   return 0;
 }
@@ -60,23 +60,23 @@ double value_of(const Calibration& c, const Param& p) {
 // A copy of `cal` (with its own model) whose parameter p is moved by delta.
 Calibration moved(const Calibration& cal, const Param& p, double delta) {
   Calibration c;
-  c.K = cal.K;
+  c.camera.K = cal.camera.K;
   c.board_warp = cal.board_warp;
-  if (cal.distortion) c.distortion = std::shared_ptr<DistortionModel>(cal.distortion->clone());
+  if (cal.camera.distortion) c.camera.distortion = std::shared_ptr<DistortionModel>(cal.camera.distortion->clone());
   switch (p.kind) {
-    case Kind::Fx: c.K(0, 0) += delta; break;
-    case Kind::Fy: c.K(1, 1) += delta; break;
-    case Kind::Cx: c.K(0, 2) += delta; break;
-    case Kind::Cy: c.K(1, 2) += delta; break;
-    case Kind::Skew: c.K(0, 1) += delta; break;
+    case Kind::Fx: c.camera.K(0, 0) += delta; break;
+    case Kind::Fy: c.camera.K(1, 1) += delta; break;
+    case Kind::Cx: c.camera.K(0, 2) += delta; break;
+    case Kind::Cy: c.camera.K(1, 2) += delta; break;
+    case Kind::Skew: c.camera.K(0, 1) += delta; break;
     case Kind::Dist: {
-      std::vector<double> v = c.distortion->params();
+      std::vector<double> v = c.camera.distortion->params();
       v[p.index] += delta;
-      c.distortion->set_params(v);
+      c.camera.distortion->set_params(v);
       break;
     }
-    case Kind::CentreX: c.distortion->set_centre(c.distortion->centre() + cv::Point2d(delta, 0)); break;
-    case Kind::CentreY: c.distortion->set_centre(c.distortion->centre() + cv::Point2d(0, delta)); break;
+    case Kind::CentreX: c.camera.distortion->set_centre(c.camera.distortion->centre() + cv::Point2d(delta, 0)); break;
+    case Kind::CentreY: c.camera.distortion->set_centre(c.camera.distortion->centre() + cv::Point2d(0, delta)); break;
   }
   return c;
 }
@@ -290,7 +290,7 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
 
 void fill_projection_uncertainty(Calibration& cal, const Board& board, const Observations& obs,
                                  const CalibrateOptions& options) {
-  const int W = cal.image_width, H = cal.image_height;
+  const int W = cal.camera.image_width, H = cal.camera.image_height;
   Calibration::UncertaintyMap map;
   map.nx = 30;
   map.ny = std::max(2, static_cast<int>(std::lround(double(H) / W * map.nx)));

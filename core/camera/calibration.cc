@@ -9,53 +9,6 @@
 
 namespace decal {
 
-cv::Point2d apply_K(const cv::Matx33d& K, const cv::Point2d& x) {
-  return {K(0, 0) * x.x + K(0, 1) * x.y + K(0, 2), K(1, 1) * x.y + K(1, 2)};
-}
-
-cv::Point2d apply_K_inverse(const cv::Matx33d& K, const cv::Point2d& q) {
-  const double y = (q.y - K(1, 2)) / K(1, 1);
-  const double x = (q.x - K(0, 2) - K(0, 1) * y) / K(0, 0);
-  return {x, y};
-}
-
-std::optional<cv::Point2d> Calibration::project(const cv::Point3d& X) const {
-  if (distortion && distortion->domain() == DistortionModel::Domain::Normalized && distortion->sees_past_90()) {
-    const auto m = distortion->project_ray(cv::Vec3d(X.x, X.y, X.z));
-    if (!m) return std::nullopt;
-    return apply_K(K, *m);
-  }
-  if (!(X.z > 0)) return std::nullopt;
-  const cv::Point2d x(X.x / X.z, X.y / X.z);
-  if (!distortion) return apply_K(K, x);
-  if (distortion->domain() == DistortionModel::Domain::Normalized) {
-    auto xd = distortion->distort(x);
-    if (!xd) return std::nullopt;
-    return apply_K(K, *xd);
-  }
-  return distortion->distort(apply_K(K, x));
-}
-
-std::optional<cv::Point2d> Calibration::unproject(const cv::Point2d& q) const {
-  if (!distortion) return apply_K_inverse(K, q);
-  if (distortion->domain() == DistortionModel::Domain::Normalized) {
-    auto x = distortion->undistort(apply_K_inverse(K, q));
-    if (!x) return std::nullopt;
-    return *x;
-  }
-  auto qo = distortion->undistort(q);
-  if (!qo) return std::nullopt;
-  return apply_K_inverse(K, *qo);
-}
-
-std::optional<cv::Vec3d> Calibration::unproject_ray(const cv::Point2d& q) const {
-  if (distortion && distortion->domain() == DistortionModel::Domain::Normalized)
-    return distortion->unproject_ray(apply_K_inverse(K, q));
-  const auto x = unproject(q);
-  if (!x) return std::nullopt;
-  return cv::normalize(cv::Vec3d(x->x, x->y, 1.0));
-}
-
 std::optional<cv::Point2d> Calibration::project_board(const Pose& pose, const cv::Point3d& P) const {
   cv::Matx33d R;
   cv::Rodrigues(pose.rvec, R);
@@ -105,8 +58,8 @@ void fill_reprojection_stats(Calibration& cal, const Board& board, const Observa
 }
 
 void echo_inputs(Calibration& cal, const Board& board, cv::Size image_size) {
-  cal.image_width = image_size.width;
-  cal.image_height = image_size.height;
+  cal.camera.image_width = image_size.width;
+  cal.camera.image_height = image_size.height;
   cal.board_width = board.width;
   cal.board_height = board.height;
   cal.square_size = board.spacing;

@@ -1,12 +1,7 @@
-// The result of a calibration: the camera (K and the native distortion model), the views'
-// poses and the fit figures, as written to the YAML (README, "Output YAML").
-//
-// Projection of a camera-frame point X (board -> camera by the view's pose):
-//   x = (X/Z, Y/Z)
-//   Normalized-domain distortion: q = K * distort(x); for models that see past 90 degrees
-//                                 q = K * project_ray(X) (core/camera/model.h)
-//   Pixel-domain distortion:      q = distort(K * x)
-// with K = [fx skew cx; 0 fy cy; 0 0 1]. Pixel (0,0) is the centre of the top-left pixel.
+// The result of a calibration: the camera (K, the native distortion model and the image size;
+// core/camera/camera.h has its projection), the views' poses and the fit figures, as written to
+// the YAML (README, "Output YAML"). A board point projects through the view's pose (board ->
+// camera), then through the camera.
 #pragma once
 #include <memory>
 #include <optional>
@@ -17,6 +12,7 @@
 
 #include "core/board.h"
 #include "core/board_warp.h"
+#include "core/camera/camera.h"
 #include "core/camera/model.h"
 #include "core/observations.h"
 #include "core/types.h"
@@ -24,17 +20,15 @@
 namespace decal {
 
 struct Calibration {
-  // Inputs echoed into the file
-  int image_width = 0, image_height = 0;
+  // Inputs echoed into the file (the image size is the camera's)
   int board_width = 0, board_height = 0;
   double square_size = 0;          // board spacing in length_unit (0 if from a points file)
   std::string length_unit = "mm";
   std::string method;              // "decoupled" | "zhang"
   std::string calibration_time;    // local time text; the only non-deterministic key
 
-  // Camera
-  cv::Matx33d K = cv::Matx33d::eye();             // K(0,1) is the skew
-  std::shared_ptr<DistortionModel> distortion;     // native model (may be null = none)
+  // K, the native distortion model (may be null = none) and the image size
+  Camera camera;
 
   // cv::fisheye's K (no skew) and D = k1 k2 k3 k4 for the lens (core/calibrate/fisheye_fit.h)
   struct FisheyeFit {
@@ -103,13 +97,10 @@ struct Calibration {
   };
   std::optional<ModelSelection> model_selection;
 
-  // Projection with the native model. nullopt where the model is not valid.
-  std::optional<cv::Point2d> project(const cv::Point3d& X_cam) const;
-  // Pixel -> normalized ideal coordinates (X/Z, Y/Z). nullopt outside the valid domain
-  // (and for rays at or past 90 degrees off the axis, which have none).
-  std::optional<cv::Point2d> unproject(const cv::Point2d& q) const;
-  // Pixel -> unit ray in the camera frame, past 90 degrees too for models that see there.
-  std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& q) const;
+  // The camera's (core/camera/camera.h).
+  std::optional<cv::Point2d> project(const cv::Point3d& X_cam) const { return camera.project(X_cam); }
+  std::optional<cv::Point2d> unproject(const cv::Point2d& q) const { return camera.unproject(q); }
+  std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& q) const { return camera.unproject_ray(q); }
   // Project board point through view pose.
   std::optional<cv::Point2d> project_board(const Pose& pose, const cv::Point3d& P) const;
   // project_board of every point, one rotation matrix for all.
@@ -127,9 +118,5 @@ void echo_inputs(Calibration& cal, const Board& board, cv::Size image_size);
 
 // Local time as OpenCV's calibration sample writes it ("Sun Dec 13 14:30:00 2026").
 std::string local_time_text();
-
-// Pixel <-> normalized with K (skew included).
-cv::Point2d apply_K(const cv::Matx33d& K, const cv::Point2d& x);
-cv::Point2d apply_K_inverse(const cv::Matx33d& K, const cv::Point2d& q);
 
 }  // namespace decal

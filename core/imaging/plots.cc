@@ -309,7 +309,7 @@ cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Siz
   auto corrected = [&](const cv::Point2d& qd) -> std::optional<cv::Point2d> {
     const auto x = cal.unproject(qd);
     if (!x) return std::nullopt;
-    const cv::Point2d qo = apply_K(cal.K, *x);
+    const cv::Point2d qo = apply_K(cal.camera.K, *x);
     if (!limit.contains(qo)) {
       ++off_canvas;
       return std::nullopt;
@@ -358,7 +358,7 @@ cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Siz
     key.push_back({LegendEntry::kText, kBlack,
                    std::to_string(off_canvas) + " points left out (corrected farther than one image size)"});
   Canvas c(region,
-           "distortion (" + std::string(cal.distortion ? cal.distortion->name() : "none") +
+           "distortion (" + std::string(cal.camera.distortion ? cal.camera.distortion->name() : "none") +
                "): the field over the image and the corners of " + view_name,
            right, draw_legend(nullptr, {0, 0}, kPlotWidth - 20, key));
   c.outline(image);
@@ -438,7 +438,7 @@ std::vector<std::string> write_plots(const std::string& dir, const Calibration& 
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir)) throw InputError(dir, 0, "cannot create the plot directory");
-  const cv::Size image(cal.image_width, cal.image_height);
+  const cv::Size image(cal.camera.image_width, cal.camera.image_height);
   if (image.width <= 0 || image.height <= 0) throw InputError("plots: the calibration has no image size");
   const Residuals res = reprojection_residuals(cal, board, obs);
   const auto t = robust_threshold(res, obs);

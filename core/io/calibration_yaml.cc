@@ -187,12 +187,12 @@ std::string format_calibration_yaml(const Calibration& cal) {
   cv::write(fs, "calibration_time", cal.calibration_time.empty() ? local_time_text() : cal.calibration_time);
   fs << "nr_of_frames" << static_cast<int>(n);
   fs << "nframes" << static_cast<int>(n);
-  fs << "image_width" << cal.image_width;
-  fs << "image_height" << cal.image_height;
+  fs << "image_width" << cal.camera.image_width;
+  fs << "image_height" << cal.camera.image_height;
   fs << "board_width" << cal.board_width;
   fs << "board_height" << cal.board_height;
   fs << "square_size" << cal.square_size;
-  fs << "camera_matrix" << cv::Mat(cal.K);
+  fs << "camera_matrix" << cv::Mat(cal.camera.K);
   fs.writeComment("OpenCV k1 k2 p1 p2 k3 k4 k5 k6, fitted to the native distortion model");
   fs << "distortion_coefficients" << row_matrix(cal.opencv8);
   fs << "avg_reprojection_error" << cal.rms;
@@ -212,8 +212,8 @@ std::string format_calibration_yaml(const Calibration& cal) {
   cv::write(fs, "decal_version", std::string(DECAL_VERSION));
   cv::write(fs, "method", cal.method);
   cv::write(fs, "length_unit", cal.length_unit);
-  if (cal.distortion) {
-    const DistortionModel& m = *cal.distortion;
+  if (cal.camera.distortion) {
+    const DistortionModel& m = *cal.camera.distortion;
     cv::write(fs, "distortion_model", m.name());
     std::string names;
     for (const auto& p : m.param_names()) names += " " + p;
@@ -226,8 +226,8 @@ std::string format_calibration_yaml(const Calibration& cal) {
   }
   // the native model's own K and D when no fit was made (a calibration not from calibrate())
   std::optional<Calibration::FisheyeFit> f = cal.fisheye_fit;
-  if (const auto same = cal.distortion ? cal.distortion->fisheye_equivalent() : std::nullopt; same && !f)
-    f = Calibration::FisheyeFit{cal.K, *same, 0.0, 0.0, true};
+  if (const auto same = cal.camera.distortion ? cal.camera.distortion->fisheye_equivalent() : std::nullopt; same && !f)
+    f = Calibration::FisheyeFit{cal.camera.K, *same, 0.0, 0.0, true};
   if (f) {
     if (f->exact)
       fs.writeComment("cv::fisheye K and D (k1 k2 k3 k4), exactly the native model (cv::fisheye::projectPoints "
@@ -365,9 +365,9 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
   const bool decal = y.decal_file();
   Calibration cal;
 
-  cal.image_width = *y.integer("image_width", true);
-  cal.image_height = *y.integer("image_height", true);
-  if (cal.image_width <= 0 || cal.image_height <= 0) y.fail("image_width", "image size must be positive");
+  cal.camera.image_width = *y.integer("image_width", true);
+  cal.camera.image_height = *y.integer("image_height", true);
+  if (cal.camera.image_width <= 0 || cal.camera.image_height <= 0) y.fail("image_width", "image size must be positive");
   cal.board_width = y.integer("board_width", decal).value_or(0);
   cal.board_height = y.integer("board_height", decal).value_or(0);
   cal.square_size = y.real("square_size", decal).value_or(0.0);
@@ -375,9 +375,9 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
 
   const cv::Mat K = *y.matrix("camera_matrix", true, 3, 3);
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) cal.K(r, c) = K.at<double>(r, c);
-  if (!(cal.K(0, 0) > 0) || !(cal.K(1, 1) > 0) || cal.K(1, 0) != 0 || cal.K(2, 0) != 0 || cal.K(2, 1) != 0 ||
-      cal.K(2, 2) != 1)
+    for (int c = 0; c < 3; ++c) cal.camera.K(r, c) = K.at<double>(r, c);
+  if (!(cal.camera.K(0, 0) > 0) || !(cal.camera.K(1, 1) > 0) || cal.camera.K(1, 0) != 0 || cal.camera.K(2, 0) != 0 || cal.camera.K(2, 1) != 0 ||
+      cal.camera.K(2, 2) != 1)
     y.fail("camera_matrix", "is not [fx skew cx; 0 fy cy; 0 0 1] with fx, fy > 0");
 
   if (auto d = y.matrix("distortion_coefficients", decal, -1, -1)) cal.opencv8 = opencv8_from(y, *d);
@@ -455,7 +455,7 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
   const auto rebuild = [&](const std::string& name, const std::vector<double>& p, const std::string& domain,
                            const cv::Point2d& centre) {
     try {
-      cal.distortion = make_distortion_model(name, p, domain_from_string(domain), centre);
+      cal.camera.distortion = make_distortion_model(name, p, domain_from_string(domain), centre);
     } catch (const InputError& e) {
       throw InputError(path, 0, std::string("distortion model: ") + e.what());
     }

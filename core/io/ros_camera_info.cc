@@ -38,23 +38,23 @@ std::string ros_camera_name(const std::string& text) {
 }
 
 std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name) {
-  const cv::Matx33d& K = cal.K;
+  const cv::Matx33d& K = cal.camera.K;
   char fit[200];
   std::snprintf(fit, sizeof fit,
                 "# distortion_coefficients: OpenCV's rational model fitted to decal's %s model "
                 "(fit RMS %.3g px, max %.3g px)\n",
-                cal.distortion ? cal.distortion->name().c_str() : "none", cal.opencv_fit_rms_px, cal.opencv_fit_max_px);
+                cal.camera.distortion ? cal.camera.distortion->name().c_str() : "none", cal.opencv_fit_rms_px, cal.opencv_fit_max_px);
   std::string s = "# ROS camera_info written by decal " DECAL_VERSION "\n";
-  s += "image_width: " + std::to_string(cal.image_width) + "\n";
-  s += "image_height: " + std::to_string(cal.image_height) + "\n";
+  s += "image_width: " + std::to_string(cal.camera.image_width) + "\n";
+  s += "image_height: " + std::to_string(cal.camera.image_height) + "\n";
   s += "camera_name: " + ros_camera_name(camera_name) + "\n";
   s += matrix("camera_matrix", 3, 3, {K(0, 0), K(0, 1), K(0, 2), K(1, 0), K(1, 1), K(1, 2), K(2, 0), K(2, 1), K(2, 2)});
-  const auto fisheye = cal.distortion ? cal.distortion->fisheye_equivalent() : std::nullopt;
+  const auto fisheye = cal.camera.distortion ? cal.camera.distortion->fisheye_equivalent() : std::nullopt;
   if (fisheye) {
     // ROS's equidistant model is cv::fisheye's law, D = [k1 k2 k3 k4]: the native model exactly.
     const std::vector<double>& D = *fisheye;
     s += "distortion_model: equidistant\n";
-    s += "# distortion_coefficients: decal's " + cal.distortion->name() + " model k1 k2 k3 k4 (exact)\n";
+    s += "# distortion_coefficients: decal's " + cal.camera.distortion->name() + " model k1 k2 k3 k4 (exact)\n";
     s += matrix("distortion_coefficients", 1, static_cast<int>(D.size()), D);
   } else {
     s += "distortion_model: rational_polynomial\n";

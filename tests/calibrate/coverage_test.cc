@@ -9,8 +9,8 @@ using namespace decal;
 TEST_CASE("imager coverage counts the 10x10 cells with a used corner; incidence from the poses", "[coverage]") {
   const Board board = make_uniform_board(2, 2, 1.0, "mm");  // (0,0) (1,0) (0,1) (1,1)
   Calibration cal;
-  cal.image_width = 100;
-  cal.image_height = 100;
+  cal.camera.image_width = 100;
+  cal.camera.image_height = 100;
   cal.poses = {Pose{{0, 0, 0}, {0, 0, 10}}};
   Observations obs;
   obs.width = obs.height = 2;

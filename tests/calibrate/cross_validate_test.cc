@@ -53,7 +53,7 @@ TEST_CASE("cross-validation: halves of a good data set agree to the noise, a mis
   const CrossValidationRun good = cross_validate(c.board, c.obs, size, good_opt, good_main);
   CHECK(good.even.poses.size() == 10);
   CHECK(good.odd.poses.size() == 10);
-  CHECK(good.even.distortion->name() == good_main.distortion->name());
+  CHECK(good.even.camera.distortion->name() == good_main.camera.distortion->name());
   CHECK(good.diff_cells > 500);
   INFO("good: halves diff " << good.figures.halves_diff_rms_px << " noise level " << noise_level(good));
   // Measured: 0.077 px against 0.34 (and 0.025 / 0.15 px at 0.05 / 0.4 px noise, 1e-4 without).

@@ -73,13 +73,13 @@ TEST_CASE("decoupled calibration recovers K and poses on simulated stereographic
     CalibrateOptions o;
     DecoupledExtras ex;
     const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o, &ex);
-    CHECK(cal.K(0, 0) == Approx(750).margin(1e-3));
-    CHECK(cal.K(1, 1) == Approx(750).margin(1e-3));
-    CHECK(cal.K(0, 2) == Approx(318).margin(1e-3));
-    CHECK(cal.K(1, 2) == Approx(243).margin(1e-3));
+    CHECK(cal.camera.K(0, 0) == Approx(750).margin(1e-3));
+    CHECK(cal.camera.K(1, 1) == Approx(750).margin(1e-3));
+    CHECK(cal.camera.K(0, 2) == Approx(318).margin(1e-3));
+    CHECK(cal.camera.K(1, 2) == Approx(243).margin(1e-3));
     CHECK(cal.rms < 1e-4);
-    CHECK(cal.distortion->name() == "division");
-    CHECK(cal.distortion->centre().x == Approx(295).margin(1e-3));
+    CHECK(cal.camera.distortion->name() == "division");
+    CHECK(cal.camera.distortion->centre().x == Approx(295).margin(1e-3));
     for (size_t v = 0; v < cal.poses.size(); ++v)
       CHECK(cv::norm(cal.poses[v].tvec - sim.train[v].cam_from_board.tvec) < 1e-3);
   }
@@ -88,10 +88,10 @@ TEST_CASE("decoupled calibration recovers K and poses on simulated stereographic
     CalibrateOptions o;
     o.refine = true;
     const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o);
-    CHECK(std::abs(cal.K(0, 0) - 750) < 1.0);
-    CHECK(std::abs(cal.K(1, 1) - 750) < 1.0);
-    CHECK(std::abs(cal.K(0, 2) - 318) < 1.0);
-    CHECK(std::abs(cal.K(1, 2) - 243) < 1.0);
+    CHECK(std::abs(cal.camera.K(0, 0) - 750) < 1.0);
+    CHECK(std::abs(cal.camera.K(1, 1) - 750) < 1.0);
+    CHECK(std::abs(cal.camera.K(0, 2) - 318) < 1.0);
+    CHECK(std::abs(cal.camera.K(1, 2) - 243) < 1.0);
     double pe = 0;
     for (size_t v = 0; v < cal.poses.size(); ++v) pe += cv::norm(cal.poses[v].tvec - sim.train[v].cam_from_board.tvec);
     CHECK(pe / cal.poses.size() < 1.5);
@@ -110,8 +110,8 @@ TEST_CASE("decoupled calibration with the rational model", "[decoupled]") {
   // The rational family contains the 1-parameter division model, so noise-free
   // stereographic data are fitted exactly and K comes from the (exact) corrected points.
   CHECK(ex.fit_rms_px < 1e-6);
-  CHECK(cal.K(0, 0) == Approx(750).margin(1e-3));
-  CHECK(cal.K(0, 2) == Approx(318).margin(1e-3));
+  CHECK(cal.camera.K(0, 0) == Approx(750).margin(1e-3));
+  CHECK(cal.camera.K(0, 2) == Approx(318).margin(1e-3));
   CHECK(cal.rms < 1e-5);
 }
 
@@ -243,11 +243,11 @@ TEST_CASE("decoupled calibration without the joint refinement", "[decoupled]") {
   o.refine = false;
   DecoupledExtras ex;
   const Calibration cal = calibrate_decoupled(b, observations_of(sim.train, b), {640, 480}, o, &ex);
-  CHECK(std::abs(cal.K(0, 0) - 320) < 1.0);
-  CHECK(std::abs(cal.K(1, 1) - 320) < 1.0);
-  CHECK(std::abs(cal.K(0, 2) - 318) < 1.0);
-  CHECK(std::abs(cal.K(1, 2) - 243) < 1.0);
-  CHECK(cal.distortion->params().size() == 3);
+  CHECK(std::abs(cal.camera.K(0, 0) - 320) < 1.0);
+  CHECK(std::abs(cal.camera.K(1, 1) - 320) < 1.0);
+  CHECK(std::abs(cal.camera.K(0, 2) - 318) < 1.0);
+  CHECK(std::abs(cal.camera.K(1, 2) - 243) < 1.0);
+  CHECK(cal.camera.distortion->params().size() == 3);
   CHECK(ex.fit_rms_px < 0.2);
   CHECK(ex.pinhole_rms_px < 1.0);
 }

@@ -53,7 +53,7 @@ TEST_CASE("fisheye fit of a decoupled fisheye calibration is checked by cv::fish
   CHECK(f.rms_px < 0.6);
   CHECK(f.max_px < 2.0);
   // the fitted focal is the lens's: within 2 % of the native one
-  CHECK(std::abs(f.K(0, 0) / cal.K(0, 0) - 1) < 0.02);
+  CHECK(std::abs(f.K(0, 0) / cal.camera.K(0, 0) - 1) < 0.02);
 }
 
 TEST_CASE("fisheye fit: kannala-brandt is copied exactly, a narrow lens gets none", "[fisheye]") {
@@ -65,7 +65,7 @@ TEST_CASE("fisheye fit: kannala-brandt is copied exactly, a narrow lens gets non
   const Calibration cal = calibrate(board, obs, {1280, 800}, o);
   REQUIRE(cal.fisheye_fit);
   CHECK(cal.fisheye_fit->exact);
-  CHECK(cal.fisheye_fit->D == cal.distortion->params());
+  CHECK(cal.fisheye_fit->D == cal.camera.distortion->params());
   CHECK(cal.fisheye_fit->rms_px < 1e-9);
   CHECK(reevaluate(cal, obs, *cal.fisheye_fit).second < 1e-6);
 

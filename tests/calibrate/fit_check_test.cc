@@ -41,7 +41,7 @@ TEST_CASE("a calibration that does not follow its corners is refused", "[fit_che
   CHECK_NOTHROW(refuse_unfollowed(good, b, obs));
   // the same camera with the distortion taken away is off by pixels at RMS ~ 30 noise levels
   Calibration bad = good;
-  bad.distortion = nullptr;
+  bad.camera.distortion = nullptr;
   fill_reprojection_stats(bad, b, obs);
   CHECK(bad.rms > 2.0);
   try {

@@ -81,7 +81,7 @@ TEST_CASE("model auto: a fisheye with corners past 90 degrees chooses kannala-br
   const Calibration cal = calibrate(board, observations_of(sim.train, board), {1280, 800}, auto_options());
   REQUIRE(cal.model_selection);
   CHECK(cal.model_selection->chosen == "zhang/kannala-brandt");
-  CHECK(cal.distortion->name() == "kannala-brandt");
+  CHECK(cal.camera.distortion->name() == "kannala-brandt");
   CHECK(cal.method == "zhang");
   CHECK(cal.model_selection->chosen_score < 0.3);  // held-out, sigma 0.2 px
   CHECK(cal.model_selection->board_warp_rule == "held-out error");

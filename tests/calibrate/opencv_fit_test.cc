@@ -19,7 +19,7 @@ std::pair<double, double> reevaluate(const Calibration& cal, const Observations&
   std::vector<cv::Point3d> X;
   for (const auto& p : s) X.emplace_back(p.ray.x, p.ray.y, 1.0);
   std::vector<cv::Point2d> q;
-  cv::projectPoints(X, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cal.K, c, q);
+  cv::projectPoints(X, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cal.camera.K, c, q);
   double sum = 0, mx = 0;
   for (size_t i = 0; i < s.size(); ++i) {
     const double e = cv::norm(q[i] - s[i].pixel);
@@ -34,8 +34,8 @@ TEST_CASE("opencv8 fit of poly-r-r2 is checked by cv::projectPoints", "[zhang]")
   const auto d = test::load_zhang_msr();
   Calibration cal;
   // Table II model #3, without its skew 0.2074 first.
-  cal.K = cv::Matx33d(833.6623, 0.0, 303.9771, 0, 833.6982, 206.5520, 0, 0, 1);
-  cal.distortion = make_distortion_model("poly-r-r2", {-0.0215, -0.1565});
+  cal.camera.K = cv::Matx33d(833.6623, 0.0, 303.9771, 0, 833.6982, 206.5520, 0, 0, 1);
+  cal.camera.distortion = make_distortion_model("poly-r-r2", {-0.0215, -0.1565});
   const OpenCVFit fit = fit_opencv8(cal, d.obs);
   CHECK_FALSE(fit.exact);
   CHECK(fit.samples > 500);
@@ -46,7 +46,7 @@ TEST_CASE("opencv8 fit of poly-r-r2 is checked by cv::projectPoints", "[zhang]")
   CHECK(fit.rms_px < 0.005);  // measured 0.00034 px: the two models agree inside the observed region
   CHECK(fit.max_px < 0.02);   // measured 0.0033 px
   // With Table II's skew: OpenCV drops it, and the figures say what that costs.
-  cal.K(0, 1) = 0.2074;
+  cal.camera.K(0, 1) = 0.2074;
   const OpenCVFit skewed = fit_opencv8(cal, d.obs);
   const auto [rms2, mx2] = reevaluate(cal, d.obs, skewed.coeffs);
   INFO("with skew: fit rms " << skewed.rms_px << " max " << skewed.max_px);
@@ -59,8 +59,8 @@ TEST_CASE("opencv8 fit of poly-r-r2 is checked by cv::projectPoints", "[zhang]")
 TEST_CASE("opencv8 fit is an exact copy for poly-r2-r4 about 0", "[zhang]") {
   const auto d = test::load_zhang_msr();
   Calibration cal;
-  cal.K = cv::Matx33d(832.5, 0.0, 303.959, 0, 832.53, 206.585, 0, 0, 1);
-  cal.distortion = make_distortion_model("poly-r2-r4", {-0.228601, 0.190353});
+  cal.camera.K = cv::Matx33d(832.5, 0.0, 303.959, 0, 832.53, 206.585, 0, 0, 1);
+  cal.camera.distortion = make_distortion_model("poly-r2-r4", {-0.228601, 0.190353});
   const OpenCVFit fit = fit_opencv8(cal, d.obs);
   CHECK(fit.exact);
   CHECK(fit.coeffs == std::vector<double>{-0.228601, 0.190353, 0, 0, 0, 0, 0, 0});

@@ -129,7 +129,7 @@ TEST_CASE("solve, reject, re-solve recovers poses hidden by gross outliers", "[o
     p.tvec = cv::Vec3d(-90 + 10 * v, -70, 500 + 30 * v);
     truth.push_back(p);
     Calibration c;
-    c.K = K;
+    c.camera.K = K;
     View view;
     view.name = "v" + std::to_string(v);
     for (int i = 0; i < board.size(); ++i) {
@@ -145,7 +145,7 @@ TEST_CASE("solve, reject, re-solve recovers poses hidden by gross outliers", "[o
   }
   auto solve = [&](const Observations& o) {
     Calibration c;
-    c.K = K;
+    c.camera.K = K;
     for (const View& view : o.views) {
       std::vector<cv::Point3d> P;
       std::vector<cv::Point2d> q;
@@ -198,7 +198,7 @@ struct Fit {
 Fit fit_of(const Calibration& c) {
   int n = 0;
   for (int k : c.per_view_outliers) n += k;
-  return {c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2), n};
+  return {c.camera.K(0, 0), c.camera.K(1, 1), c.camera.K(0, 2), c.camera.K(1, 2), n};
 }
 
 }  // namespace

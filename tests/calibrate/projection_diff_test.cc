@@ -20,9 +20,9 @@ namespace {
 
 Calibration pinhole(double f, cv::Size size = {640, 480}) {
   Calibration c;
-  c.image_width = size.width;
-  c.image_height = size.height;
-  c.K = cv::Matx33d(f, 0, (size.width - 1) / 2.0, 0, f, (size.height - 1) / 2.0, 0, 0, 1);
+  c.camera.image_width = size.width;
+  c.camera.image_height = size.height;
+  c.camera.K = cv::Matx33d(f, 0, (size.width - 1) / 2.0, 0, f, (size.height - 1) / 2.0, 0, 0, 1);
   return c;
 }
 
@@ -141,7 +141,7 @@ TEST_CASE("decal's projector holds rays past 90 degrees off the axis", "[project
   // A Kannala-Brandt camera (OpenCV's fisheye fit of samples/fisheye-jy, f = 450; its law
   // grows up to 92 degrees): a ray 91 degrees off the axis images inside the 1280x800 imager.
   Calibration c = pinhole(450, {1280, 800});
-  c.distortion = make_distortion_model("kannala-brandt", {-0.00146, -0.00330, 0.00606, -0.00374},
+  c.camera.distortion = make_distortion_model("kannala-brandt", {-0.00146, -0.00330, 0.00606, -0.00374},
                                        DistortionModel::Domain::Normalized);
   const auto p = make_decal_projector(c);
   const double t = 91 * CV_PI / 180;

@@ -24,13 +24,13 @@ namespace {
 // The BoofCV fisheye's calibration (640x720, circular image to ~95 degrees).
 Calibration boofcv_like() {
   Calibration c;
-  c.image_width = 640;
-  c.image_height = 720;
+  c.camera.image_width = 640;
+  c.camera.image_height = 720;
   c.method = "zhang";
-  c.K = cv::Matx33d(189.88, 0, 318.73, 0, 189.74, 359.5, 0, 0, 1);
+  c.camera.K = cv::Matx33d(189.88, 0, 318.73, 0, 189.74, 359.5, 0, 0, 1);
   auto kb = std::make_shared<KannalaBrandtModel>();
   kb->set_params({-0.01688, 0.01854, -0.00866, 0.000462});
-  c.distortion = kb;
+  c.camera.distortion = kb;
   c.rms = 0.2;
   return c;
 }
@@ -141,7 +141,7 @@ TEST_CASE("splined fit: the rule, and the knot grid holds the samples", "[calibr
   c.opencv_fit_max_px = 0.45;
   CHECK(splined_export_reason(c).kind == Kind::OpenCVError);
   CHECK(splined_export_reason(c).text.find("exceeds 2 x") != std::string::npos);
-  c.distortion.reset();  // a pinhole: OPENCV8 holds it exactly
+  c.camera.distortion.reset();  // a pinhole: OPENCV8 holds it exactly
   c.opencv_fit_max_px = 0;
   c.incidence_range_deg = cv::Vec2d(1, 85);
   CHECK(splined_export_reason(c).kind == Kind::None);

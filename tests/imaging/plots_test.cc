@@ -79,10 +79,10 @@ struct Scene {
 Scene make_scene(int views, const std::function<std::string(int)>& name) {
   Scene s;
   Calibration& cal = s.cal;
-  cal.image_width = 640;
-  cal.image_height = 480;
-  cal.K = cv::Matx33d(400, 0, 319.5, 0, 400, 239.5, 0, 0, 1);
-  cal.distortion = make_distortion_model("poly-r2", {-0.25});  // barrel: corrected points move out
+  cal.camera.image_width = 640;
+  cal.camera.image_height = 480;
+  cal.camera.K = cv::Matx33d(400, 0, 319.5, 0, 400, 239.5, 0, 0, 1);
+  cal.camera.distortion = make_distortion_model("poly-r2", {-0.25});  // barrel: corrected points move out
   CorrectionStats cs;
   cs.kind = "paper";
   cs.cai_radius_px = 120;

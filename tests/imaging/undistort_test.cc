@@ -21,9 +21,9 @@ const cv::Size kSize(640, 480);
 
 Calibration pinhole(double f) {
   Calibration cal;
-  cal.image_width = kSize.width;
-  cal.image_height = kSize.height;
-  cal.K = cv::Matx33d(f, 0, 318, 0, f * 1.01, 243, 0, 0, 1);
+  cal.camera.image_width = kSize.width;
+  cal.camera.image_height = kSize.height;
+  cal.camera.K = cv::Matx33d(f, 0, 318, 0, f * 1.01, 243, 0, 0, 1);
   return cal;
 }
 
@@ -31,9 +31,9 @@ Calibration pinhole(double f) {
 // L = 1000 px), centre at the principal point: its valid disc ends at r = 2 f (90 degrees).
 Calibration stereographic(double f) {
   Calibration cal = pinhole(f);
-  cal.K(1, 1) = f;
-  cal.distortion = make_distortion_model("division", {-1e6 / (4 * f * f)}, DistortionModel::Domain::Pixel,
-                                         cv::Point2d(cal.K(0, 2), cal.K(1, 2)));
+  cal.camera.K(1, 1) = f;
+  cal.camera.distortion = make_distortion_model("division", {-1e6 / (4 * f * f)}, DistortionModel::Domain::Pixel,
+                                         cv::Point2d(cal.camera.K(0, 2), cal.camera.K(1, 2)));
   return cal;
 }
 
@@ -52,9 +52,9 @@ TEST_CASE("undistort: no distortion gives back K and the identity maps", "[undis
   for (double alpha : {0.0, 0.5, 1.0}) {
     const auto K = alpha_camera_matrix(cal, kSize, alpha);
     REQUIRE(K);
-    for (int i = 0; i < 9; ++i) CHECK(std::abs(K->val[i] - cal.K.val[i]) < 1e-9);
+    for (int i = 0; i < 9; ++i) CHECK(std::abs(K->val[i] - cal.camera.K.val[i]) < 1e-9);
   }
-  const UndistortMaps m = undistort_maps(cal, cal.K, kSize);
+  const UndistortMaps m = undistort_maps(cal, cal.camera.K, kSize);
   REQUIRE(m.map1.type() == CV_32FC1);
   REQUIRE(m.map1.size() == kSize);
   cv::Mat u(kSize, CV_32FC1), v(kSize, CV_32FC1);
@@ -70,9 +70,9 @@ TEST_CASE("undistort: no distortion gives back K and the identity maps", "[undis
 TEST_CASE("undistort: an OpenCV-8 camera gets OpenCV's maps and alpha cameras", "[undistort]") {
   const Calibration cal =
       read_calibration_yaml(std::string(DECAL_SOURCE_DIR) + "/samples/opencv-left/original/left_intrinsics.yml");
-  REQUIRE(cal.distortion);
-  const std::vector<double> coefficients = cal.distortion->params();
-  const cv::Mat K(cal.K), D(coefficients);
+  REQUIRE(cal.camera.distortion);
+  const std::vector<double> coefficients = cal.camera.distortion->params();
+  const cv::Mat K(cal.camera.K), D(coefficients);
   for (double alpha : {0.0, 1.0}) {
     const auto ours = alpha_camera_matrix(cal, kSize, alpha);
     REQUIRE(ours);
@@ -162,10 +162,10 @@ TEST_CASE("undistort: rays the model cannot project map to -1", "[undistort]") {
   // radius (51 degrees): the rays of a 170-degree pin-hole's corners have no pixel.
   const cv::Size size(160, 120);
   Calibration cal;
-  cal.image_width = size.width;
-  cal.image_height = size.height;
-  cal.K = cv::Matx33d(40, 0, 80, 0, 40, 60, 0, 0, 1);
-  cal.distortion = make_distortion_model("division", {100.0}, DistortionModel::Domain::Pixel, cv::Point2d(80, 60));
+  cal.camera.image_width = size.width;
+  cal.camera.image_height = size.height;
+  cal.camera.K = cv::Matx33d(40, 0, 80, 0, 40, 60, 0, 0, 1);
+  cal.camera.distortion = make_distortion_model("division", {100.0}, DistortionModel::Domain::Pixel, cv::Point2d(80, 60));
   const cv::Matx33d K = fov_camera_matrix(size, 170);
   const UndistortMaps m = undistort_maps(cal, K, size);
   CHECK(m.map1.at<float>(0, 0) == -1.f);
@@ -176,7 +176,7 @@ TEST_CASE("undistort: rays the model cannot project map to -1", "[undistort]") {
   CHECK(m.map2.at<float>(60, 80) == Approx(60 + offset).margin(0.05));
   // The stereographic lens images every ray in front of it: no -1 at all.
   Calibration fisheye = cal;
-  fisheye.distortion = make_distortion_model("division", {-1e6 / (4 * 40.0 * 40.0)}, DistortionModel::Domain::Pixel,
+  fisheye.camera.distortion = make_distortion_model("division", {-1e6 / (4 * 40.0 * 40.0)}, DistortionModel::Domain::Pixel,
                                              cv::Point2d(80, 60));
   double lo;
   cv::minMaxLoc(undistort_maps(fisheye, fov_camera_matrix(size, 170), size).map1, &lo, nullptr);

@@ -19,14 +19,14 @@ namespace {
 
 Calibration with_names(const std::vector<std::string>& names) {
   Calibration c;
-  c.image_width = 640;
-  c.image_height = 480;
+  c.camera.image_width = 640;
+  c.camera.image_height = 480;
   c.board_width = 9;
   c.board_height = 6;
   c.square_size = 25;
   c.length_unit = "mm";
   c.method = "zhang";
-  c.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  c.camera.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
   c.opencv8 = std::vector<double>(8, 0.0);
   c.image_names = names;
   for (size_t i = 0; i < names.size(); ++i) {
@@ -73,12 +73,12 @@ TEST_CASE("a name FileStorage cannot store is refused before writing", "[yaml]")
 
 TEST_CASE("a named distortion model without distortion_params is an error, not 'no distortion'", "[yaml]") {
   Calibration c = with_names({"a.png", "b.png", "c.png"});
-  c.distortion = std::shared_ptr<DistortionModel>(
+  c.camera.distortion = std::shared_ptr<DistortionModel>(
       make_distortion_model("poly-r2", {-0.2}, DistortionModel::Domain::Normalized, {0, 0}).release());
   std::string text = format_calibration_yaml(c);
   const std::string path = "/tmp/decal_yaml_noparams_" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << text;
-  CHECK(read_calibration_yaml(path).distortion->params() == std::vector<double>{-0.2});
+  CHECK(read_calibration_yaml(path).camera.distortion->params() == std::vector<double>{-0.2});
   const size_t at = text.find("\ndistortion_params:") + 1;  // the key, not its comment
   REQUIRE(at != std::string::npos + 1);
   text.erase(at, text.find('\n', text.find(']', at)) - at + 1);  // the key and its matrix

@@ -22,18 +22,18 @@ namespace {
 
 Calibration sample_calibration() {
   Calibration c;
-  c.image_width = 640;
-  c.image_height = 480;
+  c.camera.image_width = 640;
+  c.camera.image_height = 480;
   c.board_width = 9;
   c.board_height = 6;
   c.square_size = 0.025;
   c.length_unit = "m";
   c.method = "decoupled";
   c.calibration_time = "2026-12-13 12:00:00 +0000";
-  c.K = cv::Matx33d(535.91573396163199, 0.204494, 342.28315473308373, 0, 536.1 / 3.0 * 3.0, 235.57082909788173, 0, 0, 1);
+  c.camera.K = cv::Matx33d(535.91573396163199, 0.204494, 342.28315473308373, 0, 536.1 / 3.0 * 3.0, 235.57082909788173, 0, 0, 1);
   auto m = make_distortion_model("poly-r2-r4", {-1.0 / 3.0e6, 2.5e-13}, DistortionModel::Domain::Pixel,
                                  {320.25, 241.0 / 3.0});
-  c.distortion = std::shared_ptr<DistortionModel>(m.release());
+  c.camera.distortion = std::shared_ptr<DistortionModel>(m.release());
   c.opencv8 = {-0.26637260909660682, -0.038588898922304653, 0.0017831947042852964, -0.00028122100441115472,
                0.23839153080878486, 1e-17, -0.0, 1.0 / 7.0};
   c.opencv_fit_rms_px = 0.0123;
@@ -118,7 +118,7 @@ TEST_CASE("OpenCV's FileStorage reads camera_matrix 3x3 and distortion_coefficie
   REQUIRE(D.cols == 8);
   CHECK(K.type() == CV_64F);
   for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) CHECK(K.at<double>(r, k) == c.K(r, k));
+    for (int k = 0; k < 3; ++k) CHECK(K.at<double>(r, k) == c.camera.K(r, k));
   for (int i = 0; i < 8; ++i) CHECK(D.at<double>(i) == c.opencv8[i]);
   REQUIRE(E.rows == 3);
   REQUIRE(E.cols == 1);
@@ -151,15 +151,15 @@ TEST_CASE("the YAML reader rebuilds the calibration exactly", "[yaml]") {
   write_calibration_yaml(path, c);
   const Calibration r = read_calibration_yaml(path);
   std::remove(path.c_str());
-  CHECK(r.image_width == 640);
-  CHECK(r.image_height == 480);
+  CHECK(r.camera.image_width == 640);
+  CHECK(r.camera.image_height == 480);
   CHECK(r.board_width == 9);
   CHECK(r.board_height == 6);
   CHECK(r.square_size == c.square_size);
   CHECK(r.length_unit == "m");
   CHECK(r.method == "decoupled");
   CHECK(r.calibration_time == c.calibration_time);
-  for (int i = 0; i < 9; ++i) CHECK(r.K.val[i] == c.K.val[i]);
+  for (int i = 0; i < 9; ++i) CHECK(r.camera.K.val[i] == c.camera.K.val[i]);
   CHECK(r.opencv8 == c.opencv8);
   CHECK(r.opencv_fit_rms_px == c.opencv_fit_rms_px);
   CHECK(r.opencv_fit_max_px == c.opencv_fit_max_px);
@@ -188,11 +188,11 @@ TEST_CASE("the YAML reader rebuilds the calibration exactly", "[yaml]") {
   CHECK(r.correction->objective_before == 12.25);
   CHECK(r.correction->objective_after == 0.0625);
   CHECK(r.correction->iterations == 17);
-  REQUIRE(r.distortion);
-  CHECK(r.distortion->name() == "poly-r2-r4");
-  CHECK(r.distortion->params() == c.distortion->params());
-  CHECK(r.distortion->domain() == DistortionModel::Domain::Pixel);
-  CHECK(r.distortion->centre() == c.distortion->centre());
+  REQUIRE(r.camera.distortion);
+  CHECK(r.camera.distortion->name() == "poly-r2-r4");
+  CHECK(r.camera.distortion->params() == c.camera.distortion->params());
+  CHECK(r.camera.distortion->domain() == DistortionModel::Domain::Pixel);
+  CHECK(r.camera.distortion->centre() == c.camera.distortion->centre());
   // the rebuilt camera projects exactly as the original
   const cv::Point3d X(0.3, -0.2, 1.1);
   CHECK(r.project(X)->x == c.project(X)->x);
@@ -207,7 +207,7 @@ TEST_CASE("optional keys are written only when they apply", "[yaml]") {
   c.cross_validation.reset();
   c.per_view_outliers.clear();
   c.correction.reset();
-  c.distortion.reset();
+  c.camera.distortion.reset();
   const std::string text = format_calibration_yaml(c);
   CHECK(text.find("test_reprojection_error") == std::string::npos);
   CHECK(text.find("test_outliers") == std::string::npos);
@@ -220,7 +220,7 @@ TEST_CASE("optional keys are written only when they apply", "[yaml]") {
   spit(path, text);
   const Calibration r = read_calibration_yaml(path);
   std::remove(path.c_str());
-  CHECK_FALSE(r.distortion);
+  CHECK_FALSE(r.camera.distortion);
   CHECK_FALSE(r.test_rms);
   CHECK_FALSE(r.cross_validation);
   CHECK_FALSE(r.correction);
@@ -247,16 +247,16 @@ TEST_CASE("every registered model survives the YAML round trip", "[yaml]") {
     for (auto domain : {DistortionModel::Domain::Normalized, DistortionModel::Domain::Pixel}) {
       Calibration c = sample_calibration();
       const cv::Point2d centre = domain == DistortionModel::Domain::Pixel ? cv::Point2d(317.5, 239.25) : cv::Point2d(0, 0);
-      c.distortion = std::shared_ptr<DistortionModel>(make_distortion_model(name, {}, domain, centre).release());
+      c.camera.distortion = std::shared_ptr<DistortionModel>(make_distortion_model(name, {}, domain, centre).release());
       const std::string path = tmp_path("models.yaml");
       write_calibration_yaml(path, c);
       const Calibration r = read_calibration_yaml(path);
       std::remove(path.c_str());
-      REQUIRE(r.distortion);
-      CHECK(r.distortion->name() == name);
-      CHECK(r.distortion->params() == c.distortion->params());
-      CHECK(r.distortion->domain() == domain);
-      if (c.distortion->has_centre()) CHECK(r.distortion->centre() == centre);
+      REQUIRE(r.camera.distortion);
+      CHECK(r.camera.distortion->name() == name);
+      CHECK(r.camera.distortion->params() == c.camera.distortion->params());
+      CHECK(r.camera.distortion->domain() == domain);
+      if (c.camera.distortion->has_centre()) CHECK(r.camera.distortion->centre() == centre);
     }
   }
 }
@@ -323,13 +323,13 @@ TEST_CASE("malformed calibration files name the file and the key", "[yaml]") {
 TEST_CASE("a plain OpenCV calibration file is read with its coefficients", "[yaml]") {
   const std::string path = std::string(DECAL_SOURCE_DIR) + "/samples/opencv-left/original/left_intrinsics.yml";
   const Calibration r = read_calibration_yaml(path);
-  CHECK(r.image_width == 640);
-  CHECK(r.image_height == 480);
+  CHECK(r.camera.image_width == 640);
+  CHECK(r.camera.image_height == 480);
   CHECK(r.board_width == 9);
-  CHECK(r.K(0, 0) == 5.3591573396163199e+02);
-  CHECK(r.K(1, 1) == 5.3591573396163199e+02);
-  CHECK(r.K(0, 2) == 3.4228315473308373e+02);
-  CHECK(r.K(1, 2) == 2.3557082909788173e+02);
+  CHECK(r.camera.K(0, 0) == 5.3591573396163199e+02);
+  CHECK(r.camera.K(1, 1) == 5.3591573396163199e+02);
+  CHECK(r.camera.K(0, 2) == 3.4228315473308373e+02);
+  CHECK(r.camera.K(1, 2) == 2.3557082909788173e+02);
   // 5x1 (k1 k2 p1 p2 k3) padded to OpenCV's 8
   CHECK(r.opencv8 == std::vector<double>{-2.6637260909660682e-01, -3.8588898922304653e-02, 1.7831947042852964e-03,
                                          -2.8122100441115472e-04, 2.3839153080878486e-01, 0, 0, 0});
@@ -343,11 +343,11 @@ TEST_CASE("a plain OpenCV calibration file is read with its coefficients", "[yam
   bool have_opencv8 = false;
   for (const auto& n : distortion_model_names()) have_opencv8 |= n == "opencv8";
   if (have_opencv8) {
-    REQUIRE(r.distortion);
-    CHECK(r.distortion->name() == "opencv8");
-    CHECK(r.distortion->params() == r.opencv8);
+    REQUIRE(r.camera.distortion);
+    CHECK(r.camera.distortion->name() == "opencv8");
+    CHECK(r.camera.distortion->params() == r.opencv8);
   } else {
-    CHECK_FALSE(r.distortion);
+    CHECK_FALSE(r.camera.distortion);
   }
 }
 
@@ -366,10 +366,10 @@ TEST_CASE("writing is atomic and reports the path", "[yaml]") {
 
 TEST_CASE("a calibration without views or distortion model round trips", "[yaml]") {
   Calibration c;  // empty matrices and sequences must read back (MatIterator on 0xN divides by 0)
-  c.image_width = 320;
-  c.image_height = 200;
+  c.camera.image_width = 320;
+  c.camera.image_height = 200;
   c.method = "zhang";
-  c.K = cv::Matx33d(300, 0, 160, 0, 300, 100, 0, 0, 1);
+  c.camera.K = cv::Matx33d(300, 0, 160, 0, 300, 100, 0, 0, 1);
   const std::string path = tmp_path("empty.yaml");
   write_calibration_yaml(path, c);
   const Calibration r = read_calibration_yaml(path);
@@ -377,8 +377,8 @@ TEST_CASE("a calibration without views or distortion model round trips", "[yaml]
   CHECK(r.poses.empty());
   CHECK(r.per_view_rms.empty());
   CHECK(r.image_names.empty());
-  CHECK_FALSE(r.distortion);
-  CHECK(r.K(0, 2) == 160);
+  CHECK_FALSE(r.camera.distortion);
+  CHECK(r.camera.K(0, 2) == 160);
   CHECK(r.opencv8 == std::vector<double>(8, 0.0));
 }
 

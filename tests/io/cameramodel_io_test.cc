@@ -20,10 +20,10 @@ namespace {
 
 Calibration wide_calibration(double skew = 0) {
   Calibration c;
-  c.image_width = 1280;
-  c.image_height = 800;
+  c.camera.image_width = 1280;
+  c.camera.image_height = 800;
   c.method = "zhang";
-  c.K = cv::Matx33d(558.4780870585967, skew, 620.4585053962692, 0, 560.5067667343917, 381.9394122875291, 0, 0, 1);
+  c.camera.K = cv::Matx33d(558.4780870585967, skew, 620.4585053962692, 0, 560.5067667343917, 381.9394122875291, 0, 0, 1);
   c.opencv8 = {-0.2731, 0.0812, 0.00043, -0.00021, -0.0104, 0.0325, -0.0121, 0.00377};
   c.opencv_fit_rms_px = 0.0123;
   c.opencv_fit_max_px = 0.0456;
@@ -40,7 +40,7 @@ std::vector<cv::Point3d> rays() {
 
 std::vector<cv::Point2d> opencv_projection(const Calibration& c, const std::vector<cv::Point3d>& X) {
   std::vector<cv::Point2d> q;
-  cv::Matx33d K = c.K;
+  cv::Matx33d K = c.camera.K;
   K(0, 1) = 0;  // what the file can hold
   cv::projectPoints(X, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, c.opencv8, q);
   return q;
@@ -58,7 +58,7 @@ TEST_CASE("cameramodel export is read by libmrcal and projects like OpenCV", "[v
   REQUIRE(m);
   CHECK(m->imagersize[0] == 1280);
   CHECK(m->imagersize[1] == 800);
-  CHECK(m->intrinsics[0] == c.K(0, 0));  // %.17g round-trips exactly
+  CHECK(m->intrinsics[0] == c.camera.K(0, 0));  // %.17g round-trips exactly
   CHECK(m->intrinsics[11] == c.opencv8[7]);
   for (int i = 0; i < 6; ++i) CHECK(m->rt_cam_ref[i] == 0);
   const auto X = rays();

@@ -18,15 +18,15 @@ namespace {
 
 Calibration fisheye_calibration() {
   Calibration c;
-  c.image_width = 1280;
-  c.image_height = 800;
+  c.camera.image_width = 1280;
+  c.camera.image_height = 800;
   c.board_width = 8;
   c.board_height = 6;
   c.square_size = 24.4;
   c.length_unit = "mm";
   c.method = "zhang";
-  c.K = cv::Matx33d(558.4780749167, 0.37, 620.4585091979, 0, 560.5067506481, 381.9394136985, 0, 0, 1);
-  c.distortion = std::shared_ptr<DistortionModel>(
+  c.camera.K = cv::Matx33d(558.4780749167, 0.37, 620.4585091979, 0, 560.5067506481, 381.9394136985, 0, 0, 1);
+  c.camera.distortion = std::shared_ptr<DistortionModel>(
       make_distortion_model("kannala-brandt", {-0.00146, -0.00330, 0.00606, -0.00374}).release());
   c.opencv8 = std::vector<double>(8, 0.0);
   c.poses.push_back({cv::Vec3d(0.1, -0.2, 0.05), cv::Vec3d(-50, 20, 400)});
@@ -64,7 +64,7 @@ TEST_CASE("fisheye outputs: cv::fisheye::projectPoints with the YAML's K and D i
 
   // other models write no fisheye keys
   Calibration other = fisheye_calibration();
-  other.distortion = std::shared_ptr<DistortionModel>(make_distortion_model("opencv8").release());
+  other.camera.distortion = std::shared_ptr<DistortionModel>(make_distortion_model("opencv8").release());
   CHECK(format_calibration_yaml(other).find("fisheye_") == std::string::npos);
 }
 
@@ -78,5 +78,5 @@ TEST_CASE("fisheye outputs: ROS camera_info says equidistant with D = k1 k2 k3 k
   std::vector<double> D(4);
   char sep;
   for (auto& d : D) ss >> d >> sep;
-  CHECK(D == cal.distortion->params());
+  CHECK(D == cal.camera.distortion->params());
 }

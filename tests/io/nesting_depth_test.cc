@@ -46,13 +46,13 @@ TEST_CASE("brackets in quotes and comments, and sibling levels, do not count", "
 
 TEST_CASE("decal's own YAML passes; a YAML nested 50 000 deep is refused naming the file", "[nesting]") {
   Calibration c;
-  c.image_width = 320;
-  c.image_height = 200;
+  c.camera.image_width = 320;
+  c.camera.image_height = 200;
   c.method = "zhang";
-  c.K = cv::Matx33d(300, 0, 160, 0, 300, 100, 0, 0, 1);
+  c.camera.K = cv::Matx33d(300, 0, 160, 0, 300, 100, 0, 0, 1);
   const std::string own = format_calibration_yaml(c);
   CHECK_FALSE(nested_deeper_than(own, 4));
-  CHECK(parse_calibration_yaml(own, "own.yaml").K(0, 2) == 160);
+  CHECK(parse_calibration_yaml(own, "own.yaml").camera.K(0, 2) == 160);
   for (const std::string& deep : {"%YAML:1.0\na: " + repeat("{b: ", 50000) + "1" + repeat("}", 50000) + "\n",
                                   "%YAML:1.0\na: " + repeat("[", 50000) + repeat("]", 50000) + "\n",
                                   "<?xml version=\"1.0\"?>\n<opencv_storage>" + repeat("<a>", 50000) + "</opencv_storage>\n"})

@@ -34,9 +34,9 @@ std::vector<double> data_of(const std::string& text, const std::string& key) {
 
 TEST_CASE("ros camera_info: keys, K and the coefficients round trip", "[ros]") {
   Calibration cal;
-  cal.image_width = 1280;
-  cal.image_height = 800;
-  cal.K = cv::Matx33d(512.25, 0.125, 640.1, 0, 511.75, 399.9, 0, 0, 1);
+  cal.camera.image_width = 1280;
+  cal.camera.image_height = 800;
+  cal.camera.K = cv::Matx33d(512.25, 0.125, 640.1, 0, 511.75, 399.9, 0, 0, 1);
   cal.opencv8 = {1e-5, -0.25, 1.0 / 3, -2e-20, 0.1, 3e7, 0, -1};
   const std::string t = format_ros_camera_info(cal, "front-left.cam");
   for (const char* line : {"\nimage_width: 1280\n", "\nimage_height: 800\n", "\ncamera_name: front_left_cam\n",
@@ -44,7 +44,7 @@ TEST_CASE("ros camera_info: keys, K and the coefficients round trip", "[ros]") {
     CHECK(t.find(line) != std::string::npos);
   const auto K = data_of(t, "camera_matrix");
   REQUIRE(K.size() == 9);
-  for (int i = 0; i < 9; ++i) CHECK(K[i] == cal.K.val[i]);
+  for (int i = 0; i < 9; ++i) CHECK(K[i] == cal.camera.K.val[i]);
   CHECK(data_of(t, "distortion_coefficients") == cal.opencv8);
   CHECK(data_of(t, "rectification_matrix") == std::vector<double>{1, 0, 0, 0, 1, 0, 0, 0, 1});
   const auto P = data_of(t, "projection_matrix");

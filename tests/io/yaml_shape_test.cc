@@ -74,9 +74,9 @@ TEST_CASE("texts OpenCV 4.6 loops forever on are refused with the line that ends
 
 TEST_CASE("texts that YAML reads as structure are written quoted and read back", "[yaml]") {
   Calibration c;
-  c.image_width = 640;
-  c.image_height = 480;
-  c.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
+  c.camera.image_width = 640;
+  c.camera.image_height = 480;
+  c.camera.K = cv::Matx33d(500, 0, 320, 0, 500, 240, 0, 0, 1);
   c.method = "]hang";
   c.calibration_time = "{not a map";
   const Calibration r = parse_calibration_yaml(format_calibration_yaml(c), "round.yaml");

@@ -18,8 +18,8 @@ namespace {
 // Table II model #3 (poly-r-r2) camera of Zhang's data: the analytic inverse is used.
 Calibration camera() {
   Calibration cal;
-  cal.K = cv::Matx33d(833.6623, 0.2074, 303.9771, 0, 833.6982, 206.5520, 0, 0, 1);
-  cal.distortion = make_distortion_model("poly-r-r2", {-0.0215, -0.1565});
+  cal.camera.K = cv::Matx33d(833.6623, 0.2074, 303.9771, 0, 833.6982, 206.5520, 0, 0, 1);
+  cal.camera.distortion = make_distortion_model("poly-r-r2", {-0.0215, -0.1565});
   return cal;
 }
 

@@ -14,7 +14,7 @@ using namespace decal;
 namespace {
 test::Synthetic pinhole_views(const std::vector<Pose>& poses, double noise = 0.0) {
   Calibration cam;
-  cam.K = cv::Matx33d(800, 1.5, 322, 0, 790, 236, 0, 0, 1);
+  cam.camera.K = cv::Matx33d(800, 1.5, 322, 0, 790, 236, 0, 0, 1);
   return test::make_synthetic(cam, poses, noise, 3);
 }
 Pose pose(double rx, double ry, double rz, double z) {
@@ -79,5 +79,5 @@ TEST_CASE("calibrate refuses views that do not determine the camera, on its unce
   const Calibration c = calibrate(good.board, good.obs, {640, 480}, o);
   REQUIRE(c.sigma_fxfycxcy);
   CHECK((*c.sigma_fxfycxcy)[0] < 10);
-  CHECK(std::abs(c.K(0, 0) - 800) < 5 * (*c.sigma_fxfycxcy)[0] + 1);
+  CHECK(std::abs(c.camera.K(0, 0) - 800) < 5 * (*c.sigma_fxfycxcy)[0] + 1);
 }

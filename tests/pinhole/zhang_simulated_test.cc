@@ -70,8 +70,8 @@ TEST_CASE("calibrate --method zhang fills the calibration and test RMS matches t
   o.model = "poly-r-r2";
   const Calibration cal = calibrate(spec.board, obs, cv::Size(640, 480), o);
   CHECK(cal.method == "zhang");
-  REQUIRE(cal.distortion);
-  CHECK(cal.distortion->name() == "poly-r-r2");
+  REQUIRE(cal.camera.distortion);
+  CHECK(cal.camera.distortion->name() == "poly-r-r2");
   CHECK(cal.poses.size() == 15);
   CHECK(cal.per_view_rms.size() == 15);
   CHECK(cal.image_names.size() == 15);
@@ -89,7 +89,7 @@ TEST_CASE("calibrate --method zhang fills the calibration and test RMS matches t
   CHECK(std::sqrt(s2 / (15 * 165)) == Approx(cal.rms).epsilon(0.01));
   // poly-r-r2 at k ~ 0 is nearly OpenCV's; what remains is the skew OpenCV ignores
   // (|skew| * |y_d|, |y_d| < 0.4 on this imager).
-  CHECK(cal.opencv_fit_max_px < std::abs(cal.K(0, 1)) * 0.4 + 0.01);
+  CHECK(cal.opencv_fit_max_px < std::abs(cal.camera.K(0, 1)) * 0.4 + 0.01);
   const Observations test = observations_of(sim.test, spec.board);
   const double test_rms = heldout_reprojection(cal, spec.board, test).rms_all_px;
   CHECK(test_rms == Approx(0.5 * std::sqrt(2.0)).epsilon(0.1));

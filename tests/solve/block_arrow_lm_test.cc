@@ -331,11 +331,11 @@ TEST_CASE("every caller's analytic Jacobians match central differences", "[solve
   }
   SECTION("refinement (poses, Pixel-domain model with its centre, the board's bow) and the OpenCV-8 fit") {
     Calibration truth;
-    truth.K = cv::Matx33d(700, 0.3, 322, 0, 702, 238, 0, 0, 1);
-    truth.distortion = make_distortion_model("division", {-0.25, 0.02}, DistortionModel::Domain::Pixel, {316, 246});
+    truth.camera.K = cv::Matx33d(700, 0.3, 322, 0, 702, 238, 0, 0, 1);
+    truth.camera.distortion = make_distortion_model("division", {-0.25, 0.02}, DistortionModel::Domain::Pixel, {316, 246});
     const auto s = test::make_synthetic(truth, test::synthetic_poses(5, 6), 0.2, 1);
-    cv::Matx33d K = truth.K;
-    auto model = truth.distortion->clone();
+    cv::Matx33d K = truth.camera.K;
+    auto model = truth.camera.distortion->clone();
     auto poses = s.poses;
     BoardWarp warp = BoardWarp::for_board(s.board);
     warp.kx = 0.3;
@@ -348,8 +348,8 @@ TEST_CASE("every caller's analytic Jacobians match central differences", "[solve
     CHECK(calls_pose == 1);
     CHECK(worst_pose < 1e-4);
     Calibration cal;
-    cal.K = K;
-    cal.distortion = std::move(model);
+    cal.camera.K = K;
+    cal.camera.distortion = std::move(model);
     fit_opencv8(cal, s.obs);
     CHECK(calls_dynamic == 1);
     CHECK(worst_dynamic < 1e-4);

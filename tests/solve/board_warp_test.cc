@@ -83,8 +83,8 @@ TEST_CASE("board bow is recovered from a bowed board and improves K; a flat boar
     const Calibration b = calibrate(board, obs, {640, 480}, without);
     CHECK(a.board_warp.kx == Approx(0.3).margin(0.03));
     CHECK(a.board_warp.ky == Approx(-0.5).margin(0.03));
-    err_with += std::abs(a.K(0, 0) - 300) + std::abs(a.K(0, 2) - 319.5);
-    err_without += std::abs(b.K(0, 0) - 300) + std::abs(b.K(0, 2) - 319.5);
+    err_with += std::abs(a.camera.K(0, 0) - 300) + std::abs(a.camera.K(0, 2) - 319.5);
+    err_without += std::abs(b.camera.K(0, 0) - 300) + std::abs(b.camera.K(0, 2) - 319.5);
     CHECK(a.rms < b.rms);
     const std::string yaml = format_calibration_yaml(a);
     CHECK(yaml.find("board_warp:") != std::string::npos);

@@ -95,8 +95,8 @@ TEST_CASE("LM projection Jacobians match central differences", "[zhang]") {
 
 TEST_CASE("Zhang closed form plus LM recover a known camera from noisy views", "[zhang]") {
   Calibration truth;
-  truth.K = cv::Matx33d(800, 0.5, 322, 0, 805, 236, 0, 0, 1);
-  truth.distortion = make_distortion_model("poly-r2-r4", {-0.25, 0.12});
+  truth.camera.K = cv::Matx33d(800, 0.5, 322, 0, 805, 236, 0, 0, 1);
+  truth.camera.distortion = make_distortion_model("poly-r2-r4", {-0.25, 0.12});
   const auto s = test::make_synthetic(truth, test::synthetic_poses(12, 11), 0.2, 5);
   const ZhangInit init = zhang_closed_form(s.board, s.obs);
   CHECK(init.K(0, 0) == Approx(800).epsilon(0.1));  // closed form ignores distortion
@@ -120,8 +120,8 @@ TEST_CASE("Zhang closed form plus LM recover a known camera from noisy views", "
 
 TEST_CASE("LM without noise converges to the truth and poses-only mode keeps K", "[zhang]") {
   Calibration truth;
-  truth.K = cv::Matx33d(600, 0.0, 330, 0, 600, 240, 0, 0, 1);
-  truth.distortion = make_distortion_model("poly-r-r2", {-0.03, -0.12});
+  truth.camera.K = cv::Matx33d(600, 0.0, 330, 0, 600, 240, 0, 0, 1);
+  truth.camera.distortion = make_distortion_model("poly-r-r2", {-0.03, -0.12});
   const auto s = test::make_synthetic(truth, test::synthetic_poses(6, 2), 0.0, 1);
   const ZhangInit init = zhang_closed_form(s.board, s.obs);
   auto model = make_distortion_model("poly-r-r2");
@@ -136,20 +136,20 @@ TEST_CASE("LM without noise converges to the truth and poses-only mode keeps K",
   // Poses only, starting from perturbed poses, with the true camera.
   std::vector<Pose> p2 = s.poses;
   for (auto& p : p2) p.tvec += cv::Vec3d(3, -2, 10), p.rvec += cv::Vec3d(0.02, -0.01, 0.03);
-  cv::Matx33d K2 = truth.K;
-  auto m2 = truth.distortion->clone();
+  cv::Matx33d K2 = truth.camera.K;
+  auto m2 = truth.camera.distortion->clone();
   LmOptions o;
   o.fix_intrinsics = true;
   refine_lm(s.board, s.obs, K2, m2.get(), p2, o);
-  CHECK(K2 == truth.K);
-  CHECK(m2->params() == truth.distortion->params());
+  CHECK(K2 == truth.camera.K);
+  CHECK(m2->params() == truth.camera.distortion->params());
   for (size_t v = 0; v < p2.size(); ++v) CHECK(cv::norm(p2[v].tvec - s.poses[v].tvec) < 1e-6);
 }
 
 TEST_CASE("LM refines a Pixel-domain model with its centre (the decoupled joint refinement)", "[zhang]") {
   Calibration truth;
-  truth.K = cv::Matx33d(700, 0, 322, 0, 702, 238, 0, 0, 1);
-  truth.distortion = make_distortion_model("division", {-0.25, 0.02}, DistortionModel::Domain::Pixel, {316, 246});
+  truth.camera.K = cv::Matx33d(700, 0, 322, 0, 702, 238, 0, 0, 1);
+  truth.camera.distortion = make_distortion_model("division", {-0.25, 0.02}, DistortionModel::Domain::Pixel, {316, 246});
   const auto s = test::make_synthetic(truth, test::synthetic_poses(8, 6), 0.0, 1);
   cv::Matx33d K(690, 0, 318, 0, 695, 242, 0, 0, 1);
   auto model = make_distortion_model("division", {-0.22, 0.0}, DistortionModel::Domain::Pixel, {320, 240});
@@ -171,9 +171,9 @@ TEST_CASE("LM refines a Pixel-domain model with its centre (the decoupled joint 
 
 TEST_CASE("LM refuses a start with a corner behind the camera and names it", "[zhang]") {
   Calibration truth;
-  truth.K = cv::Matx33d(600, 0.0, 330, 0, 600, 240, 0, 0, 1);
+  truth.camera.K = cv::Matx33d(600, 0.0, 330, 0, 600, 240, 0, 0, 1);
   const auto s = test::make_synthetic(truth, test::synthetic_poses(4, 3), 0.0, 1);
-  cv::Matx33d K = truth.K;
+  cv::Matx33d K = truth.camera.K;
   std::vector<Pose> poses = s.poses;
   poses[2].tvec[2] = -poses[2].tvec[2];  // view 2's board behind the camera
   try {

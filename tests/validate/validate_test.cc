@@ -46,9 +46,9 @@ std::string opencv8_model_text(double fx = 536.1, double fy = 536.3, double cx =
 
 Calibration pinhole(double f, cv::Size size = {640, 480}) {
   Calibration c;
-  c.image_width = size.width;
-  c.image_height = size.height;
-  c.K = cv::Matx33d(f, 0, (size.width - 1) / 2.0, 0, f, (size.height - 1) / 2.0, 0, 0, 1);
+  c.camera.image_width = size.width;
+  c.camera.image_height = size.height;
+  c.camera.K = cv::Matx33d(f, 0, (size.width - 1) / 2.0, 0, f, (size.height - 1) / 2.0, 0, 0, 1);
   return c;
 }
 
@@ -212,13 +212,13 @@ TEST_CASE("decal's native opencv8 model from YAML equals mrcal's OPENCV8 with th
   // Cross-checks Calibration::project/unproject (through the YAML reader) against
   // mrcal_project/mrcal_unproject: same model, so the difference is numerical noise.
   Calibration cal = pinhole(536.1);
-  cal.K = cv::Matx33d(536.1, 0, 342.4, 0, 536.3, 235.6, 0, 0, 1);
+  cal.camera.K = cv::Matx33d(536.1, 0, 342.4, 0, 536.3, 235.6, 0, 0, 1);
   cal.method = "zhang";
   cal.board_width = 9;
   cal.board_height = 6;
   cal.square_size = 25;
   cal.opencv8 = {-0.26, -0.04, 0.0018, -0.0003, 0.25, 0.01, -0.02, 0.03};
-  cal.distortion = make_distortion_model("opencv8", cal.opencv8);
+  cal.camera.distortion = make_distortion_model("opencv8", cal.opencv8);
   cal.rms = 0.25;
   cal.image_names = {"left01.jpg"};
   cal.poses = {Pose{{0.1, 0.2, 0.0}, {-0.1, -0.05, 0.5}}};
