@@ -30,6 +30,9 @@ struct RigCamera {
   // translation (board unit, norm), when computed.
   std::optional<cv::Vec2d> extrinsics_sigma;
   std::vector<int> frames;   // indices into Rig::frame_ids this camera sees, ascending
+  bool intrinsics_fixed = false;  // --fix-intrinsics: loaded, not solved
+  double rms = 0;            // reprojection RMS of its used corners in the joint solve, px
+  int outliers = 0;          // corners the joint solve rejected
 };
 
 struct Rig {
@@ -39,6 +42,21 @@ struct Rig {
   std::vector<Pose> ref_from_board;    // per frame
   double rms = 0;                      // over every camera's used corners, px
   std::optional<double> test_epipolar_rms_px;  // held-out epipolar error, when test frames were given
+  // Per frame: reprojection RMS over every camera's used corners of it (px).
+  std::vector<double> frame_rms;
+  // --cross-validate: the rigs of the even and the odd frames (by position), each scored on
+  // the other half's frames, and how far apart the two rigs are (camera furthest apart).
+  struct CrossValidation {
+    double even_on_odd_epipolar_px = 0, odd_on_even_epipolar_px = 0;
+    double rotation_deg = 0;  // angle of R_even R_odd^T
+    double translation = 0;   // |t_even - t_odd|, board unit
+  };
+  std::optional<CrossValidation> cross_validation;
+  int iterations = 0;        // of the joint least squares
+  double seconds = 0;        // wall time of the whole rig calibration
+
+  // |t| of camera i relative to the reference (board unit).
+  double baseline(int i) const { return cv::norm(cameras[i].cam_from_ref.tvec); }
 };
 
 }  // namespace decal
