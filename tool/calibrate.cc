@@ -20,6 +20,7 @@
 #include "core/imaging/plots.h"
 #include "tool/args.h"
 #include "tool/calibrate_report.h"
+#include "tool/calibrate_rig.h"
 #include "tool/command.h"
 
 namespace decal::tool {
@@ -124,6 +125,7 @@ const Observations& enough_views(const Observations& obs) {
 }
 
 int run(const std::vector<std::string>& argv) {
+  if (wants_rig(argv)) return run_rig(argv);
   auto flags = board_flag_specs();
   flags.push_back({"corners", 1, true});
   flags.push_back({"images", 1, true});
@@ -286,7 +288,8 @@ int run(const std::vector<std::string>& argv) {
 }
 
 const bool registered =
-    register_command({"calibrate", "calibrate a camera from chessboard corners (YAML for OpenCV)", kUsage, run});
+    register_command({"calibrate", "calibrate a camera from chessboard corners (YAML for OpenCV)",
+                      std::string(kUsage) + kRigUsage, run});
 
 }  // namespace
 }  // namespace decal::tool

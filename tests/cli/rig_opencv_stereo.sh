@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# calibrate with two cameras on OpenCV's sample stereo pairs (samples/opencv-stereo): the
+# baseline against the published ~83.5 mm, the rig YAML read by OpenCV's cv::FileStorage with
+# R, T, E, F, P1, P2, Q consistent with one another (P2[0,3] = -f * baseline), the per-camera
+# YAMLs, the summary, and --fix-intrinsics with one camera's own calibration.
+# Usage: bash rig_opencv_stereo.sh DECAL_BINARY SOURCE_DIR
+set -euo pipefail
+DECAL=$1
+S=$2/samples/opencv-stereo
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+source "$2/tests/support/cli_checks.sh"
+B=(--board 9x6 --spacing 25mm --image-size 640x480)
+
+"$DECAL" calibrate --corners "$S/corners.vnl" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}" \
+  -o "$T/rig.yaml" > "$T/out.txt" || fail "rig calibrate exit $?"
+grep -q '^.*rig.yaml: 2 cameras, 13 frames, reference cam0, RMS [0-9.]* px' "$T/out.txt" || fail "summary: $(cat "$T/out.txt")"
+grep -q '^worst frames: ' "$T/out.txt" || fail "no worst frames line"
+[[ -s "$T/rig-cam0.yaml" && -s "$T/rig-cam1.yaml" ]] || fail "no per-camera YAMLs"
+# Published: OpenCV joint 83.453 mm, mrcal OPENCV8 83.180 mm, OpenCV fixed intrinsics 83.623 mm.
+near "baseline" "$(scalar baseline <(sed -n '/^cam1:/,$p' "$T/rig.yaml"))" 83.5 0.6
+
+/usr/bin/python3 - "$T/rig.yaml" "$T/rig-cam1.yaml" <<'PY' || fail "OpenCV reading of the rig YAML"
+import cv2, numpy as np, sys
+fs = cv2.FileStorage(sys.argv[1], cv2.FILE_STORAGE_READ)
+m = {k: fs.getNode(k).mat() for k in ("R", "T", "E", "F", "R1", "R2", "P1", "P2", "Q", "M1", "M2", "D1", "D2")}
+for k, v in m.items():
+    assert v is not None, k + " unreadable"
+R, T = m["R"], m["T"].reshape(3)
+assert np.allclose(R @ R.T, np.eye(3), atol=1e-12), "R not a rotation"
+b = np.linalg.norm(T)
+assert 82.9 < b < 84.1, "baseline %f" % b
+assert T[0] < -80, "the right camera is not to the right: T %s" % T
+tx = np.array([[0, -T[2], T[1]], [T[2], 0, -T[0]], [-T[1], T[0], 0]])
+assert np.allclose(m["E"], tx @ R, atol=1e-9), "E != [T]x R"
+F = np.linalg.inv(m["M2"]).T @ m["E"] @ np.linalg.inv(m["M1"])
+assert np.allclose(m["F"], F, rtol=1e-9, atol=1e-15), "F != K2^-T E K1^-1"
+P1, P2 = m["P1"], m["P2"]
+f = P1[0, 0]
+assert abs(P2[0, 3] - (-f * b)) < 1e-6 * f * b, "P2[0,3] %f != -f*baseline %f" % (P2[0, 3], -f * b)
+assert abs(1.0 / m["Q"][3, 2] - (-b)) < 1e-6 * b or abs(1.0 / m["Q"][3, 2] - b) < 1e-6 * b, "Q[3,2] %f" % m["Q"][3, 2]
+# The rectified rotations make the epipolar lines horizontal: the baseline along x in both.
+t_rect = m["R2"] @ T
+assert abs(t_rect[1]) < 1e-9 * b and abs(t_rect[2]) < 1e-9 * b, "rectified baseline %s" % t_rect
+cam = fs.getNode("cam1")
+assert cam.getNode("name").string() == "right*.jpg", cam.getNode("name").string()
+assert np.allclose(cam.getNode("T").mat().reshape(3), T)
+assert cam.getNode("extrinsics_sigma").mat() is not None, "no extrinsics_sigma"
+single = cv2.FileStorage(sys.argv[2], cv2.FILE_STORAGE_READ)
+assert np.allclose(single.getNode("camera_matrix").mat(), cam.getNode("camera_matrix").mat())
+assert single.getNode("nframes").real() == 13
+PY
+
+# --fix-intrinsics: the left camera's own single-camera calibration, held.
+"$DECAL" calibrate --corners "$2/samples/opencv-left/corners.vnl" "${B[@]}" -o "$T/left.yaml" --quiet
+"$DECAL" calibrate --corners "$S/corners.vnl" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}" \
+  --fix-intrinsics 0="$T/left.yaml" -o "$T/fixed.yaml" > "$T/fixed.txt" || fail "--fix-intrinsics exit $?"
+grep -q '^cam0 left\*.jpg: .*(fixed)$' "$T/fixed.txt" || fail "fixed camera not marked: $(cat "$T/fixed.txt")"
+[[ "$(matrix camera_matrix "$T/left.yaml" | head -1)" == "$(matrix camera_matrix "$T/fixed-cam0.yaml" | head -1)" ]] ||
+  fail "the fixed camera's fx moved"
+near "baseline (fixed left)" "$(scalar baseline <(sed -n '/^cam1:/,$p' "$T/fixed.yaml"))" 83.5 0.8
+echo ok
