@@ -40,6 +40,13 @@ Calibration place_fixed(Calibration cal, const Board& board, const Observations&
   return cal;
 }
 
+// The decoupled method's joint refinement moves the centre of the radial families.
+bool frees_centre(const Calibration& cal) {
+  if (!cal.distortion || cal.method == "zhang" || !cal.distortion->has_centre()) return false;
+  const ModelInfo& info = model_info(cal.distortion->name());
+  return info.refine_jointly && info.fit_centre;
+}
+
 bool frees_distortion(const Calibration& cal) {
   if (!cal.distortion) return false;
   if (cal.method == "zhang") return true;
@@ -95,6 +102,7 @@ Rig calibrate_rig(const Board& board, const RigViews& rv, const RigCalibrateOpti
   RigSolveOptions so;
   so.reference = o.reference;
   so.fix_intrinsics = fixed;
+  for (int c = 0; c < nc; ++c) so.free_centre.push_back(!fixed[c] && frees_centre(cals[c]));
   so.reject_outliers = o.reject_outliers;
   const RigSolution sol = solve_rig(board, rv, u, free_distortion, so, weights);
 

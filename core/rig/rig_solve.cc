@@ -30,30 +30,37 @@ Vec6 vec_of(const Pose& p) {
 }
 int num_params(const std::shared_ptr<DistortionModel>& m) { return m ? static_cast<int>(m->params().size()) : 0; }
 
-double get_entry(const cv::Matx33d& K, const std::vector<double>& p, int idx) {
+// Entry idx of the intrinsic vector (fx fy cx cy skew k_1..k_N c_x c_y) of refine_lm.h.
+double get_entry(const cv::Matx33d& K, const std::vector<double>& p, const cv::Point2d& centre, int idx) {
+  const int np = static_cast<int>(p.size());
   switch (idx) {
     case 0: return K(0, 0);
     case 1: return K(1, 1);
     case 2: return K(0, 2);
     case 3: return K(1, 2);
     case 4: return K(0, 1);
-    default: return p[idx - 5];
+    default: return idx < 5 + np ? p[idx - 5] : idx == 5 + np ? centre.x : centre.y;
   }
 }
-void set_entry(cv::Matx33d& K, std::vector<double>& p, int idx, double v) {
+void set_entry(cv::Matx33d& K, std::vector<double>& p, cv::Point2d& centre, int idx, double v) {
+  const int np = static_cast<int>(p.size());
   switch (idx) {
     case 0: K(0, 0) = v; break;
     case 1: K(1, 1) = v; break;
     case 2: K(0, 2) = v; break;
     case 3: K(1, 2) = v; break;
     case 4: K(0, 1) = v; break;
-    default: p[idx - 5] = v;
+    default:
+      if (idx < 5 + np) p[idx - 5] = v;
+      else if (idx == 5 + np) centre.x = v;
+      else centre.y = v;
   }
 }
 }  // namespace
 
 RigProblem::RigProblem(const Board& board, const RigViews& views, const RigUnknowns& start, int reference,
-                       const std::vector<bool>& fix_intrinsics, const std::vector<bool>& free_distortion)
+                       const std::vector<bool>& fix_intrinsics, const std::vector<bool>& free_distortion,
+                       const std::vector<bool>& free_centre)
     : board_(board), views_(views), start_(start), reference_(reference) {
   const int nc = static_cast<int>(views.cameras.size());
   const int nf = static_cast<int>(views.frame_ids.size());
@@ -71,6 +78,10 @@ RigProblem::RigProblem(const Board& board, const RigViews& views, const RigUnkno
     for (int i = 0; i < 4; ++i) free_[c].push_back(i);
     if (free_distortion[c])
       for (int k = 0; k < num_params(start_.models[c]); ++k) free_[c].push_back(5 + k);
+    if (c < static_cast<int>(free_centre.size()) && free_centre[c] && start_.models[c] && start_.models[c]->has_centre()) {
+      free_[c].push_back(5 + num_params(start_.models[c]));
+      free_[c].push_back(6 + num_params(start_.models[c]));
+    }
     n_shared_ += static_cast<int>(free_[c].size());
   }
   for (int c = 0; c < nc; ++c)
@@ -182,9 +193,14 @@ void RigProblem::apply(const Eigen::VectorXd& xs) const {
   for (int c = 0; c < nc; ++c) {
     cv::Matx33d K = start_.K[c];
     std::vector<double> p = start_.models[c] ? start_.models[c]->params() : std::vector<double>{};
-    for (size_t k = 0; k < free_[c].size(); ++k) set_entry(K, p, free_[c][k], xs[int_offset_[c] + static_cast<int>(k)]);
+    cv::Point2d centre = start_.models[c] ? start_.models[c]->centre() : cv::Point2d();
+    for (size_t k = 0; k < free_[c].size(); ++k)
+      set_entry(K, p, centre, free_[c][k], xs[int_offset_[c] + static_cast<int>(k)]);
     work_.K[c] = K;
-    if (work_.models[c]) work_.models[c]->set_params(p);
+    if (work_.models[c]) {
+      work_.models[c]->set_params(p);
+      work_.models[c]->set_centre(centre);
+    }
     work_.cam_from_ref[c] = ext_offset_[c] >= 0 ? pose_of(xs.data() + ext_offset_[c]) : start_.cam_from_ref[c];
   }
   if (warp_offset_ >= 0) {
@@ -198,7 +214,9 @@ Eigen::VectorXd RigProblem::shared() const {
   const int nc = static_cast<int>(views_.cameras.size());
   for (int c = 0; c < nc; ++c) {
     const std::vector<double> p = start_.models[c] ? start_.models[c]->params() : std::vector<double>{};
-    for (size_t k = 0; k < free_[c].size(); ++k) xs[int_offset_[c] + static_cast<int>(k)] = get_entry(start_.K[c], p, free_[c][k]);
+    const cv::Point2d centre = start_.models[c] ? start_.models[c]->centre() : cv::Point2d();
+    for (size_t k = 0; k < free_[c].size(); ++k)
+      xs[int_offset_[c] + static_cast<int>(k)] = get_entry(start_.K[c], p, centre, free_[c][k]);
     if (ext_offset_[c] >= 0) xs.segment<6>(ext_offset_[c]) = vec_of(start_.cam_from_ref[c]);
   }
   if (warp_offset_ >= 0) xs.segment<2>(warp_offset_) << start_.warp.kx, start_.warp.ky;
@@ -250,6 +268,7 @@ std::vector<Residuals> rig_residuals(const Board& board, const RigViews& all, co
 RigSolution solve_rig(const Board& board, const RigViews& rv, const RigUnknowns& start,
                       const std::vector<bool>& free_distortion, const RigSolveOptions& options,
                       const std::vector<std::vector<std::vector<double>>>& start_weights) {
+  const std::vector<bool>& free_centre = options.free_centre;
   const int nc = static_cast<int>(rv.cameras.size());
   const int nf = static_cast<int>(rv.frame_ids.size());
   RigViews used = rv;
@@ -265,7 +284,7 @@ RigSolution solve_rig(const Board& board, const RigViews& rv, const RigUnknowns&
   RigUnknowns current = start;
   std::vector<std::vector<double>> last_weights;
   for (int round = 0;; ++round) {
-    RigProblem rp(board, used, current, options.reference, options.fix_intrinsics, free_distortion);
+    RigProblem rp(board, used, current, options.reference, options.fix_intrinsics, free_distortion, free_centre);
     Eigen::VectorXd xs = rp.shared();
     std::vector<Vec6> xb = rp.blocks();
     double c0 = 0;

@@ -7,8 +7,8 @@
 // E_c = cam_from_ref of camera c (identity for the reference), B_f = ref_from_board of frame f,
 // project_c camera c's K and native distortion (core/solve/refine_lm.h's projection with its
 // Jacobians). Block-arrow structure (core/solve/block_arrow_lm.h): the shared unknowns are
-// the cameras' free intrinsics (fx fy cx cy and the model's parameters, as each camera's own
-// method frees them; skew and distortion centre stay) followed by the 6 (rvec, tvec) of each
+// the cameras' free intrinsics (fx fy cx cy, the model's parameters and its distortion
+// centre, as each camera's own method frees them; the skew stays) followed by the 6 (rvec, tvec) of each
 // non-reference E_c; one 6-block per frame holds B_f; a frame's residuals are its corners in
 // every camera that sees it. Poses take the local update R <- exp([w]x) R, t <- t + d. With
 // C = E B (R_C = R_E R_B, t_C = R_E t_B + t_E) and the projection's Jacobian on C's update:
@@ -41,6 +41,7 @@ namespace decal {
 struct RigSolveOptions {
   int reference = 0;
   std::vector<bool> fix_intrinsics;  // per camera (empty: none fixed)
+  std::vector<bool> free_centre;     // per camera: its model's distortion centre is an unknown too
   bool reject_outliers = true;
   OutlierOptions outliers;
   int max_iterations = 200;
@@ -61,9 +62,11 @@ struct RigUnknowns {
 class RigProblem {
  public:
   // `views` holds the weights to solve on (0 = left out). free_distortion[c]: the model's
-  // parameters of camera c are unknowns (else only fx fy cx cy, or nothing when fixed).
+  // parameters of camera c are unknowns (else only fx fy cx cy, or nothing when fixed);
+  // free_centre[c] (may be empty): its distortion centre too.
   RigProblem(const Board& board, const RigViews& views, const RigUnknowns& start, int reference,
-             const std::vector<bool>& fix_intrinsics, const std::vector<bool>& free_distortion);
+             const std::vector<bool>& fix_intrinsics, const std::vector<bool>& free_distortion,
+             const std::vector<bool>& free_centre = {});
   RigProblem(const RigProblem&) = delete;  // the problem's functions hold `this`
   RigProblem& operator=(const RigProblem&) = delete;
   const BlockArrowProblemT<6>& problem() const { return problem_; }

@@ -27,8 +27,9 @@ namespace {
 
 // Noise-free recovery: round-off and the LM's stopping rule only.
 constexpr double kExactRotationDeg = 1e-6, kExactTranslationMm = 1e-5;
-// 0.2 px noise, 5-12 views per camera: about 3x the observed errors (0.01 deg, 0.1 mm).
-constexpr double kNoisyRotationDeg = 0.05, kNoisyTranslationMm = 0.5;
+// 0.2 px noise, 5-12 views per camera: the extrinsics' 1-sigma is about 0.1 deg and 1 mm here
+// (a rotation trades with the principal points); the errors must be within 4 sigma and these.
+constexpr double kNoisyRotationDeg = 0.5, kNoisyTranslationMm = 2.5, kSigmas = 4.0;
 constexpr double kJacobianTolerance = 1e-5;
 
 double angle_deg(const Pose& a, const Pose& b) { return cv::norm(compose(a, inverse(b)).rvec) * 180 / M_PI; }
@@ -170,6 +171,16 @@ TEST_CASE("rig solve: analytic Jacobians match central differences", "[rig]") {
     const RigProblem p(s.board, s.views, r, reference, {false, true, false}, {true, true, true});
     CHECK(block_arrow_jacobian_error(p.problem(), p.shared(), p.blocks()) < kJacobianTolerance);
   }
+  // A pixel-domain model about a free centre (the decoupled method's division).
+  RigUnknowns d = u;
+  for (int c = 0; c < 3; ++c) {
+    auto m = make_distortion_model("division", {-2e-7}, DistortionModel::Domain::Pixel, cv::Point2d(322, 241));
+    d.models[c] = std::shared_ptr<DistortionModel>(std::move(m));
+  }
+  {
+    const RigProblem p(s.board, s.views, d, 0, {false, false, false}, {true, true, true}, {true, false, true});
+    CHECK(block_arrow_jacobian_error(p.problem(), p.shared(), p.blocks()) < kJacobianTolerance);
+  }
 }
 
 TEST_CASE("rig calibration recovers known extrinsics, camera 2 through camera 1", "[rig]") {
@@ -184,13 +195,18 @@ TEST_CASE("rig calibration recovers known extrinsics, camera 2 through camera 1"
     const double t_tol = noise > 0 ? kNoisyTranslationMm : kExactTranslationMm;
     for (int c = 1; c < 3; ++c) {
       INFO("camera " << c);
-      CHECK(angle_deg(rig.cameras[c].cam_from_ref, s.cam_from_ref[c]) < rot_tol);
-      CHECK(cv::norm(rig.cameras[c].cam_from_ref.tvec - s.cam_from_ref[c].tvec) < t_tol);
+      const double rot_err = angle_deg(rig.cameras[c].cam_from_ref, s.cam_from_ref[c]);
+      const double t_err = cv::norm(rig.cameras[c].cam_from_ref.tvec - s.cam_from_ref[c].tvec);
+      CHECK(rot_err < rot_tol);
+      CHECK(t_err < t_tol);
       REQUIRE(rig.cameras[c].extrinsics_sigma);
       if (noise > 0) {
-        // The 1-sigma is of the size of the error: within 0.1x..10x of 0.2 px's effect.
-        CHECK((*rig.cameras[c].extrinsics_sigma)[1] > 0.005);
-        CHECK((*rig.cameras[c].extrinsics_sigma)[1] < kNoisyTranslationMm);
+        // The errors agree with the joint solve's own 1-sigma, which is not vanishing.
+        const cv::Vec2d sigma = *rig.cameras[c].extrinsics_sigma;
+        INFO("sigma " << sigma[0] << " deg, " << sigma[1] << " mm; errors " << rot_err << " deg, " << t_err << " mm");
+        CHECK(rot_err < kSigmas * sigma[0]);
+        CHECK(t_err < kSigmas * sigma[1]);
+        CHECK(sigma[1] > 0.05);
       }
     }
     for (int c = 0; c < 3; ++c) {
