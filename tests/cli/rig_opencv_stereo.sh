@@ -59,4 +59,9 @@ grep -q '^cam0 left\*.jpg: .*(fixed)$' "$T/fixed.txt" || fail "fixed camera not 
 [[ "$(matrix camera_matrix "$T/left.yaml" | head -1)" == "$(matrix camera_matrix "$T/fixed-cam0.yaml" | head -1)" ]] ||
   fail "the fixed camera's fx moved"
 near "baseline (fixed left)" "$(scalar baseline <(sed -n '/^cam1:/,$p' "$T/fixed.yaml"))" 83.5 0.8
+# Image folders, one per camera: decal detects the corners itself (the same pairs by name).
+"$DECAL" calibrate --camera "$2/samples/opencv-left/original" --camera "$S/right" --board 9x6 --spacing 25mm \
+  -o "$T/img.yaml" > "$T/img.txt" || fail "--camera DIR exit $?"
+grep -q 'img.yaml: 2 cameras, 13 frames' "$T/img.txt" || fail "folders: $(cat "$T/img.txt")"
+near "baseline (folders)" "$(scalar baseline <(sed -n '/^cam1:/,$p' "$T/img.yaml"))" 83.5 0.6
 echo ok
