@@ -222,17 +222,24 @@ int run_rig(const std::vector<std::string>& argv) {
   const RigViews rv = assign_frames(specs, cams);
 
   Rig rig = calibrate_rig(board, rv, ro);
+  std::string worst_test_frame;
+  // The single-camera solves' warnings, except about their projection uncertainty: the rig
+  // does not report that figure (the joint solve moved the intrinsics).
   if (!quiet)
     for (const auto& cam : rig.cameras)
       for (const auto& w : cam.calibration.warnings)
-        std::fprintf(stderr, "decal: warning: camera %s: %s\n", cam.name.c_str(), w.c_str());
+        if (w.rfind("no projection uncertainty", 0) != 0)
+          std::fprintf(stderr, "decal: warning: camera %s: %s\n", cam.name.c_str(), w.c_str());
   if (a.has("test-corners")) {
     CornersReadOptions topt;
     topt.warn_skipped = !quiet;
     topt.min_views = 1;
     const Observations test = read_corners_vnl(a.get("test-corners"), board.width, board.height, topt);
     const RigViews tv = assign_frames(specs, split_by_globs(test, specs));
-    rig.test_epipolar_rms_px = epipolar_error(rig, tv).rms_px;
+    const EpipolarError e = epipolar_error(rig, tv);
+    rig.test_epipolar_rms_px = e.rms_px;
+    const auto worst = std::max_element(e.frame_rms_px.begin(), e.frame_rms_px.end());
+    worst_test_frame = tv.frame_ids[worst - e.frame_rms_px.begin()] + " (" + std::to_string(*worst).substr(0, 6) + " px)";
   }
   if (a.has("cross-validate")) rig.cross_validation = cross_validate_rig(board, rv, ro);
 
@@ -267,7 +274,8 @@ int run_rig(const std::vector<std::string>& argv) {
     for (size_t k = 0; k < std::min<size_t>(3, order.size()); ++k)
       std::printf(" %s (%.4f px)", rig.frame_ids[order[k]].c_str(), rig.frame_rms[order[k]]);
     std::printf("\n");
-    if (rig.test_epipolar_rms_px) std::printf("held-out epipolar RMS %.4f px\n", *rig.test_epipolar_rms_px);
+    if (rig.test_epipolar_rms_px)
+      std::printf("held-out epipolar RMS %.4f px, worst test frame %s\n", *rig.test_epipolar_rms_px, worst_test_frame.c_str());
     if (const auto& x = rig.cross_validation)
       std::printf("cross-validation: epipolar RMS even->odd %.4f px, odd->even %.4f px; halves differ by %.4f deg, %.4f %s\n",
                   x->even_on_odd_epipolar_px, x->odd_on_even_epipolar_px, x->rotation_deg, x->translation, unit.c_str());

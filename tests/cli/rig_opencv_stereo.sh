@@ -59,6 +59,23 @@ grep -q '^cam0 left\*.jpg: .*(fixed)$' "$T/fixed.txt" || fail "fixed camera not 
 [[ "$(matrix camera_matrix "$T/left.yaml" | head -1)" == "$(matrix camera_matrix "$T/fixed-cam0.yaml" | head -1)" ]] ||
   fail "the fixed camera's fx moved"
 near "baseline (fixed left)" "$(scalar baseline <(sed -n '/^cam1:/,$p' "$T/fixed.yaml"))" 83.5 0.8
+# Held-out frames: train on the pairs at even positions, score the odd ones (mrcal OPENCV8:
+# 0.222 px on this split; OpenCV rational joint 0.825 px).
+awk '/^#/ || $1 ~ /(01|03|05|07|09|12|14)\.jpg/' "$S/corners.vnl" > "$T/even.vnl"
+awk '/^#/ || $1 ~ /(02|04|06|08|11|13)\.jpg/' "$S/corners.vnl" > "$T/odd.vnl"
+"$DECAL" calibrate --corners "$T/even.vnl" --test-corners "$T/odd.vnl" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}" \
+  -o "$T/even.yaml" > "$T/even.txt" || fail "--test-corners exit $?"
+grep -q '^held-out epipolar RMS [0-9.]* px, worst test frame [0-9]* ([0-9.]* px)$' "$T/even.txt" || fail "held-out line: $(cat "$T/even.txt")"
+below "held-out epipolar RMS (even -> odd)" "$(scalar test_epipolar_rms_px "$T/even.yaml")" 0.24
+# --cross-validate: both halves and the halves' difference in the YAML.
+"$DECAL" calibrate --corners "$S/corners.vnl" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}" --cross-validate \
+  -o "$T/cv.yaml" > "$T/cv.txt" || fail "--cross-validate exit $?"
+grep -q '^cross-validation: epipolar RMS even->odd [0-9.]* px, odd->even [0-9.]* px; halves differ by [0-9.]* deg, [0-9.]* mm$' \
+  "$T/cv.txt" || fail "cross-validation line: $(cat "$T/cv.txt")"
+below "cross-validation even->odd" "$(scalar even_on_odd_epipolar_px "$T/cv.yaml")" 0.24
+below "cross-validation odd->even" "$(scalar odd_on_even_epipolar_px "$T/cv.yaml")" 0.30
+below "halves' translation difference" "$(scalar translation "$T/cv.yaml")" 1.2
+
 # Image folders, one per camera: decal detects the corners itself (the same pairs by name).
 "$DECAL" calibrate --camera "$2/samples/opencv-left/original" --camera "$S/right" --board 9x6 --spacing 25mm \
   -o "$T/img.yaml" > "$T/img.txt" || fail "--camera DIR exit $?"
