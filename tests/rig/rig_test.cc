@@ -13,6 +13,7 @@
 #include "core/calibrate/calibrate.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
+#include "core/io/corners_io.h"
 #include "core/rig/calibrate_rig.h"
 #include "core/rig/epipolar.h"
 #include "core/rig/rig_frames.h"
@@ -267,4 +268,28 @@ TEST_CASE("rig with fixed intrinsics keeps them and still finds the extrinsics",
   CHECK(rig.cameras[1].intrinsics_fixed);
   CHECK(rig.cameras[1].calibration.K(0, 0) == s.truth[1].K(0, 0));
   CHECK(cv::norm(rig.cameras[2].cam_from_ref.tvec - s.cam_from_ref[2].tvec) < kExactTranslationMm);
+}
+
+TEST_CASE("rig solve: Jacobians on OpenCV's stereo pairs, the default models, at the solution", "[rig]") {
+  const Board board = make_uniform_board(9, 6, 25.0, "mm");
+  const Observations all = read_corners_vnl(std::string(DECAL_SOURCE_DIR) + "/samples/opencv-stereo/corners.vnl", 9, 6);
+  const RigViews rv = assign_frames({"left", "right"}, split_by_globs(all, {"left*.jpg", "right*.jpg"}));
+  RigCalibrateOptions o;
+  o.cameras.assign(2, CalibrateOptions{});
+  o.cameras[0].model = o.cameras[1].model = kAutoModel;
+  o.image_sizes.assign(2, cv::Size(640, 480));
+  const Rig rig = calibrate_rig(board, rv, o);
+  // Published: mrcal OPENCV8 83.180 mm, OpenCV joint 83.453 mm.
+  CHECK(std::fabs(rig.baseline(1) - 83.3) < 0.4);
+  RigUnknowns u;
+  for (const auto& cam : rig.cameras) {
+    u.K.push_back(cam.calibration.K);
+    u.models.push_back(cam.calibration.distortion);
+    u.cam_from_ref.push_back(cam.cam_from_ref);
+    u.warp = cam.calibration.board_warp;
+    u.refine_warp = true;
+  }
+  u.ref_from_board = rig.ref_from_board;
+  const RigProblem p(board, rv, u, 0, {false, false}, {true, true}, {true, true});
+  CHECK(block_arrow_jacobian_error(p.problem(), p.shared(), p.blocks()) < kJacobianTolerance);
 }
