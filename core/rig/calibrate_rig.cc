@@ -159,8 +159,18 @@ Rig::CrossValidation cross_validate_rig(const Board& board, const RigViews& rv, 
   std::vector<int> even, odd;
   for (size_t f = 0; f < rv.frame_ids.size(); ++f) (f % 2 ? odd : even).push_back(static_cast<int>(f));
   const RigViews ev = select_frames(rv, even), od = select_frames(rv, odd);
-  const Rig re = calibrate_rig(board, ev, o);
-  const Rig ro = calibrate_rig(board, od, o);
+  // A half's failure names the half.
+  const auto half = [&](const RigViews& h, const char* which) {
+    try {
+      return calibrate_rig(board, h, o);
+    } catch (const InputError& e) {
+      throw InputError(std::string("--cross-validate, ") + which + " frames: " + e.what());
+    } catch (const NumericalError& e) {
+      throw NumericalError(std::string("--cross-validate, ") + which + " frames: " + e.what());
+    }
+  };
+  const Rig re = half(ev, "even");
+  const Rig ro = half(od, "odd");
   Rig::CrossValidation x;
   x.even_on_odd_epipolar_px = epipolar_error(re, od).rms_px;
   x.odd_on_even_epipolar_px = epipolar_error(ro, ev).rms_px;

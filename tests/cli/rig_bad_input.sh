@@ -53,4 +53,7 @@ refused "fixed intrinsics of another size" "--fix-intrinsics: camera right*.jpg:
   "${C[@]}" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}" --fix-intrinsics 'right*.jpg'="$T/left.yaml"
 refused "fixed intrinsics of no camera" "no camera '5'" "${C[@]}" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}" \
   --fix-intrinsics 5="$T/left.yaml"
+awk '/^#/ || $1 ~ /0[1-5]\.jpg/' "$S/corners.vnl" > "$T/five.vnl"
+refused "a cross-validation half too small" "--cross-validate, odd frames: camera left*.jpg: 2 view(s) (frames 2 4)" \
+  --corners "$T/five.vnl" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}" --cross-validate
 echo ok
