@@ -65,6 +65,7 @@ std::string format_rig_yaml(const Rig& rig) {
     fs << "image_width" << cal.image_width << "image_height" << cal.image_height;
     fs << "camera_matrix" << cv::Mat(cal.K);
     fs << "distortion_coefficients" << row(cal.opencv8);
+    fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px << "opencv_fit_max_px" << cal.opencv_fit_max_px;
     cv::write(fs, "distortion_model", cal.distortion ? cal.distortion->name() : std::string("none"));
     fs << "R" << cv::Mat(rotation(cam.cam_from_ref));
     fs << "T" << cv::Mat(cam.cam_from_ref.tvec);

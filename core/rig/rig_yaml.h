@@ -1,7 +1,8 @@
 // The rig YAML of "decal calibrate --camera ... -o RIG.yaml" (cv::FileStorage):
 //   rig_cameras, reference, length_unit, rms, frames (ids), frame_rms,
 //   cam0, cam1, ...: name, image_width, image_height, camera_matrix,
-//       distortion_coefficients (OpenCV k1 k2 p1 p2 k3 k4 k5 k6, as the single-camera YAML),
+//       distortion_coefficients (OpenCV k1 k2 p1 p2 k3 k4 k5 k6, as the single-camera YAML) and
+//       opencv_fit_rms_px / _max_px (how closely they follow the native model),
 //       distortion_model, R, T (X_cam = R X_ref + T, board unit), baseline, rms, outliers,
 //       views, intrinsics_fixed, extrinsics_sigma (rotation deg, translation) when computed;
 //   for a pair (the reference first, the other second) also OpenCV's stereo sample keys:
