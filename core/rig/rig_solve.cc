@@ -282,6 +282,15 @@ RigSolution solve_rig(const Board& board, const RigViews& rv, const RigUnknowns&
         }
   RigSolution sol;
   RigUnknowns current = start;
+  // Corners the start cannot project (a model's valid domain ends near them, the start's
+  // board pose is another camera's) sit out the first solve; the outlier rounds judge them again.
+  {
+    const std::vector<Residuals> res0 = rig_residuals(board, used, current, options.reference);
+    for (int c = 0; c < nc; ++c)
+      for (size_t v = 0; v < used.cameras[c].views.size(); ++v)
+        for (int j = 0; j < board.size(); ++j)
+          if (used.cameras[c].views[v].present(j) && !res0[c][v][j]) used.cameras[c].views[v].weights[j] = 0;
+  }
   std::vector<std::vector<double>> last_weights;
   for (int round = 0;; ++round) {
     RigProblem rp(board, used, current, options.reference, options.fix_intrinsics, free_distortion, free_centre);
@@ -336,6 +345,9 @@ RigSolution solve_rig(const Board& board, const RigViews& rv, const RigUnknowns&
     const auto thr = robust_threshold(all_res, all, options.outliers);
     if (!thr) break;
     mark_outliers(all, all_res, thr->threshold_px, options.outliers);
+    for (size_t v = 0; v < all.views.size(); ++v)
+      for (int j = 0; j < board.size(); ++j)
+        if (!all_res[v][j]) all.views[v].weights[j] = 0;  // does not project: left out
     std::vector<std::vector<double>> weights;
     for (const auto& v : all.views) weights.push_back(v.weights);
     if (weights == last_weights) break;
