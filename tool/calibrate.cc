@@ -21,6 +21,7 @@
 #include "tool/args.h"
 #include "tool/calibrate_flags.h"
 #include "tool/calibrate_report.h"
+#include "tool/calibrate_rig.h"
 #include "tool/command.h"
 
 namespace decal::tool {
@@ -167,6 +168,7 @@ void write_outputs(const Args& a, const Calibration& cal, const Board& board, co
 }
 
 int run(const std::vector<std::string>& argv) {
+  if (wants_rig(argv)) return run_rig(argv);
   const Args a("calibrate", argv, calibrate_flags(), /*allow_positionals=*/true);
   const bool from_images = a.has("images");
   if (from_images == a.has("corners")) throw InputError("decal calibrate: give --corners FILE or --images IMAGE..., one of them");
@@ -251,7 +253,8 @@ int run(const std::vector<std::string>& argv) {
 }
 
 const bool registered =
-    register_command({"calibrate", "calibrate a camera from chessboard corners (YAML for OpenCV)", kUsage, run});
+    register_command({"calibrate", "calibrate a camera from chessboard corners (YAML for OpenCV)",
+                      std::string(kUsage) + kRigUsage, run});
 
 }  // namespace
 }  // namespace decal::tool
