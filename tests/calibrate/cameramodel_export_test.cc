@@ -17,10 +17,10 @@ namespace {
 // A wide-angle OPENCV8 calibration (1280 x 800, fx 558 px).
 Calibration wide_calibration() {
   Calibration c;
-  c.image_width = 1280;
-  c.image_height = 800;
+  c.camera.image_width = 1280;
+  c.camera.image_height = 800;
   c.method = "zhang";
-  c.K = cv::Matx33d(558.4780870585967, 0, 620.4585053962692, 0, 560.5067667343917, 381.9394122875291, 0, 0, 1);
+  c.camera.K = cv::Matx33d(558.4780870585967, 0, 620.4585053962692, 0, 560.5067667343917, 381.9394122875291, 0, 0, 1);
   c.opencv8 = {-0.2731, 0.0812, 0.00043, -0.00021, -0.0104, 0.0325, -0.0121, 0.00377};
   c.opencv_fit_rms_px = 0.0123;
   c.opencv_fit_max_px = 0.0456;
