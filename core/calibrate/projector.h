@@ -29,7 +29,7 @@ class Projector {
   virtual cv::Vec4d fxycxy() const = 0;
 };
 
-// decal's native model through Calibration::project / unproject_ray: rays at and past 90
+// decal's native model through its Camera (core/camera/camera.h): rays at and past 90
 // degrees off the axis count for models that see there (core/camera/model.h).
 std::unique_ptr<Projector> make_decal_projector(const Calibration& cal);
 

@@ -99,8 +99,8 @@ struct Calibration {
 
   // The camera's (core/camera/camera.h).
   std::optional<cv::Point2d> project(const cv::Point3d& X_cam) const { return camera.project(X_cam); }
-  std::optional<cv::Point2d> unproject(const cv::Point2d& q) const { return camera.unproject(q); }
-  std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& q) const { return camera.unproject_ray(q); }
+  std::optional<cv::Point2d> unproject(const cv::Point2d& q) const { return camera.unproject_to_plane(q); }
+  std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& q) const { return camera.unproject(q); }
   // Project board point through view pose.
   std::optional<cv::Point2d> project_board(const Pose& pose, const cv::Point3d& P) const;
   // project_board of every point, one rotation matrix for all.

@@ -154,23 +154,4 @@ std::optional<cv::Point2d> DivisionModel::distort_with_jacobians_near(const cv::
                                 d_out_d_in, d_out_d_params, d_out_d_centre);
 }
 
-std::optional<cv::Point2d> DivisionModel::distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
-                                                                 Matrix2Xd* d_out_d_params,
-                                                                 Eigen::Matrix2d* d_out_d_centre) const {
-  const auto qd = distort(in);
-  if (!qd) return std::nullopt;
-  return with_distort_jacobians(*qd, d_out_d_in, d_out_d_params, d_out_d_centre);
-}
-
-std::optional<cv::Point2d> DivisionModel::with_distort_jacobians(const cv::Point2d& qd, Eigen::Matrix2d* d_out_d_in,
-                                                                 Matrix2Xd* d_out_d_params,
-                                                                 Eigen::Matrix2d* d_out_d_centre) const {
-  if (!d_out_d_in && !d_out_d_params && !d_out_d_centre) return qd;
-  Eigen::Matrix2d Ju, Jc;
-  Matrix2Xd Jp;
-  if (!undistort_with_jacobians(qd, &Ju, &Jp, &Jc)) return std::nullopt;
-  distort_jacobians_from_undistort(Ju, Jp, Jc, d_out_d_in, d_out_d_params, d_out_d_centre);
-  return qd;
-}
-
 }  // namespace decal

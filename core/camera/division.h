@@ -25,12 +25,12 @@
 
 #include <Eigen/Core>
 
-#include "core/camera/differentiable.h"
+#include "core/camera/implicit_inverse.h"
 #include "core/camera/model.h"
 
 namespace decal {
 
-class DivisionModel : public DistortionModel, public DifferentiableDistortion {
+class DivisionModel : public ImplicitInverseModel {
  public:
   explicit DivisionModel(int terms = 2);
 
@@ -45,15 +45,10 @@ class DivisionModel : public DistortionModel, public DifferentiableDistortion {
   std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;
 
   // undistort with Jacobians of q_o w.r.t. q_d (2x2), the coefficients (2 x terms) and the
-  // centre (2x2). Null pointers skip a Jacobian.
+  // centre (2x2); distort's follow from them (core/camera/implicit_inverse.h).
   std::optional<cv::Point2d> undistort_with_jacobians(const cv::Point2d& q_d, Eigen::Matrix2d* d_qo_d_qd,
                                                       Matrix2Xd* d_qo_d_params,
-                                                      Eigen::Matrix2d* d_qo_d_centre) const;
-  // distort with Jacobians (DifferentiableDistortion), from those of undistort by the
-  // implicit function theorem.
-  std::optional<cv::Point2d> distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
-                                                    Matrix2Xd* d_out_d_params,
-                                                    Eigen::Matrix2d* d_out_d_centre = nullptr) const override;
+                                                      Eigen::Matrix2d* d_qo_d_centre) const override;
 
   // Newton started from the radius of q_near: two or three iterations instead of a
   // bracketed solve from |q_o - c|. Same result.
@@ -81,10 +76,6 @@ class DivisionModel : public DistortionModel, public DifferentiableDistortion {
   // Root of r / D(r^2/L^2) = ro by Newton from r inside [lo, hi] (bisection when a step
   // leaves the bracket), in place; false when not converged in max_iterations.
   bool newton_radius(double ro, double& r, double lo, double hi, int max_iterations) const;
-  // qd (a distorted point already found) with the distort Jacobians requested, by the
-  // implicit function theorem from undistort's at qd.
-  std::optional<cv::Point2d> with_distort_jacobians(const cv::Point2d& qd, Eigen::Matrix2d* d_out_d_in,
-                                                    Matrix2Xd* d_out_d_params, Eigen::Matrix2d* d_out_d_centre) const;
   std::vector<double> lambda_;
   double rmax_pixel_ = 0.0, rmax_normalized_ = 0.0;  // valid radius for L = 1000 and L = 1
   void update_valid_radius();

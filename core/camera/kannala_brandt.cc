@@ -138,7 +138,7 @@ std::optional<cv::Point2d> KannalaBrandtModel::project_ray_with_jacobians(const 
   const double x = X[0], y = X[1], z = X[2];
   const double r2 = x * x + y * y, r = std::sqrt(r2), rho2 = r2 + z * z;
   // Near the axis in front, X/Z is well conditioned and OpenCV's small-radius rule applies.
-  if (z > 0 && r <= kTinyRadius * z) return DifferentiableDistortion::project_ray_with_jacobians(X, d_out_d_X, d_out_d_params);
+  if (z > 0 && r <= kTinyRadius * z) return DistortionModel::project_ray_with_jacobians(X, d_out_d_X, d_out_d_params);
   if (!(r > 0)) return std::nullopt;  // on the axis behind the camera
   const double t = std::atan2(r, z);
   if (!(t < theta_max_)) return std::nullopt;

@@ -22,12 +22,11 @@
 #pragma once
 #include <cmath>
 
-#include "core/camera/differentiable.h"
 #include "core/camera/model.h"
 
 namespace decal {
 
-class KannalaBrandtModel : public DistortionModel, public DifferentiableDistortion {
+class KannalaBrandtModel : public DistortionModel {
  public:
   KannalaBrandtModel() : k_(4, 0.0) {}
   std::string name() const override { return "kannala-brandt"; }

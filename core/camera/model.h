@@ -19,6 +19,15 @@
 // angle off the axis and hold rays at and past 90 degrees where the lens sees them (Z <= 0
 // included), which no pin-hole plane can represent.
 //
+// Jacobians. Every model gives distort() with its analytic Jacobians in its own domain
+// (Normalized or Pixel coordinates), with respect to
+//   d_out_d_in      2x2   the ideal point `in`
+//   d_out_d_params  2xN   the parameters, in the order of params() (N = params().size())
+//   d_out_d_centre  2x2   the distortion centre (zero for models without has_centre())
+// and project_ray() with its Jacobians w.r.t. the direction X (2x3) and the parameters (2xN).
+// Null pointers skip a Jacobian; nullopt outside the valid domain (nothing is written then).
+// core/camera/camera.h composes them with K.
+//
 // The list of models and what the pipeline knows about each is core/camera/registry.h.
 #pragma once
 #include <memory>
@@ -26,9 +35,15 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 namespace decal {
+
+// Most parameters of any model (rational: 18). Jacobians w.r.t. the parameters are 2 x N
+// with N <= this, stored inline: no heap allocation per point in the optimisers' loops.
+constexpr int kMaxDistortionParams = 18;
+using Matrix2Xd = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, kMaxDistortionParams>;
 
 class DistortionModel {
  public:
@@ -63,6 +78,26 @@ class DistortionModel {
   virtual bool sees_past_90() const { return false; }
   virtual std::optional<cv::Point2d> project_ray(const cv::Vec3d& X) const;
   virtual std::optional<cv::Vec3d> unproject_ray(const cv::Point2d& m) const;
+
+  // distort() with its Jacobians (see above).
+  virtual std::optional<cv::Point2d> distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
+                                                            Matrix2Xd* d_out_d_params,
+                                                            Eigen::Matrix2d* d_out_d_centre = nullptr) const = 0;
+  // The same, told a point `near` expected close to the result (e.g. the detected corner
+  // whose predicted ideal position is `in`): a model that inverts iteratively starts there.
+  // The default ignores it.
+  virtual std::optional<cv::Point2d> distort_with_jacobians_near(const cv::Point2d& in, const cv::Point2d& near,
+                                                                 Eigen::Matrix2d* d_out_d_in,
+                                                                 Matrix2Xd* d_out_d_params,
+                                                                 Eigen::Matrix2d* d_out_d_centre) const {
+    (void)near;
+    return distort_with_jacobians(in, d_out_d_in, d_out_d_params, d_out_d_centre);
+  }
+  // project_ray() with its Jacobians w.r.t. X (2x3) and the parameters (2xN). The default goes
+  // through x = X/Z and distort_with_jacobians (Z > 0); models that see past 90 degrees override it.
+  virtual std::optional<cv::Point2d> project_ray_with_jacobians(const Eigen::Vector3d& X,
+                                                                Eigen::Matrix<double, 2, 3>* d_out_d_X,
+                                                                Matrix2Xd* d_out_d_params) const;
 
   // OpenCV's 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6) of exactly this map, when it has them:
   // a Normalized-domain model centred at 0 whose formula is a special case of OpenCV's.

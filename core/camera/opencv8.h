@@ -14,12 +14,11 @@
 // std::nullopt when it does not converge or the Jacobian is singular (outside the region
 // where the map is invertible).
 #pragma once
-#include "core/camera/differentiable.h"
 #include "core/camera/model.h"
 
 namespace decal {
 
-class OpenCV8Model : public DistortionModel, public DifferentiableDistortion {
+class OpenCV8Model : public DistortionModel {
  public:
   OpenCV8Model() : k_(8, 0.0) {}
   std::string name() const override { return "opencv8"; }

@@ -26,12 +26,11 @@
 #include <string>
 #include <vector>
 
-#include "core/camera/differentiable.h"
 #include "core/camera/model.h"
 
 namespace decal {
 
-class RadialPolyModel : public DistortionModel, public DifferentiableDistortion {
+class RadialPolyModel : public DistortionModel {
  public:
   // `exponents` of r in f(r) (e.g. {2, 4}), one coefficient k_i each. Supported shapes:
   // {e} and {e, 2e} (the valid-domain bound is then a quadratic root).

@@ -190,17 +190,4 @@ std::optional<cv::Point2d> RationalModel::distort(const cv::Point2d& q_o) const 
   return cv::Point2d(centre_.x + L * x.x(), centre_.y + L * x.y());
 }
 
-std::optional<cv::Point2d> RationalModel::distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
-                                                                 Matrix2Xd* d_out_d_params,
-                                                                 Eigen::Matrix2d* d_out_d_centre) const {
-  auto qd = distort(in);
-  if (!qd) return std::nullopt;
-  if (!d_out_d_in && !d_out_d_params && !d_out_d_centre) return qd;
-  Eigen::Matrix2d Ju, Jc;
-  Matrix2Xd Jp;
-  if (!undistort_with_jacobians(*qd, &Ju, &Jp, &Jc)) return std::nullopt;
-  distort_jacobians_from_undistort(Ju, Jp, Jc, d_out_d_in, d_out_d_params, d_out_d_centre);
-  return qd;
-}
-
 }  // namespace decal

@@ -33,12 +33,12 @@
 
 #include <Eigen/Core>
 
-#include "core/camera/differentiable.h"
+#include "core/camera/implicit_inverse.h"
 #include "core/camera/model.h"
 
 namespace decal {
 
-class RationalModel : public DistortionModel, public DifferentiableDistortion {
+class RationalModel : public ImplicitInverseModel {
  public:
   using MatrixA = Eigen::Matrix<double, 3, 6, Eigen::RowMajor>;
 
@@ -56,13 +56,10 @@ class RationalModel : public DistortionModel, public DifferentiableDistortion {
   std::optional<cv::Point2d> undistort(const cv::Point2d& distorted) const override;
 
   // undistort with Jacobians: q_o w.r.t. q_d (2x2), the 18 entries of A (2x18, row-major
-  // order) and the centre (2x2). Null pointers skip a Jacobian.
+  // order) and the centre (2x2); distort's follow from them (core/camera/implicit_inverse.h).
   std::optional<cv::Point2d> undistort_with_jacobians(const cv::Point2d& q_d, Eigen::Matrix2d* d_qo_d_qd,
                                                       Matrix2Xd* d_qo_d_params,
-                                                      Eigen::Matrix2d* d_qo_d_centre) const;
-  std::optional<cv::Point2d> distort_with_jacobians(const cv::Point2d& in, Eigen::Matrix2d* d_out_d_in,
-                                                    Matrix2Xd* d_out_d_params,
-                                                    Eigen::Matrix2d* d_out_d_centre = nullptr) const override;
+                                                      Eigen::Matrix2d* d_qo_d_centre) const override;
 
   double norm_length() const { return domain() == Domain::Pixel ? 1000.0 : 1.0; }
   double valid_radius() const;

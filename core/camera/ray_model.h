@@ -1,14 +1,13 @@
 // The base of a camera model defined on rays (core/camera/model.h): it implements
-// project_ray / project_ray_with_jacobians / unproject_ray, and gets distort, undistort and
+// project_ray_with_jacobians and unproject_ray, and gets distort, undistort and
 // distort_with_jacobians on X/Z (z > 0) from them: x = (x, y) is the ray (x, y, 1).
 // Normalized domain, no centre, sees past 90 degrees.
 #pragma once
-#include "core/camera/differentiable.h"
 #include "core/camera/model.h"
 
 namespace decal {
 
-class RayModel : public DistortionModel, public DifferentiableDistortion {
+class RayModel : public DistortionModel {
  public:
   bool has_centre() const override { return false; }
   bool sees_past_90() const override { return true; }

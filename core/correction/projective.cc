@@ -479,8 +479,7 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<DistortionModel> model =
       make_distortion_model(options.family, {}, DistortionModel::Domain::Pixel, base.model->centre());
-  auto* diff = dynamic_cast<const DifferentiableDistortion*>(model.get());
-  if (!diff) throw InputError("projective correction: family '" + options.family + "' has no analytic Jacobians");
+  const DistortionModel* diff = model.get();
   const ModelInfo& info = model_info(options.family);
   // A family with a gauge keeps the division centre (its centre is a gauge too) and the gauge
   // parameters at the identity, which the model's default parameters are.
@@ -505,7 +504,7 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
   } else {
     model = fit_distortion(*model, qd_all, qo_all, image_size, fo).model->clone();
   }
-  diff = dynamic_cast<const DifferentiableDistortion*>(model.get());
+  diff = model.get();
   const std::vector<double> p0 = model->params();
   std::vector<int> free;
   for (int k = 0; k < int(p0.size()); ++k)

@@ -7,7 +7,6 @@
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
-#include "core/camera/differentiable.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/block_arrow_lm.h"
@@ -108,13 +107,12 @@ void golden(double a, double b, int iterations, F cost, Candidate& best, double&
 // whose default law is the equidistant one (kannala-brandt at k = 0) is left there exactly, s = 1.
 double fit_equidistant_law(DistortionModel& model, double theta_top) {
   model.set_params(make_distortion_model(model.name(), {}, model.domain())->params());
-  if (!dynamic_cast<const DifferentiableDistortion*>(&model)) return 1.0;
   constexpr int kSamples = 32;
   const int np = static_cast<int>(model.params().size());
   // x = (s, p); one block of residuals s |m|(theta_i) - theta_i (the ray in the x-z plane:
   // m = (|m|, 0)) with their Jacobian w.r.t. x
   const auto trial = model.clone();
-  const auto* d = dynamic_cast<const DifferentiableDistortion*>(trial.get());
+  const DistortionModel* d = trial.get();
   BlockArrowProblem prob;
   prob.n_shared = 1 + np;
   prob.block_sizes = {0};
@@ -235,7 +233,7 @@ ZhangInit equidistant_start(const Board& board, const Observations& obs, cv::Siz
   lo.fix_skew = true;
   lo.max_iterations = 30;
   lo.cost_tolerance = 1e-8;
-  const auto* diff = dynamic_cast<const DifferentiableDistortion*>(&model);
+  const DistortionModel* diff = &model;
   // Rounds: the corners within 80 degrees first, then those the refined model can hold, until
   // it holds all (or 4 rounds; the full refinement then names a corner it cannot).
   for (int round = 0; round < 4; ++round) {

@@ -6,7 +6,6 @@
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
-#include "core/camera/differentiable.h"
 #include "core/error.h"
 
 namespace decal {
@@ -206,8 +205,8 @@ std::vector<double> linear_distortion_guess(const Board& board, const Observatio
   auto zero = model.clone();
   std::vector<double> p(zero->params().size(), 0.0);
   zero->set_params(p);
-  const auto* diff = dynamic_cast<const DifferentiableDistortion*>(zero.get());
-  if (!diff || model.domain() != DistortionModel::Domain::Normalized)
+  const DistortionModel* diff = zero.get();
+  if (model.domain() != DistortionModel::Domain::Normalized)
     throw InputError("linear distortion guess: model " + model.name() + " is not a Normalized-domain differentiable model");
   const int m = static_cast<int>(free.size());
   Eigen::MatrixXd AtA = Eigen::MatrixXd::Zero(m, m);

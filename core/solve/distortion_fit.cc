@@ -7,7 +7,6 @@
 #include <Eigen/SVD>
 
 #include "core/solve/block_arrow_lm.h"
-#include "core/camera/differentiable.h"
 #include "core/error.h"
 
 namespace decal {
@@ -112,8 +111,7 @@ namespace {
 // LM of `model` on the distorted-side error over its parameters `free` (+ centre).
 void fit_distorted_side(DistortionModel& model, const std::vector<cv::Point2d>& q_d, const std::vector<cv::Point2d>& q_o,
                         const std::vector<int>& free, bool fit_centre, int max_iterations) {
-  auto* diff = dynamic_cast<const DifferentiableDistortion*>(&model);
-  if (!diff) throw InputError("distortion model '" + model.name() + "' has no analytic Jacobians");
+  const DistortionModel* diff = &model;
   const std::vector<double> p0 = model.params();
   const cv::Point2d c0 = model.centre();
   const int nf = int(free.size());

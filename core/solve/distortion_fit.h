@@ -16,7 +16,7 @@
 //   Fold check: the fit is refused (NumericalError) when its valid disc (rational.h) does
 //   not contain every observed q_d, i.e. the map folds inside the observed region; a
 //   warning is returned when the disc does not cover the whole image.
-// division / poly-* / any DifferentiableDistortion model: LM on the distorted-side error
+// division / poly-* / any other model: LM on the distorted-side error
 //   from the given start (optionally with the centre free: these families are radial, so
 //   their centre is identifiable).
 #pragma once

@@ -7,13 +7,8 @@
 // distortion parameters k (and, optionally, the distortion centre) and every view's pose.
 // With unit weights this is exactly paper 2's J.
 //
-// Projection (core/camera/calibration.h): X = R P + t, x = (X/Z, Y/Z), and
-//   Normalized-domain model:  q = K * distort(x)        (Zhang's models, opencv8)
-//   Pixel-domain model:       q = distort(K * x)        (the decoupled method's models)
-//   no model:                 q = K * x
-// The distortion part (values and Jacobians) comes from the model through
-// DifferentiableDistortion (core/camera/differentiable.h): any model implementing it
-// in either domain can be refined here. Everything else (projection, pose) is analytic.
+// Projection: X = R P + t, q = camera(X) with its Jacobians (core/camera/camera.h: K with the
+// model in either domain, Normalized or Pixel, or on rays); the pose's part is analytic here.
 //
 // Parameter vector: the intrinsic block a = (fx, fy, cx, cy, skew, k_1..k_N[, c_x, c_y])
 // minus the fixed entries, and per view a 6-vector (omega, delta_t) of a local update
@@ -35,8 +30,8 @@
 
 #include "core/board.h"
 #include "core/board_warp.h"
+#include "core/camera/camera.h"
 #include "core/camera/calibration.h"
-#include "core/camera/differentiable.h"
 #include "core/camera/model.h"
 #include "core/observations.h"
 
@@ -74,11 +69,11 @@ struct LmResult {
 //                     (the centre columns are zero for models without a centre)
 //   d_q_d_pose        2 x 6            (omega, delta_t) of the local update above
 // `model` may be null (pin-hole). std::nullopt when the point is behind the camera or
-// outside the model's valid domain. Throws InputError if the model is not differentiable.
+// outside the model's valid domain.
 // `near`, when given, is a pixel expected close to the projection (the detected corner):
 // models that invert iteratively start there (same result, fewer iterations). `warp`, when
 // given, bows P first (core/board_warp.h); d_q_d_warp (2x2) is then d q / d (kx, ky).
-using IntrinsicsJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, 5 + kMaxDistortionParams + 4>;
+using IntrinsicsJacobian = CameraParamsJacobian;
 std::optional<cv::Point2d> project_with_jacobians(const cv::Matx33d& K, const DistortionModel* model,
                                                   const Pose& pose, const cv::Point3d& P,
                                                   IntrinsicsJacobian* d_q_d_intrinsics,

@@ -9,7 +9,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "core/camera/differentiable.h"
+#include "core/camera/model.h"
 #include "core/camera/registry.h"
 
 namespace decal::testing {
@@ -21,8 +21,7 @@ struct RayCheck {
 
 inline RayCheck check_rays(const std::string& name, const std::vector<double>& params, double max_theta, int n = 300) {
   const auto model = make_distortion_model(name, params);
-  const auto* diff = dynamic_cast<const DifferentiableDistortion*>(model.get());
-  REQUIRE(diff);
+  const DistortionModel* diff = model.get();
   auto at = [&](const std::vector<double>& p, const Eigen::Vector3d& X) {
     return make_distortion_model(name, p)->project_ray({X[0], X[1], X[2]});
   };
