@@ -16,6 +16,7 @@
 #include "core/calibrate/calibrate.h"
 #include "core/calibrate/cross_validate.h"
 #include "core/calibrate/heldout.h"
+#include "core/camera/registry.h"
 #include "core/imaging/image_set.h"
 #include "core/imaging/plots.h"
 #include "tool/args.h"
@@ -25,15 +26,33 @@
 namespace decal::tool {
 namespace {
 
-const char* kUsage =
+// The --model line of the usage: auto and the registry's models, wrapped as the other lines.
+std::string model_flag_usage() {
+  constexpr size_t kWidth = 100;
+  const std::string indent(32, ' ');
+  std::string text = "                       [--model auto";
+  size_t line_start = 0;
+  for (const ModelInfo& m : model_registry()) {
+    if (text.size() - line_start + 1 + m.name.size() > kWidth) {
+      text += "|\n";
+      line_start = text.size();
+      text += indent + m.name;
+    } else {
+      text += "|" + m.name;
+    }
+  }
+  return text + "]\n";
+}
+
+std::string usage() {
+  return std::string(
     "usage: decal calibrate (--corners FILE [--corners FILE ...] --image-size WxH\n"
     "                        | --images IMAGE|DIR ... [--save-corners FILE] [--image-size WxH])\n"
     "                       --board WxH (--spacing LEN | --object-points FILE [--units mm|cm|m|in])\n"
     "                       | --board charuco:WxH --spacing LEN --marker LEN [--dictionary NAME]\n"
     "                       -o OUT.yaml\n"
     "                       [--method decoupled|zhang] [--correction projective|paper] [--refine|--no-refine]\n"
-    "                       [--model auto|rational|division|poly-r2|poly-r2-r4|poly-r-r2|opencv8|\n"
-    "                                kannala-brandt|double-sphere|eucm]\n"
+    ) + model_flag_usage() + std::string(
     "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp|--flat-board]\n"
     "                       [--test-corners FILE] [--cross-validate]\n"
     "                       [--max-rms PX] [--max-uncertainty PX] [--min-coverage F]\n"
@@ -102,7 +121,8 @@ const char* kUsage =
     "      equidistant = kannala-brandt's k1..k4 exactly; P = [K|0]),\n"
     "      camera_name from OUT.yaml's file name.\n"
     "Prints a summary on stdout unless --quiet. Exit 2 on bad input, 3 on a numerical failure\n"
-    "(e.g. degenerate views, named in the message).\n";
+    "(e.g. degenerate views, named in the message).\n");
+}
 
 // Corners checked against the imager; the decoupled method's correction needs 8 per view.
 CornersReadOptions corner_checks(cv::Size image_size, const std::string& method, bool quiet) {
@@ -286,7 +306,7 @@ int run(const std::vector<std::string>& argv) {
 }
 
 const bool registered =
-    register_command({"calibrate", "calibrate a camera from chessboard corners (YAML for OpenCV)", kUsage, run});
+    register_command({"calibrate", "calibrate a camera from chessboard corners (YAML for OpenCV)", usage(), run});
 
 }  // namespace
 }  // namespace decal::tool

@@ -15,6 +15,7 @@
 #include "core/calibrate/decoupled.h"
 #include "core/calibrate/fisheye_fit.h"
 #include "core/calibrate/fit_check.h"
+#include "core/calibrate/method_policy.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/calibrate/opencv_fit.h"
@@ -35,7 +36,7 @@ namespace {
 Calibration calibrate_zhang(const Board& board, const Observations& obs, cv::Size image_size,
                             const std::string& model_name, bool board_warp, bool loose) {
   auto model = make_distortion_model(model_name, {}, method_domain(Method::Zhang));
-  const ModelInfo& info = model_info(model_name);
+  const MethodPolicy& info = method_policy(model_name);
   ZhangInit init;
   if (info.equidistant_start) {
     init = equidistant_start(board, obs, image_size, *model);  // sets the model's parameters too

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/calibrate/method_policy.h"
 #include "core/camera/registry.h"
 #include "core/correction/paper.h"
 #include "core/correction/projective.h"
@@ -71,6 +72,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
 
   // 2. Distortion model fit q_d -> q_o.
   const ModelInfo& info = model_info(chosen_model(options));
+  const MethodPolicy& policy = method_policy(info.name);
   std::unique_ptr<DistortionModel> start = make_distortion_model(info.name, {}, method_domain(Method::Decoupled), centre);
   // A fit of the correction's own family starts from the correction's map, with as many
   // coefficients as the correction's BIC choice kept.
@@ -85,7 +87,7 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
         q_o.push_back(ex.corrected.views[v].points[i]);
       }
   DistortionFitOptions fo;
-  fo.fit_centre = info.fit_centre;
+  fo.fit_centre = policy.fit_centre;
   DistortionFitResult fit = fit_distortion(*start, q_d, q_o, image_size, fo);
   if (!fit.warning.empty()) ex.warnings.push_back(fit.warning);
   ex.fit_rms_px = fit.rms_px;
@@ -110,12 +112,12 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
     LmOptions jo;
     jo.fix_skew = true;
     if (options.loose) loosen(jo);
-    if (!info.refine_jointly) {
+    if (!policy.refine_jointly) {
       // The map stays as fitted; K and the poses are refined through it.
       jo.refine_centre = false;
       for (int k = 0; k < static_cast<int>(model->params().size()); ++k) jo.fixed_params.push_back(k);
     } else {
-      jo.refine_centre = info.fit_centre;
+      jo.refine_centre = policy.fit_centre;
     }
     BoardWarp warp = BoardWarp::for_board(board);
     if (options.board_warp) {

@@ -9,6 +9,7 @@
 
 #include "core/calibrate/calibrate.h"
 #include "core/calibrate/heldout.h"
+#include "core/calibrate/method_policy.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/refine_lm.h"

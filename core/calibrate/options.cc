@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/calibrate/method_policy.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/refine_lm.h"
@@ -35,11 +36,11 @@ void validate_options(const CalibrateOptions& o) {
   if (o.correction != "projective" && o.correction != "paper")
     throw InputError("--correction: '" + o.correction + "' is not projective or paper");
   const ModelInfo& info = model_info(chosen_model(o));
-  if (!model_allows(info, method)) {
+  if (!model_allows(info.name, method)) {
     std::string allowed;
     for (const auto& n : model_names_for(method)) allowed += (allowed.empty() ? "" : ", ") + n;
     std::string hint;
-    if (method == Method::Decoupled && model_allows(info, Method::Zhang))
+    if (method == Method::Decoupled && model_allows(info.name, Method::Zhang))
       hint = "; use --method zhang (the decoupled method always writes an opencv8 fit in distortion_coefficients)";
     throw InputError("--model " + info.name + " is not available with --method " + o.method + " (" + allowed + ")" +
                      hint);

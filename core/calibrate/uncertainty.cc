@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/calibrate/options.h"
+#include "core/calibrate/method_policy.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/scaled_inverse.h"
@@ -134,9 +135,9 @@ RefinedParameters parameters_refined(const Calibration& cal, const CalibrateOpti
     r.skew = true;  // Zhang's LM refines the skew and every coefficient; its models have no centre
     return r;
   }
-  const ModelInfo& info = model_info(chosen_model(options));
-  r.distortion = info.refine_jointly;
-  r.centre = info.refine_jointly && info.fit_centre;
+  const MethodPolicy& policy = method_policy(chosen_model(options));
+  r.distortion = policy.refine_jointly;
+  r.centre = policy.refine_jointly && policy.fit_centre;
   return r;
 }
 

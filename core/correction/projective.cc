@@ -480,10 +480,9 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
   std::unique_ptr<DistortionModel> model =
       make_distortion_model(options.family, {}, DistortionModel::Domain::Pixel, base.model->centre());
   const DistortionModel* diff = model.get();
-  const ModelInfo& info = model_info(options.family);
   // A family with a gauge keeps the division centre (its centre is a gauge too) and the gauge
   // parameters at the identity, which the model's default parameters are.
-  const bool gauged = !info.correction_gauge.empty();
+  const bool gauged = !options.family_gauge.empty();
   // Start: the family fitted to the division correction's pairs.
   std::vector<cv::Point2d> qd_all, qo_all;
   for (size_t v = 0; v < obs.views.size(); ++v)
@@ -492,9 +491,9 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
         qd_all.push_back(obs.views[v].points[i]);
         qo_all.push_back(base.corrected.views[v].points[i]);
       }
-  const std::vector<int> fixed = info.correction_gauge;
+  const std::vector<int> fixed = options.family_gauge;
   DistortionFitOptions fo;
-  fo.fit_centre = info.fit_centre;
+  fo.fit_centre = options.family_fit_centre;
   fo.fixed_params = fixed;
   if (gauged) {
     // the closed form ignores the gauge; fit the free entries from the identity instead
@@ -510,7 +509,7 @@ ProjectiveCorrection correct_with_family(const Board& board, const Observations&
   for (int k = 0; k < int(p0.size()); ++k)
     if (std::find(fixed.begin(), fixed.end(), k) == fixed.end()) free.push_back(k);
   const int nf = int(free.size());
-  const bool free_centre = info.fit_centre && options.free_centre;
+  const bool free_centre = options.family_fit_centre && options.free_centre;
   const cv::Point2d c0 = model->centre();
 
   const Normaliser nz = Normaliser::of(board, image_size);
@@ -651,11 +650,12 @@ ProjectiveCorrection correct_projective(const Board& board, const Observations& 
                                         const ProjectiveOptions& options) {
   if (!(std::isfinite(options.focal_weight) && options.focal_weight >= 0))
     throw InputError("projective correction: the focal weight must be a finite number >= 0");
-  if (options.family != "division" && options.focal_weight > 0)
+  const std::string division = projective_correction_model();
+  if (options.family != division && options.focal_weight > 0)
     throw InputError("projective correction: the focal-length regulariser J_FL needs the division family");
-  if (options.family != "division") {
+  if (options.family != division) {
     ProjectiveOptions o = options;
-    o.family = "division";
+    o.family = division;
     o.terms = 0;
     return correct_with_family(board, obs, image_size, options, correct_projective(board, obs, image_size, o));
   }

@@ -86,6 +86,7 @@
 #include "core/board.h"
 #include "core/camera/calibration.h"
 #include "core/camera/model.h"
+#include "core/camera/registry.h"
 #include "core/observations.h"
 
 namespace decal {
@@ -102,7 +103,12 @@ struct ProjectiveOptions {
   // 0.14-0.55 px; rational 8-15 px (its quadratic terms trade with the homographies at
   // second order, so the corrected points drift though the fit is 0.35 px); poly-r2-r4
   // 36-70 px (its distort direction cannot reach the periphery). Division is the default.
-  std::string family = "division";
+  std::string family = projective_correction_model();
+  // The family's method policy (core/calibrate/method_policy.h), passed by the caller: the
+  // parameters held at their identity value (the part of the map the per-view homographies
+  // would otherwise absorb) and whether its centre is estimated.
+  std::vector<int> family_gauge;
+  bool family_fit_centre = true;
   // division coefficients 1..3, or 0 = automatic: each of 1, 2, 3 is fitted and the one
   // with the smallest BIC  J_k + k ln(N) s^2  is kept (s^2 = J_3 / (N - p_3), N residuals).
   // Extra coefficients that only fit noise make the centre and the scale drift at high noise.

@@ -7,6 +7,7 @@
 #include "core/correction/projective.h"
 #include "core/calibrate/calibrate.h"
 #include "core/calibrate/decoupled.h"
+#include "core/calibrate/method_policy.h"
 #include "core/camera/division.h"
 #include "core/camera/rational.h"
 #include "core/solve/distortion_fit.h"
@@ -221,11 +222,15 @@ TEST_CASE("projective correction with the rational and poly families", "[decoupl
   auto rms_vs_ideal = [&](const ProjectiveCorrection& pc) { return ideal_errors(pc.corrected, kept).raw; };
   ProjectiveOptions o;
   o.family = "rational";
+  o.family_gauge = method_policy(o.family).correction_gauge;
+  o.family_fit_centre = method_policy(o.family).fit_centre;
   const ProjectiveCorrection rat = correct_projective(b, obs, {640, 480}, o);
   CHECK(rat.model->name() == "rational");
   CHECK(rat.rms_px < 1e-6);
   CHECK(rms_vs_ideal(rat) < 0.05);
   o.family = "poly-r2";
+  o.family_gauge = method_policy(o.family).correction_gauge;
+  o.family_fit_centre = method_policy(o.family).fit_centre;
   const ProjectiveCorrection poly = correct_projective(b, obs, {640, 480}, o);
   CHECK(poly.model->name() == "poly-r2");
   CHECK(poly.rms_px > 1e-4);   // not exact for this lens ...

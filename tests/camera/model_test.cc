@@ -10,6 +10,7 @@
 #include <map>
 #include <random>
 
+#include "core/calibrate/method_policy.h"
 #include "core/camera/camera.h"
 #include "core/camera/model.h"
 #include "core/camera/registry.h"
@@ -65,7 +66,7 @@ TEST_CASE("every registered model has test parameters for each domain its method
   for (const auto& info : model_registry()) {
     INFO("model " << info.name);
     REQUIRE(cases.count(info.name) == 1);
-    for (Method m : info.methods) {
+    for (Method m : method_policy(info.name).methods) {
       bool covered = false;
       for (const auto& t : cases.at(info.name)) covered |= t.domain == method_domain(m);
       CHECK(covered);
