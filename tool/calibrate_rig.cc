@@ -255,8 +255,8 @@ int run_rig(const std::vector<std::string>& argv) {
       const RigCamera& cam = rig.cameras[c];
       const Calibration& cal = cam.calibration;
       std::printf("cam%zu %s: %s %s, %zu views, RMS %.4f px, %d outliers, fx %.3f fy %.3f cx %.3f cy %.3f%s\n", c,
-                  cam.name.c_str(), cal.method.c_str(), cal.distortion ? cal.distortion->name().c_str() : "none",
-                  cam.frames.size(), cam.rms, cam.outliers, cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2),
+                  cam.name.c_str(), cal.method.c_str(), cal.camera.distortion ? cal.camera.distortion->name().c_str() : "none",
+                  cam.frames.size(), cam.rms, cam.outliers, cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2), cal.camera.K(1, 2),
                   cam.intrinsics_fixed ? " (fixed)" : "");
       if (static_cast<int>(c) != rig.reference) {
         const cv::Vec3d& t = cam.cam_from_ref.tvec;

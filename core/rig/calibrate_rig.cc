@@ -42,15 +42,15 @@ Calibration place_fixed(Calibration cal, const Board& board, const Observations&
 
 // The decoupled method's joint refinement moves the centre of the radial families.
 bool frees_centre(const Calibration& cal) {
-  if (!cal.distortion || cal.method == "zhang" || !cal.distortion->has_centre()) return false;
-  const ModelInfo& info = model_info(cal.distortion->name());
+  if (!cal.camera.distortion || cal.method == "zhang" || !cal.camera.distortion->has_centre()) return false;
+  const ModelInfo& info = model_info(cal.camera.distortion->name());
   return info.refine_jointly && info.fit_centre;
 }
 
 bool frees_distortion(const Calibration& cal) {
-  if (!cal.distortion) return false;
+  if (!cal.camera.distortion) return false;
   if (cal.method == "zhang") return true;
-  return model_info(cal.distortion->name()).refine_jointly;
+  return model_info(cal.camera.distortion->name()).refine_jointly;
 }
 
 }  // namespace
@@ -71,9 +71,9 @@ Rig calibrate_rig(const Board& board, const RigViews& rv, const RigCalibrateOpti
       throw InputError("camera " + rv.camera_names[c] + ": " + std::to_string(views) + " view(s) (frames " +
                        frame_list(rv, c) + "); calibrating it needs at least " + std::to_string(kMinRigCameraViews) +
                        " (or --fix-intrinsics)");
-    if (fixed[c] && (o.fixed[c]->image_width != size.width || o.fixed[c]->image_height != size.height))
+    if (fixed[c] && (o.fixed[c]->camera.image_width != size.width || o.fixed[c]->camera.image_height != size.height))
       throw InputError("--fix-intrinsics: camera " + rv.camera_names[c] + ": the calibration is for " +
-                       std::to_string(o.fixed[c]->image_width) + "x" + std::to_string(o.fixed[c]->image_height) +
+                       std::to_string(o.fixed[c]->camera.image_width) + "x" + std::to_string(o.fixed[c]->camera.image_height) +
                        " images, the camera's are " + std::to_string(size.width) + "x" + std::to_string(size.height));
   }
   check_rig_connected(rv, o.reference);
@@ -87,8 +87,8 @@ Rig calibrate_rig(const Board& board, const RigViews& rv, const RigCalibrateOpti
   std::vector<std::vector<std::vector<double>>> weights(nc);
   u.warp = BoardWarp::for_board(board);
   for (int c = 0; c < nc; ++c) {
-    u.K.push_back(cals[c].K);
-    u.models.push_back(cals[c].distortion);
+    u.K.push_back(cals[c].camera.K);
+    u.models.push_back(cals[c].camera.distortion);
     free_distortion[c] = frees_distortion(cals[c]);
     weights[c] = cals[c].used_weights;
     // The board's bow: estimated when a camera's own calibration estimated it (the reference's first).
@@ -124,8 +124,8 @@ Rig calibrate_rig(const Board& board, const RigViews& rv, const RigCalibrateOpti
     cam.outliers = sol.outliers[c];
     Calibration& cal = cam.calibration;
     cal = cals[c];
-    cal.K = sol.unknowns.K[c];
-    cal.distortion = sol.unknowns.models[c];
+    cal.camera.K = sol.unknowns.K[c];
+    cal.camera.distortion = sol.unknowns.models[c];
     cal.board_warp = sol.unknowns.warp;
     cal.board_warp_refined = sol.unknowns.refine_warp;
     const Observations& used = sol.used[c];

@@ -27,7 +27,7 @@ EpipolarError epipolar_error(const Rig& rig, const RigViews& test) {
         cv::Rodrigues(rel.rvec, R);
         const View& a = test.cameras[i].views[vi];
         const View& b = test.cameras[j].views[vj];
-        const double fx = rig.cameras[j].calibration.K(0, 0);
+        const double fx = rig.cameras[j].calibration.camera.K(0, 0);
         for (size_t k = 0; k < a.weights.size() && k < b.weights.size(); ++k) {
           if (!a.present(static_cast<int>(k)) || !b.present(static_cast<int>(k))) continue;
           const auto ui = rig.cameras[i].calibration.unproject_ray(a.points[k]);

@@ -9,7 +9,7 @@ namespace decal {
 namespace {
 
 cv::Matx33d opencv_K(const Calibration& cal) {
-  cv::Matx33d K = cal.K;
+  cv::Matx33d K = cal.camera.K;
   K(0, 1) = 0;  // OpenCV reads fx fy cx cy only
   return K;
 }
@@ -32,7 +32,7 @@ StereoRectification rectify_pair(const Rig& rig, int other) {
   StereoRectification s;
   cv::Mat R1, R2, P1, P2, Q;
   cv::stereoRectify(cv::Mat(opencv_K(a)), row(a.opencv8), cv::Mat(opencv_K(b)), row(b.opencv8),
-                    cv::Size(a.image_width, a.image_height), cv::Mat(rotation(rig.cameras[other].cam_from_ref)),
+                    cv::Size(a.camera.image_width, a.camera.image_height), cv::Mat(rotation(rig.cameras[other].cam_from_ref)),
                     cv::Mat(rig.cameras[other].cam_from_ref.tvec), R1, R2, P1, P2, Q);
   s.R1 = cv::Matx33d(R1);
   s.R2 = cv::Matx33d(R2);
@@ -62,11 +62,11 @@ std::string format_rig_yaml(const Rig& rig) {
     const Calibration& cal = cam.calibration;
     fs << "cam" + std::to_string(c) << "{";
     cv::write(fs, "name", cam.name);
-    fs << "image_width" << cal.image_width << "image_height" << cal.image_height;
-    fs << "camera_matrix" << cv::Mat(cal.K);
+    fs << "image_width" << cal.camera.image_width << "image_height" << cal.camera.image_height;
+    fs << "camera_matrix" << cv::Mat(cal.camera.K);
     fs << "distortion_coefficients" << row(cal.opencv8);
     fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px << "opencv_fit_max_px" << cal.opencv_fit_max_px;
-    cv::write(fs, "distortion_model", cal.distortion ? cal.distortion->name() : std::string("none"));
+    cv::write(fs, "distortion_model", cal.camera.distortion ? cal.camera.distortion->name() : std::string("none"));
     fs << "R" << cv::Mat(rotation(cam.cam_from_ref));
     fs << "T" << cv::Mat(cam.cam_from_ref.tvec);
     fs << "baseline" << rig.baseline(c);

@@ -45,6 +45,7 @@ struct Camera {
   TrueLens lens;
   bool classic;
 };
+using DrawCamera = Camera;  // outside this namespace, Camera is also decal::Camera
 
 bool inside(const cv::Point2d& q, int w, int h, double margin) {
   return q.x >= margin && q.y >= margin && q.x <= w - 1 - margin && q.y <= h - 1 - margin;
@@ -454,7 +455,7 @@ SimulationSpec default_spec(Lens lens, double fx, int width, int height, const B
 
 Simulation simulate(const SimulationSpec& spec) {
   check_spec(spec);
-  const Camera cam{spec.camera(), spec.true_lens(), spec.classic()};
+  const DrawCamera cam{spec.camera(), spec.true_lens(), spec.classic()};
   Simulation sim;
   sim.spec = spec;
   sim.train = draw_views(spec, cam, spec.n_images, kTrainPoses, "train");

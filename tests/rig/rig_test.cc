@@ -37,10 +37,10 @@ double angle_deg(const Pose& a, const Pose& b) { return cv::norm(compose(a, inve
 
 Calibration camera(double fx, double cx, double k1, double k2) {
   Calibration c;
-  c.K = cv::Matx33d(fx, 0, cx, 0, fx * 1.002, 245, 0, 0, 1);
-  c.distortion = std::shared_ptr<DistortionModel>(make_distortion_model("poly-r2-r4", {k1, k2}));
-  c.image_width = 640;
-  c.image_height = 480;
+  c.camera.K = cv::Matx33d(fx, 0, cx, 0, fx * 1.002, 245, 0, 0, 1);
+  c.camera.distortion = std::shared_ptr<DistortionModel>(make_distortion_model("poly-r2-r4", {k1, k2}));
+  c.camera.image_width = 640;
+  c.camera.image_height = 480;
   return c;
 }
 
@@ -149,9 +149,9 @@ TEST_CASE("rig solve: analytic Jacobians match central differences", "[rig]") {
   const SyntheticRig s = make_rig(0.2, 3);
   RigUnknowns u;
   for (int c = 0; c < 3; ++c) {
-    u.K.push_back(s.truth[c].K * 1.0);
+    u.K.push_back(s.truth[c].camera.K * 1.0);
     u.K.back()(0, 0) += 3;
-    u.models.push_back(s.truth[c].distortion);
+    u.models.push_back(s.truth[c].camera.distortion);
   }
   u.cam_from_ref = s.cam_from_ref;
   u.cam_from_ref[1].rvec += cv::Vec3d(0.002, -0.001, 0.003);
@@ -211,7 +211,7 @@ TEST_CASE("rig calibration recovers known extrinsics, camera 2 through camera 1"
       }
     }
     for (int c = 0; c < 3; ++c) {
-      CHECK(std::fabs(rig.cameras[c].calibration.K(0, 0) - s.truth[c].K(0, 0)) < (noise > 0 ? 2.0 : 1e-4));
+      CHECK(std::fabs(rig.cameras[c].calibration.camera.K(0, 0) - s.truth[c].camera.K(0, 0)) < (noise > 0 ? 2.0 : 1e-4));
       CHECK(rig.cameras[c].rms < (noise > 0 ? 0.35 : 1e-6));
     }
     CHECK(rig.frame_rms.size() == 14);
@@ -254,7 +254,7 @@ TEST_CASE("rig calibration refuses a camera joined to no other and one with too 
   // With its intrinsics given, the one view is enough for the count; the graph refuses it.
   CHECK_THROWS_WITH(calibrate_rig(s.board, cut, o), Catch::Contains("camera cam2 shares no frame") && Catch::Contains("its frames: 14"));
   // A fixed calibration of another image size.
-  o.fixed[2]->image_width = 800;
+  o.fixed[2]->camera.image_width = 800;
   CHECK_THROWS_WITH(calibrate_rig(s.board, s.views, o), Catch::Contains("800x480"));
 }
 
@@ -266,7 +266,7 @@ TEST_CASE("rig with fixed intrinsics keeps them and still finds the extrinsics",
   o.fixed[1] = s.truth[1];
   const Rig rig = calibrate_rig(s.board, s.views, o);
   CHECK(rig.cameras[1].intrinsics_fixed);
-  CHECK(rig.cameras[1].calibration.K(0, 0) == s.truth[1].K(0, 0));
+  CHECK(rig.cameras[1].calibration.camera.K(0, 0) == s.truth[1].camera.K(0, 0));
   CHECK(cv::norm(rig.cameras[2].cam_from_ref.tvec - s.cam_from_ref[2].tvec) < kExactTranslationMm);
 }
 
@@ -283,8 +283,8 @@ TEST_CASE("rig solve: Jacobians on OpenCV's stereo pairs, the default models, at
   CHECK(std::fabs(rig.baseline(1) - 83.3) < 0.4);
   RigUnknowns u;
   for (const auto& cam : rig.cameras) {
-    u.K.push_back(cam.calibration.K);
-    u.models.push_back(cam.calibration.distortion);
+    u.K.push_back(cam.calibration.camera.K);
+    u.models.push_back(cam.calibration.camera.distortion);
     u.cam_from_ref.push_back(cam.cam_from_ref);
     u.warp = cam.calibration.board_warp;
     u.refine_warp = true;
