@@ -8,6 +8,7 @@
 #include "core/calibrate/calibrate.h"
 #include "core/calibrate/fisheye_fit.h"
 #include "core/calibrate/heldout.h"
+#include "core/calibrate/method_policy.h"
 #include "core/calibrate/opencv_fit.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
@@ -43,14 +44,14 @@ Calibration place_fixed(Calibration cal, const Board& board, const Observations&
 // The decoupled method's joint refinement moves the centre of the radial families.
 bool frees_centre(const Calibration& cal) {
   if (!cal.camera.distortion || cal.method == "zhang" || !cal.camera.distortion->has_centre()) return false;
-  const ModelInfo& info = model_info(cal.camera.distortion->name());
-  return info.refine_jointly && info.fit_centre;
+  const MethodPolicy& policy = method_policy(cal.camera.distortion->name());
+  return policy.refine_jointly && policy.fit_centre;
 }
 
 bool frees_distortion(const Calibration& cal) {
   if (!cal.camera.distortion) return false;
   if (cal.method == "zhang") return true;
-  return model_info(cal.camera.distortion->name()).refine_jointly;
+  return method_policy(cal.camera.distortion->name()).refine_jointly;
 }
 
 }  // namespace
