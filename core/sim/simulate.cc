@@ -40,7 +40,7 @@ struct Placed {
 
 // The camera as the pose drawing sees it: the classic pin-hole + mapping path (kept as it was,
 // bit for bit) or the ray-based true lens.
-struct Camera {
+struct SimulatedCamera {
   LensCamera cam;
   TrueLens lens;
   bool classic;
@@ -59,7 +59,7 @@ Eigen::Matrix3d rotation_of(const cv::Vec3d& rvec) {
 
 // Projects the board with rotation R and centroid at C. Classic: nullopt if any corner fails;
 // else a corner the lens does not image is marked absent (distorted NaN).
-std::optional<Placed> project_board(const Camera& camera, const Board& board,
+std::optional<Placed> project_board(const SimulatedCamera& camera, const Board& board,
                                     const Eigen::Vector3d& centroid, const cv::Vec3d& rvec,
                                     const Eigen::Vector3d& C) {
   const LensCamera& cam = camera.cam;
@@ -91,7 +91,7 @@ std::optional<Placed> project_board(const Camera& camera, const Board& board,
 }
 
 // The unit ray through pixel t; nullopt where the lens does not image t.
-std::optional<Eigen::Vector3d> ray_through(const SimulationSpec& spec, const Camera& camera,
+std::optional<Eigen::Vector3d> ray_through(const SimulationSpec& spec, const SimulatedCamera& camera,
                                            const cv::Point2d& t) {
   if (!camera.classic) {
     const auto v = camera.lens.unproject(t);
@@ -137,7 +137,7 @@ bool spread(const std::vector<unsigned char>& present, int width) {
 }
 
 // One draw of a pose aimed at image region (ax, ay) in {-1,0,1}^2; nullopt if rejected.
-std::optional<Placed> draw_pose(const SimulationSpec& spec, const Camera& cam,
+std::optional<Placed> draw_pose(const SimulationSpec& spec, const SimulatedCamera& cam,
                                 PortableRandom& rng, int ax, int ay, bool partial) {
   const double W = spec.image_width, H = spec.image_height, m = spec.margin_px;
   // the physical board: the nominal one bowed by spec.board_warp
@@ -272,7 +272,7 @@ std::vector<bool> partial_views(const SimulationSpec& spec, int n, Stream stream
   return partial;
 }
 
-std::vector<SimulatedView> draw_views(const SimulationSpec& spec, const Camera& cam, int n,
+std::vector<SimulatedView> draw_views(const SimulationSpec& spec, const SimulatedCamera& cam, int n,
                                       Stream stream, const std::string& prefix) {
   PortableRandom rng(spec.seed, stream);
   const std::vector<bool> partial =
@@ -454,7 +454,7 @@ SimulationSpec default_spec(Lens lens, double fx, int width, int height, const B
 
 Simulation simulate(const SimulationSpec& spec) {
   check_spec(spec);
-  const Camera cam{spec.camera(), spec.true_lens(), spec.classic()};
+  const SimulatedCamera cam{spec.camera(), spec.true_lens(), spec.classic()};
   Simulation sim;
   sim.spec = spec;
   sim.train = draw_views(spec, cam, spec.n_images, kTrainPoses, "train");
