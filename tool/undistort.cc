@@ -14,6 +14,7 @@
 #include "core/io/calibration_yaml.h"
 #include "tool/args.h"
 #include "tool/command.h"
+#include "tool/undistort_rig.h"
 
 namespace decal::tool {
 namespace {
@@ -40,7 +41,8 @@ const char* kUsage =
     "      K new_camera_matrix^-1 (u, v); -1 where the model has no projection.\n"
     "Prints new_camera_matrix and the files written unless --quiet. Exit 2 on bad input\n"
     "(unreadable image, wrong size): the images before it are written, each file whole,\n"
-    "and the maps are not.\n";
+    "and the maps are not.\n"
+    "\n";
 
 // cv::FileStorage's format from the maps file's extension.
 int storage_format(const std::string& path) {
@@ -60,6 +62,8 @@ std::string format_maps(const UndistortMaps& maps, const cv::Matx33d& new_K, int
 }
 
 int run(const std::vector<std::string>& argv) {
+  for (const std::string& arg : argv)
+    if (arg == "--rig") return run_undistort_rig(argv);
   const Args a("undistort", argv, {{"calib"}, {"out-dir"}, {"maps"}, {"alpha"}, {"fov-deg"}, {"quiet", 0}},
                /*allow_positionals=*/true);
   a.require("calib");
@@ -136,7 +140,8 @@ int run(const std::vector<std::string>& argv) {
 }
 
 const bool registered =
-    register_command({"undistort", "undistort images to a pin-hole camera; cv::remap maps", kUsage, run});
+    register_command({"undistort", "undistort images to a pin-hole camera, or rectify a rig pair; cv::remap maps",
+                      std::string(kUsage) + kUndistortRigUsage, run});
 
 }  // namespace
 }  // namespace decal::tool

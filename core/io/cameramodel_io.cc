@@ -20,7 +20,7 @@ std::string g17(double v) {
 }
 
 // valid_intrinsics_region, extrinsics, imagersize and the closing brace.
-void write_common_tail(std::ostringstream& out, const Calibration& cal) {
+void write_common_tail(std::ostringstream& out, const Calibration& cal, const std::optional<Pose>& cam_from_ref) {
   if (cal.uncertainty_map) {  // empty: computed, and nowhere below the noise (as mrcal writes it)
     out << "    # where the projection 1-sigma (native model) is below the observation noise "
         << g17(cal.uncertainty_map->noise_px) << " px\n";
@@ -28,8 +28,20 @@ void write_common_tail(std::ostringstream& out, const Calibration& cal) {
     for (const cv::Point2d& p : cal.uncertainty_map->valid_region) out << "    [ " << g17(p.x) << ", " << g17(p.y) << " ],\n";
     out << "    ],\n";
   }
-  out << "    # rt_cam_ref: the camera is the reference frame\n";
-  out << "    'extrinsics': [ 0, 0, 0, 0, 0, 0 ],\n";
+  if (cam_from_ref) {
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(cam_from_ref->rvec[i]) || !std::isfinite(cam_from_ref->tvec[i]))
+        throw NumericalError("cameramodel export: non-finite extrinsics");
+    out << "    # rt_cam_ref: rotation vector, translation (" << cal.length_unit
+        << ") taking reference-frame points into this camera\n";
+    out << "    'extrinsics': [ ";
+    for (int i = 0; i < 6; ++i)
+      out << (i ? ", " : "") << g17(i < 3 ? cam_from_ref->rvec[i] : cam_from_ref->tvec[i - 3]);
+    out << " ],\n";
+  } else {
+    out << "    # rt_cam_ref: the camera is the reference frame\n";
+    out << "    'extrinsics': [ 0, 0, 0, 0, 0, 0 ],\n";
+  }
   out << "    'imagersize': [ " << cal.image_width << ", " << cal.image_height << " ],\n";
   out << "}\n";
 }
@@ -159,7 +171,7 @@ double dropped_skew_max_px(const Calibration& cal) {
   return std::abs(skew) * far_row / fy;
 }
 
-std::string format_cameramodel_opencv8(const Calibration& cal) {
+std::string format_cameramodel_opencv8(const Calibration& cal, const std::optional<Pose>& cam_from_ref) {
   if (cal.opencv8.size() != 8)
     throw InputError("cameramodel export: the calibration has " + std::to_string(cal.opencv8.size()) +
                      " OpenCV coefficients, need 8");
@@ -189,7 +201,7 @@ std::string format_cameramodel_opencv8(const Calibration& cal) {
       << ", " << g17(cal.K(1, 2));
   for (double v : cal.opencv8) out << ", " << g17(v);
   out << " ],\n";
-  write_common_tail(out, cal);
+  write_common_tail(out, cal, cam_from_ref);
   return out.str();
 }
 
@@ -198,7 +210,8 @@ void write_cameramodel_opencv8(const std::string& path, const Calibration& cal) 
   write_file_atomic(path, format_cameramodel_opencv8(cal));
 }
 
-std::string format_cameramodel_splined(const Calibration& cal, const SplinedFit& fit, const std::string& reason) {
+std::string format_cameramodel_splined(const Calibration& cal, const SplinedFit& fit, const std::string& reason,
+                                       const std::optional<Pose>& cam_from_ref) {
   if (cal.image_width <= 0 || cal.image_height <= 0)
     throw InputError("cameramodel export: the calibration has no image size");
   for (double v : fit.intrinsics)
@@ -226,25 +239,26 @@ std::string format_cameramodel_splined(const Calibration& cal, const SplinedFit&
     out << g17(fit.intrinsics[i]);
   }
   out << " ],\n";
-  write_common_tail(out, cal);
+  write_common_tail(out, cal, cam_from_ref);
   return out.str();
 }
 
-void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs) {
+void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,
+                       const std::optional<Pose>& cam_from_ref) {
   const SplinedReason reason = splined_export_reason(cal);
-  if (reason.kind == SplinedReason::Kind::None) return write_cameramodel_opencv8(path, cal);
+  if (reason.kind == SplinedReason::Kind::None) return write_file_atomic(path, format_cameramodel_opencv8(cal, cam_from_ref));
   std::string why_not;
   try {
     const SplinedFit fit = fit_splined_stereographic(cal, obs);
     // Past 80 degrees OPENCV8's figures leave out the rays it cannot hold: the spline always.
     if (reason.kind == SplinedReason::Kind::Incidence || fit.max_px < cal.opencv_fit_max_px)
-      return write_file_atomic(path, format_cameramodel_splined(cal, fit, reason.text));
+      return write_file_atomic(path, format_cameramodel_splined(cal, fit, reason.text, cam_from_ref));
     why_not = "its max error " + g17(fit.max_px) + " px is not below OPENCV8's";
   } catch (const NumericalError& e) {
     why_not = e.what();
   }
   // OPENCV8 after all, saying why (the second line of the file).
-  std::string text = format_cameramodel_opencv8(cal);
+  std::string text = format_cameramodel_opencv8(cal, cam_from_ref);
   text.insert(text.find('\n') + 1, "# not LENSMODEL_SPLINED_STEREOGRAPHIC although " + reason.text + ": " + why_not + "\n");
   write_file_atomic(path, text);
 }

@@ -13,7 +13,10 @@
 // (mrcal's order = OpenCV's), i.e. K and Calibration::opencv8 — the OpenCV
 // approximation of decal's native model, the one the YAML's distortion_coefficients carry.
 // Numbers are written with %.17g (mrcal's C writer prints only 6 decimals).
-// Extrinsics are the identity (rt_cam_ref = 0): the camera is the reference frame.
+// Extrinsics: rt_cam_ref = (rotation vector, translation) mapping reference-frame points into
+// the camera, x_cam = R(r) x_ref + t (mrcal's convention; t in the calibration's length_unit).
+// The identity (rt_cam_ref = 0) unless a rig camera's pose is given: the camera is the
+// reference frame.
 // A comment line "# reprojection RMS of the calibration (native model): X px" carries the
 // calibration's RMS (decal validate reads it back as decal_rms_px).
 //
@@ -22,26 +25,33 @@
 //   - the skew K(0,1): OPENCV8 has none. When it is non-zero it is dropped, which moves a
 //     pixel by skew * y_normalized, at most |skew| * max(cy, H-1-cy) / fy px on the imager.
 #pragma once
+#include <optional>
 #include <string>
 
 #include "core/calibrate/splined_fit.h"
 #include "core/camera/calibration.h"
 #include "core/observations.h"
+#include "core/types.h"
 
 namespace decal {
 
+// `cam_from_ref` (optional everywhere below): the camera's pose in a rig, written as the
+// extrinsics rt_cam_ref; without it the extrinsics are the identity.
+
 // The text of the .cameramodel file.
-std::string format_cameramodel_opencv8(const Calibration& cal);
+std::string format_cameramodel_opencv8(const Calibration& cal, const std::optional<Pose>& cam_from_ref = std::nullopt);
 
 // format + write_file_atomic. Throws InputError naming `path` when it cannot be written.
 void write_cameramodel_opencv8(const std::string& path, const Calibration& cal);
 
 // The text of the splined .cameramodel; `reason` (why OPENCV8 does not serve) goes into a comment.
-std::string format_cameramodel_splined(const Calibration& cal, const SplinedFit& fit, const std::string& reason);
+std::string format_cameramodel_splined(const Calibration& cal, const SplinedFit& fit, const std::string& reason,
+                                       const std::optional<Pose>& cam_from_ref = std::nullopt);
 
 // The export of `decal calibrate --cameramodel`: OPENCV8 or splined as above; `obs` gives
 // the observed region. Throws as the writers and fit_splined_stereographic do.
-void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs);
+void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,
+                       const std::optional<Pose>& cam_from_ref = std::nullopt);
 
 // Checks a .cameramodel's text before it is handed to libmrcal's parser
 // (mrcal_read_cameramodel_string), which reads past the end of a text whose last comment

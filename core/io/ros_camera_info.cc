@@ -1,17 +1,16 @@
 #include "core/io/ros_camera_info.h"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include "core/error.h"
 #include "core/io/atomic_file.h"
 
 namespace decal {
 
-namespace {
-
-// %.17g with a '.' in the mantissa ("1e-05" is a string to YAML 1.1, "1.0e-05" a float).
-std::string number(double v) {
+std::string yaml11_number(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v == 0 ? 0.0 : v);  // no "-0"
   std::string s = buf;
@@ -19,6 +18,10 @@ std::string number(double v) {
   if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
   return s;
 }
+
+namespace {
+
+std::string number(double v) { return yaml11_number(v); }
 
 std::string matrix(const char* key, int rows, int cols, const std::vector<double>& data) {
   std::string s = std::string(key) + ":\n  rows: " + std::to_string(rows) + "\n  cols: " + std::to_string(cols) +
@@ -37,7 +40,8 @@ std::string ros_camera_name(const std::string& text) {
   return s;
 }
 
-std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name) {
+std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name,
+                                   const std::optional<RosRectification>& stereo) {
   const cv::Matx33d& K = cal.K;
   char fit[200];
   std::snprintf(fit, sizeof fit,
@@ -61,14 +65,27 @@ std::string format_ros_camera_info(const Calibration& cal, const std::string& ca
     s += fit;
     s += matrix("distortion_coefficients", 1, static_cast<int>(cal.opencv8.size()), cal.opencv8);
   }
+  if (stereo) {
+    const cv::Matx33d& R = stereo->R;
+    const cv::Matx34d& P = stereo->P;
+    for (double v : R.val)
+      if (!std::isfinite(v)) throw NumericalError("ROS camera_info: non-finite rectification_matrix");
+    for (double v : P.val)
+      if (!std::isfinite(v)) throw NumericalError("ROS camera_info: non-finite projection_matrix");
+    s += "# rectification_matrix, projection_matrix: the stereo pair's rectification (P translation in metres)\n";
+    s += matrix("rectification_matrix", 3, 3, std::vector<double>(R.val, R.val + 9));
+    s += matrix("projection_matrix", 3, 4, std::vector<double>(P.val, P.val + 12));
+    return s;
+  }
   s += matrix("rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
   s += matrix("projection_matrix", 3, 4,
               {K(0, 0), K(0, 1), K(0, 2), 0, K(1, 0), K(1, 1), K(1, 2), 0, K(2, 0), K(2, 1), K(2, 2), 0});
   return s;
 }
 
-void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name) {
-  write_file_atomic(path, format_ros_camera_info(cal, camera_name));
+void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name,
+                           const std::optional<RosRectification>& stereo) {
+  write_file_atomic(path, format_ros_camera_info(cal, camera_name, stereo));
 }
 
 }  // namespace decal

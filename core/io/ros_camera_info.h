@@ -9,10 +9,13 @@
 //   model; a comment line gives the fit's RMS and maximum). ROS's equidistant model would
 //   suit fisheyes, but decal fits no such model.
 // - rectification_matrix the identity, projection_matrix [K | 0] (a monocular camera, as
-//   ROS's CameraInfo message describes it).
+//   ROS's CameraInfo message describes it); for a camera of a stereo pair, the pair's
+//   rectification R (this camera's frame -> the rectified frame) and rectified projection P,
+//   whose P[0][3] = -fx' B for the second camera (B in metres), as ROS's stereo_image_proc reads them.
 // - Numbers with 17 significant digits (exact round trip), always with a '.' before an
 //   exponent so that YAML 1.1 parsers (PyYAML) read them as numbers, not strings.
 #pragma once
+#include <optional>
 #include <string>
 
 #include "core/camera/calibration.h"
@@ -24,10 +27,21 @@ namespace decal {
 // and an empty text gives "camera".
 std::string ros_camera_name(const std::string& text);
 
-// The text of the camera_info file.
-std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name);
+// A stereo camera's rectification_matrix and projection_matrix (P's translation in metres).
+struct RosRectification {
+  cv::Matx33d R = cv::Matx33d::eye();
+  cv::Matx34d P;
+};
+
+// The text of the camera_info file; `stereo` replaces the monocular R and P.
+std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name,
+                                   const std::optional<RosRectification>& stereo = std::nullopt);
 
 // format + write_file_atomic. Throws InputError naming `path` when it cannot be written.
-void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name);
+void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name,
+                           const std::optional<RosRectification>& stereo = std::nullopt);
+
+// %.17g with a '.' in the mantissa ("1e-05" is a string to YAML 1.1, "1.0e-05" a float), no "-0".
+std::string yaml11_number(double v);
 
 }  // namespace decal

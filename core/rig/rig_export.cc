@@ -1,0 +1,72 @@
+#include "core/rig/rig_export.h"
+
+#include <filesystem>
+
+#include "core/board.h"
+#include "core/error.h"
+#include "core/io/cameramodel_io.h"
+#include "core/rig/rectify.h"
+
+namespace decal {
+namespace {
+
+std::string camera_file(const std::string& dir, size_t i, const char* ext) {
+  return (std::filesystem::path(dir) / ("camera-" + std::to_string(i) + ext)).string();
+}
+
+void check_camera(const Rig& rig, int i, const char* what) {
+  if (i < 0 || i >= static_cast<int>(rig.cameras.size()))
+    throw InputError(std::string(what) + ": no camera " + std::to_string(i) + " in a rig of " +
+                     std::to_string(rig.cameras.size()));
+}
+
+RosRectification in_metres(const cv::Matx33d& R, const cv::Matx34d& P, double to_metres) {
+  RosRectification r;
+  r.R = R;
+  r.P = P;
+  for (int row = 0; row < 3; ++row) r.P(row, 3) *= to_metres;
+  return r;
+}
+
+}  // namespace
+
+std::vector<std::string> write_rig_cameramodels(const std::string& dir, const Rig& rig,
+                                                const std::vector<Observations>& obs) {
+  if (obs.size() != rig.cameras.size())
+    throw InputError("cameramodel export: " + std::to_string(obs.size()) + " corner sets for " +
+                     std::to_string(rig.cameras.size()) + " cameras");
+  std::vector<std::string> paths;
+  for (size_t i = 0; i < rig.cameras.size(); ++i) {
+    paths.push_back(camera_file(dir, i, ".cameramodel"));
+    write_cameramodel(paths.back(), rig.cameras[i].calibration, obs[i], rig.cameras[i].cam_from_ref);
+  }
+  return paths;
+}
+
+std::pair<RosRectification, RosRectification> ros_stereo_rectification(const Rig& rig, int a, int b) {
+  check_camera(rig, a, "ROS camera_info");
+  check_camera(rig, b, "ROS camera_info");
+  if (a == b) throw InputError("ROS camera_info: a stereo pair needs two cameras");
+  const Calibration &ca = rig.cameras[a].calibration, &cb = rig.cameras[b].calibration;
+  const double to_metres = metres_per_unit(rig.cameras[rig.reference].calibration.length_unit);
+  const Rectification r = rectify_pinhole(ca, cb, pair_transform(rig.cameras[a].cam_from_ref, rig.cameras[b].cam_from_ref), -1.0);
+  if (!(r.P[1](0, 3) > 0)) return {in_metres(r.R[0], r.P[0], to_metres), in_metres(r.R[1], r.P[1], to_metres)};
+  // b is the left camera: rectify as (b, a) so that the right one, a, has -fx' B.
+  const Rectification s = rectify_pinhole(cb, ca, pair_transform(rig.cameras[b].cam_from_ref, rig.cameras[a].cam_from_ref), -1.0);
+  return {in_metres(s.R[1], s.P[1], to_metres), in_metres(s.R[0], s.P[0], to_metres)};
+}
+
+std::vector<std::string> write_rig_ros_camera_info(const std::string& dir, const Rig& rig, int a, int b) {
+  const auto stereo = ros_stereo_rectification(rig, a, b);
+  std::vector<std::string> paths;
+  for (size_t i = 0; i < rig.cameras.size(); ++i) {
+    paths.push_back(camera_file(dir, i, ".yaml"));
+    std::optional<RosRectification> rect;
+    if (static_cast<int>(i) == a) rect = stereo.first;
+    if (static_cast<int>(i) == b) rect = stereo.second;
+    write_ros_camera_info(paths.back(), rig.cameras[i].calibration, rig.cameras[i].name, rect);
+  }
+  return paths;
+}
+
+}  // namespace decal

@@ -1,0 +1,25 @@
+// Reads the rig YAML that "decal calibrate" writes for several cameras (cv::FileStorage):
+//   rig_cameras: N, reference: INDEX, length_unit: mm|cm|m|in, board_width, board_height,
+//   cam0, cam1, ...: maps with
+//     name, image_width, image_height, camera_matrix (3x3),
+//     distortion_coefficients (OpenCV's k1 k2 p1 p2 k3 [k4 k5 k6]),
+//     distortion_model, and when present distortion_params / distortion_center /
+//     distortion_domain (decal's native model, as the single-camera YAML has them),
+//     R (3x3), T (3x1): X_cam = R X_ref + T, board unit (the reference camera: I, 0).
+// Without distortion_params the camera's model is OpenCV's 8 coefficients (opencv8; also for
+// distortion_model kannala-brandt, whose native coefficients it then lacks: a warning says so).
+// Other keys (the pair's M1 D1 R T E F R1 R2 P1 P2 Q, figures) are ignored: they follow from these.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/rig/rig.h"
+
+namespace decal {
+
+// Throws InputError "FILE: key camN.KEY: problem" for a missing or malformed key; `warnings`
+// receives what the file lacks (nullptr: ignored).
+Rig read_rig_yaml(const std::string& path, std::vector<std::string>* warnings = nullptr);
+Rig parse_rig_yaml(const std::string& text, const std::string& path, std::vector<std::string>* warnings = nullptr);
+
+}  // namespace decal
