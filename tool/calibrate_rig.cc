@@ -15,6 +15,8 @@
 #include "core/io/corners_io.h"
 #include "core/rig/calibrate_rig.h"
 #include "core/rig/epipolar.h"
+#include "core/rig/kalibr.h"
+#include "core/rig/rig_export.h"
 #include "core/rig/rig_frames.h"
 #include "core/rig/rig_yaml.h"
 #include "tool/args.h"
@@ -29,6 +31,7 @@ const char* const kRigUsage =
     "                  [--model M[,M...]] [--method decoupled|zhang] [--board-warp|--flat-board]\n"
     "                  [--fix-intrinsics CAM=CAL.yaml ...] [--reference N]\n"
     "                  [--test-corners FILE] [--cross-validate] [--quiet]\n"
+    "                  [--cameramodel-dir DIR] [--ros-camera-info-dir DIR] [--kalibr CAMCHAIN.yaml]\n"
     "  decal calibrate --camera DIR|'left/*.png' --camera DIR|'right/*.png' BOARD -o RIG.yaml ...\n"
     "--camera GLOB with --corners: the camera's images are the corner files' images whose names\n"
     "      match GLOB (fnmatch, as mrcal-calibrate-cameras' globs). Without --corners: an image\n"
@@ -56,6 +59,15 @@ const char* const kRigUsage =
     "      of the first's, times the second's fx (px), RMS. --cross-validate: the rigs of the\n"
     "      even and the odd frames (by position), each scored so on the other half, and how far\n"
     "      apart they are (rotation deg, translation).\n"
+    "--cameramodel-dir DIR: DIR/camera-N.cameramodel, mrcal's, with extrinsics rt_cam_ref (the\n"
+    "      reference camera at the identity; translation in the board's unit).\n"
+    "--ros-camera-info-dir DIR: DIR/camera-N.yaml, ROS camera_info; cameras 0 and 1 with the pair's\n"
+    "      rectification R and projection P (cv::stereoRectify; the right one's P[0][3] = -fx' B, B in m).\n"
+    "--kalibr FILE: Kalibr camchain.yaml (cam0, cam1, ...; T_cn_cnm1 in metres). Exact for\n"
+    "      kannala-brandt (pinhole-equidistant), double-sphere (ds), eucm and opencv8 with k3..k6 = 0\n"
+    "      (pinhole-radtan); any other model is written as its best pinhole-radtan or -equidistant\n"
+    "      fit with a warning giving the fit's RMS and max px, and refused (exit 2) when that max\n"
+    "      exceeds 1 px.\n"
     "Exit 2 (one line naming the camera, frame or file): a glob matching no image, an image\n"
     "      under two globs, names without a frame number, numbers that pair no images, a camera\n"
     "      with fewer than 3 views or sharing no frame with the others, a fixed calibration of\n"
@@ -125,7 +137,9 @@ int run_rig(const std::vector<std::string>& argv) {
   flags.push_back({"corners", 1, true});
   flags.push_back({"camera", 1, true});
   flags.push_back({"fix-intrinsics", 1, true});
-  for (const char* f : {"image-size", "o", "method", "model", "reference", "test-corners"}) flags.push_back({f});
+  for (const char* f : {"image-size", "o", "method", "model", "reference", "test-corners", "cameramodel-dir",
+                        "ros-camera-info-dir", "kalibr"})
+    flags.push_back({f});
   for (const char* f : {"cross-validate", "board-warp", "flat-board", "quiet"}) flags.push_back({f, 0});
   const Args a("calibrate", argv, flags);
   a.require("o");
@@ -192,6 +206,14 @@ int run_rig(const std::vector<std::string>& argv) {
   if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
   outputs.output(out, "-o");
   for (size_t c = 0; c < nc; ++c) outputs.output(sibling(out, static_cast<int>(c)), "-o (camera " + std::to_string(c) + ")");
+  for (const auto& [flag, ext] : {std::pair{"cameramodel-dir", ".cameramodel"}, {"ros-camera-info-dir", ".yaml"}})
+    if (a.has(flag)) {
+      std::error_code ec;
+      std::filesystem::create_directories(a.get(flag), ec);
+      if (ec) throw InputError(a.get(flag), 0, "cannot create the directory: " + ec.message());
+      for (const auto& f : rig_camera_files(a.get(flag), nc, ext)) outputs.output(f, std::string("--") + flag);
+    }
+  if (a.has("kalibr")) outputs.output(a.get("kalibr"), "--kalibr");
   outputs.check();
 
   const int min_corners = ro.cameras[0].method == "decoupled" ? kMinCornersProjective : kMinCornersHomography;
@@ -238,6 +260,11 @@ int run_rig(const std::vector<std::string>& argv) {
 
   write_rig_yaml(out, rig);
   for (size_t c = 0; c < nc; ++c) write_calibration_yaml(sibling(out, static_cast<int>(c)), rig.cameras[c].calibration);
+  if (a.has("cameramodel-dir")) write_rig_cameramodels(a.get("cameramodel-dir"), rig, rv.cameras);
+  if (a.has("ros-camera-info-dir")) write_rig_ros_camera_info(a.get("ros-camera-info-dir"), rig);
+  if (a.has("kalibr"))
+    for (const auto& w : write_kalibr_camchain(a.get("kalibr"), rig, rv.cameras))
+      if (!quiet) std::fprintf(stderr, "decal: warning: %s\n", w.c_str());
   outputs.commit();
 
   if (!quiet) {

@@ -36,12 +36,6 @@ struct KalibrExportOptions {
   double max_fit_px = 1.0;  // refuse a best fit whose max error exceeds this (px)
 };
 
-// One line for the help of the flag that writes the camchain.
-constexpr const char* kKalibrExportHelp =
-    "Kalibr camchain.yaml (cam0, cam1, ...; T_cn_cnm1 in metres): kannala-brandt, double-sphere, eucm and opencv8 "
-    "with k3..k6 = 0 exactly; any other model as the best pinhole-radtan/-equidistant fit with a warning giving its "
-    "RMS/max px, refused (exit 2) when its max exceeds 1 px";
-
 // The Kalibr models of the rig's cameras (kalibr_camera), `obs[i]` the corners of camera i.
 std::vector<KalibrCamera> kalibr_cameras(const Rig& rig, const std::vector<Observations>& obs);
 

@@ -172,14 +172,11 @@ std::optional<double> rectified_border_angle_deg(const Calibration& a, const Cal
   double worst = 0;
   const Calibration* cams[2] = {&a, &b};
   for (int k = 0; k < 2; ++k) {
-    const bool fisheye = cams[k]->distortion && cams[k]->distortion->sees_past_90();
     int unprojected = 0;
     for (const cv::Point2d& q : border_pixels(*cams[k])) {
+      // outside the model's domain: a fisheye's image circle, or a fit that folds short of the corners
       const auto X = cams[k]->unproject_ray(q);
-      if (!X) {
-        if (fisheye) return std::nullopt;  // its image circle ends inside the image
-        continue;                          // a pin-hole model fitted short of the image's corners
-      }
+      if (!X) continue;
       const cv::Vec3d d = pinhole.R[k] * *X;
       worst = std::max(worst, std::acos(std::clamp(d[2] / cv::norm(d), -1.0, 1.0)) * 180 / CV_PI);
       ++unprojected;

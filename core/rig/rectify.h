@@ -82,10 +82,9 @@ Rectification rectify_pinhole(const Calibration& a, const Calibration& b, const 
 Rectification rectify_latlon(const Calibration& a, const Calibration& b, const PairTransform& t);
 
 // The largest angle (deg) between a camera's rectified optical axis and the rays of its image
-// border, over both cameras and the border pixels that unproject; nullopt when none of a
-// camera's does, or when a fisheye model's (one that sees past 90 degrees) does not: its image
-// circle ends inside the image, which no pin-hole holds. A pin-hole rectification is useful up
-// to about kPinholeRectifyMaxDeg.
+// border, over both cameras and the border pixels that unproject (a fisheye's image circle
+// ends inside the image; its rays there reach 90 degrees); nullopt when none of a camera's
+// does. A pin-hole rectification is useful up to about kPinholeRectifyMaxDeg.
 std::optional<double> rectified_border_angle_deg(const Calibration& a, const Calibration& b,
                                                  const Rectification& pinhole);
 constexpr double kPinholeRectifyMaxDeg = 70.0;

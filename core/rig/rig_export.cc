@@ -10,10 +10,6 @@
 namespace decal {
 namespace {
 
-std::string camera_file(const std::string& dir, size_t i, const char* ext) {
-  return (std::filesystem::path(dir) / ("camera-" + std::to_string(i) + ext)).string();
-}
-
 void check_camera(const Rig& rig, int i, const char* what) {
   if (i < 0 || i >= static_cast<int>(rig.cameras.size()))
     throw InputError(std::string(what) + ": no camera " + std::to_string(i) + " in a rig of " +
@@ -30,16 +26,20 @@ RosRectification in_metres(const cv::Matx33d& R, const cv::Matx34d& P, double to
 
 }  // namespace
 
+std::vector<std::string> rig_camera_files(const std::string& dir, size_t n, const char* ext) {
+  std::vector<std::string> paths;
+  for (size_t i = 0; i < n; ++i) paths.push_back((std::filesystem::path(dir) / ("camera-" + std::to_string(i) + ext)).string());
+  return paths;
+}
+
 std::vector<std::string> write_rig_cameramodels(const std::string& dir, const Rig& rig,
                                                 const std::vector<Observations>& obs) {
   if (obs.size() != rig.cameras.size())
     throw InputError("cameramodel export: " + std::to_string(obs.size()) + " corner sets for " +
                      std::to_string(rig.cameras.size()) + " cameras");
-  std::vector<std::string> paths;
-  for (size_t i = 0; i < rig.cameras.size(); ++i) {
-    paths.push_back(camera_file(dir, i, ".cameramodel"));
-    write_cameramodel(paths.back(), rig.cameras[i].calibration, obs[i], rig.cameras[i].cam_from_ref);
-  }
+  const std::vector<std::string> paths = rig_camera_files(dir, rig.cameras.size(), ".cameramodel");
+  for (size_t i = 0; i < rig.cameras.size(); ++i)
+    write_cameramodel(paths[i], rig.cameras[i].calibration, obs[i], rig.cameras[i].cam_from_ref);
   return paths;
 }
 
@@ -58,13 +58,12 @@ std::pair<RosRectification, RosRectification> ros_stereo_rectification(const Rig
 
 std::vector<std::string> write_rig_ros_camera_info(const std::string& dir, const Rig& rig, int a, int b) {
   const auto stereo = ros_stereo_rectification(rig, a, b);
-  std::vector<std::string> paths;
+  const std::vector<std::string> paths = rig_camera_files(dir, rig.cameras.size(), ".yaml");
   for (size_t i = 0; i < rig.cameras.size(); ++i) {
-    paths.push_back(camera_file(dir, i, ".yaml"));
     std::optional<RosRectification> rect;
     if (static_cast<int>(i) == a) rect = stereo.first;
     if (static_cast<int>(i) == b) rect = stereo.second;
-    write_ros_camera_info(paths.back(), rig.cameras[i].calibration, rig.cameras[i].name, rect);
+    write_ros_camera_info(paths[i], rig.cameras[i].calibration, rig.cameras[i].name, rect);
   }
   return paths;
 }

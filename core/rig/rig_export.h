@@ -21,6 +21,9 @@
 
 namespace decal {
 
+// DIR/camera-N.EXT for N = 0 .. n-1 (EXT ".cameramodel" or ".yaml"): the files written below.
+std::vector<std::string> rig_camera_files(const std::string& dir, size_t n, const char* ext);
+
 // Writes DIR/camera-N.cameramodel for every camera (obs[N]: its corners); returns the paths.
 std::vector<std::string> write_rig_cameramodels(const std::string& dir, const Rig& rig,
                                                 const std::vector<Observations>& obs);

@@ -1,12 +1,15 @@
 #include "core/rig/rig_yaml_read.h"
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 
 #include <opencv2/calib3d.hpp>
 
 #include "core/board.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
+#include "core/io/calibration_yaml.h"
 #include "core/io/nesting_depth.h"
 #include "core/io/read_file.h"
 #include "core/io/xml_shape.h"
@@ -81,8 +84,24 @@ class NodeReader {
   std::string prefix_;
 };
 
+// The native model of camera `cal` from its own calibration YAML `sibling` when that holds
+// `model` with the same image size and camera_matrix (to 1e-9 relative).
+bool native_from_sibling(Calibration& cal, const std::string& model, const std::string& sibling) {
+  if (sibling.empty() || !std::filesystem::exists(sibling)) return false;
+  try {
+    const Calibration own = read_calibration_yaml(sibling);
+    if (!own.distortion || own.distortion->name() != model || own.image_width != cal.image_width ||
+        own.image_height != cal.image_height || cv::norm(own.K - cal.K) > 1e-9 * cal.K(0, 0))
+      return false;
+    cal.distortion = std::shared_ptr<DistortionModel>(own.distortion->clone());
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
 RigCamera read_camera(const std::string& path, const cv::FileNode& node, const std::string& key,
-                      const std::string& unit, std::vector<std::string>* warnings) {
+                      const std::string& unit, const std::string& sibling, std::vector<std::string>* warnings) {
   if (!node.isMap()) throw InputError(path, 0, "key " + key + ": missing or not a map");
   const NodeReader y(path, node, key + ".");
   RigCamera cam;
@@ -114,8 +133,10 @@ RigCamera read_camera(const std::string& path, const cv::FileNode& node, const s
       cal.distortion = make_distortion_model(model, p, domain_from_string(domain), centre);
     } else if (model != "none") {
       cal.distortion = make_distortion_model("opencv8", cal.opencv8);
-      if (model != "opencv8" && warnings)
-        warnings->push_back(path + ": " + key + " has no distortion_params: its " + model +
+      if (model != "opencv8" && !native_from_sibling(cal, model, sibling) && warnings)
+        warnings->push_back(path + ": " + key + " has no distortion_params (nor " +
+                            (sibling.empty() ? std::string("a camera YAML beside it") : sibling) +
+                            " with its camera_matrix): its " + model +
                             " model is read as its OpenCV-8 fit (distortion_coefficients)");
     }
   } catch (const InputError& e) {
@@ -133,10 +154,17 @@ RigCamera read_camera(const std::string& path, const cv::FileNode& node, const s
 }  // namespace
 
 Rig read_rig_yaml(const std::string& path, std::vector<std::string>* warnings) {
-  return parse_rig_yaml(read_whole_file_or_throw(path, "cannot open rig file"), path, warnings);
+  // RIG.yaml -> RIG-camN.yaml, as decal calibrate names each camera's own YAML
+  std::string stem = path;
+  for (const char* ext : {".yaml", ".yml"})
+    if (stem.size() > std::strlen(ext) && stem.compare(stem.size() - std::strlen(ext), std::string::npos, ext) == 0)
+      stem.resize(stem.size() - std::strlen(ext));
+  return parse_rig_yaml(read_whole_file_or_throw(path, "cannot open rig file"), path, warnings,
+                        [&](int c) { return stem + "-cam" + std::to_string(c) + ".yaml"; });
 }
 
-Rig parse_rig_yaml(const std::string& text, const std::string& path, std::vector<std::string>* warnings) {
+Rig parse_rig_yaml(const std::string& text, const std::string& path, std::vector<std::string>* warnings,
+                   const std::function<std::string(int)>& sibling_of) {
   if (text.empty()) throw InputError(path, 0, "empty rig file");
   if (text.find('\0') != std::string::npos) throw InputError(path, 0, "contains a NUL byte: not a text file");
   refuse_deep_nesting(text, path);
@@ -171,7 +199,7 @@ Rig parse_rig_yaml(const std::string& text, const std::string& path, std::vector
     }
     for (int c = 0; c < n; ++c) {
       const std::string key = "cam" + std::to_string(c);
-      rig.cameras.push_back(read_camera(path, fs[key], key, unit, warnings));
+      rig.cameras.push_back(read_camera(path, fs[key], key, unit, sibling_of ? sibling_of(c) : "", warnings));
       rig.cameras.back().calibration.board_width = board_width;
       rig.cameras.back().calibration.board_height = board_height;
     }
