@@ -185,10 +185,10 @@ int run_undistort_rig(const std::vector<std::string>& argv) {
     const Calibration& cal = (i % 2 ? B : A).calibration;
     const cv::Mat img = read_image(images[i]);
     if (img.empty()) throw InputError(images[i], 0, "cannot read image");
-    if (img.cols != cal.image_width || img.rows != cal.image_height)
+    if (img.cols != cal.camera.image_width || img.rows != cal.camera.image_height)
       throw InputError(images[i], 0, "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-                                         ", camera '" + (i % 2 ? B : A).name + "' has " + std::to_string(cal.image_width) +
-                                         "x" + std::to_string(cal.image_height));
+                                         ", camera '" + (i % 2 ? B : A).name + "' has " + std::to_string(cal.camera.image_width) +
+                                         "x" + std::to_string(cal.camera.image_height));
     const std::vector<unsigned char> bytes =
         encode_image(remap_image(img, maps[i % 2]), fs::path(outputs[i]).extension().string(), outputs[i]);
     write_file_atomic(outputs[i], std::string(bytes.begin(), bytes.end()));

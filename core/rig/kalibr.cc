@@ -55,7 +55,7 @@ std::string format_kalibr_camchain(const Rig& rig, const std::vector<KalibrCamer
     const std::string cam = "cam" + std::to_string(i);
     s += cam + ":\n";
     s += "  # decal camera '" + rc.name + "', native model " +
-         (rc.calibration.distortion ? rc.calibration.distortion->name() : std::string("none")) + "\n";
+         (rc.calibration.camera.distortion ? rc.calibration.camera.distortion->name() : std::string("none")) + "\n";
     if (k.exact) {
       s += "  # exact: the same projection as decal's\n";
     } else {
@@ -73,8 +73,8 @@ std::string format_kalibr_camchain(const Rig& rig, const std::vector<KalibrCamer
     s += "  intrinsics: " + list(k.intrinsics) + "\n";
     s += "  distortion_model: " + k.distortion_model + "\n";
     s += "  distortion_coeffs: " + list(k.distortion_coeffs) + "\n";
-    s += "  resolution: [" + std::to_string(rc.calibration.image_width) + ", " +
-         std::to_string(rc.calibration.image_height) + "]\n";
+    s += "  resolution: [" + std::to_string(rc.calibration.camera.image_width) + ", " +
+         std::to_string(rc.calibration.camera.image_height) + "]\n";
     s += "  rostopic: /" + cam + "/image_raw\n";
   }
   return s;

@@ -59,7 +59,7 @@ struct LawFit {
 std::optional<LawFit> fit_law(const std::string& law, const Calibration& cal, const std::vector<FitSample>& fit_on,
                               const std::vector<FitSample>& every) {
   Eigen::VectorXd p(8);
-  p << cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2), 0, 0, 0, 0;
+  p << cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2), cal.camera.K(1, 2), 0, 0, 0, 0;
   {  // linear start: the coefficients for decal's fx fy cx cy
     Eigen::MatrixXd A(2 * fit_on.size(), 4);
     Eigen::VectorXd b(2 * fit_on.size());
@@ -120,17 +120,17 @@ std::optional<KalibrCamera> exact_kalibr_camera(const Calibration& cal, std::str
     if (why) *why = text;
     return std::nullopt;
   };
-  if (cal.K(0, 1) != 0.0) return fail("K has a skew, which no Kalibr model holds");
+  if (cal.camera.K(0, 1) != 0.0) return fail("K has a skew, which no Kalibr model holds");
   KalibrCamera k;
   k.exact = true;
   k.camera_model = "pinhole";
-  k.intrinsics = fxfycxcy(cal.K);
-  if (!cal.distortion) {
+  k.intrinsics = fxfycxcy(cal.camera.K);
+  if (!cal.camera.distortion) {
     k.distortion_model = "radtan";
     k.distortion_coeffs = {0, 0, 0, 0};
     return k;
   }
-  const DistortionModel& d = *cal.distortion;
+  const DistortionModel& d = *cal.camera.distortion;
   if (const auto D = d.fisheye_equivalent()) {
     k.distortion_model = "equidistant";
     k.distortion_coeffs = *D;
@@ -139,7 +139,7 @@ std::optional<KalibrCamera> exact_kalibr_camera(const Calibration& cal, std::str
   if (d.name() == "double-sphere" || d.name() == "eucm") {
     const std::vector<double> p = d.params();
     k.camera_model = d.name() == "eucm" ? "eucm" : "ds";
-    k.intrinsics = {p[0], p[1], cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2)};
+    k.intrinsics = {p[0], p[1], cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2), cal.camera.K(1, 2)};
     k.distortion_model = "none";
     return k;
   }

@@ -26,7 +26,7 @@ bool finite(const cv::Mat& m) { return cv::checkRange(m); }
 
 // Pixels along the image border, 64 per side.
 std::vector<cv::Point2d> border_pixels(const Calibration& cam) {
-  const double w = cam.image_width - 1, h = cam.image_height - 1;
+  const double w = cam.camera.image_width - 1, h = cam.camera.image_height - 1;
   std::vector<cv::Point2d> q;
   for (int i = 0; i <= 64; ++i) {
     const double s = i / 64.0;
@@ -37,15 +37,15 @@ std::vector<cv::Point2d> border_pixels(const Calibration& cam) {
 
 // cv::fisheye's K and D when the camera's native model is cv::fisheye's law.
 std::optional<std::vector<double>> fisheye_D(const Calibration& cam) {
-  if (!cam.distortion || cam.K(0, 1) != 0.0) return std::nullopt;
-  return cam.distortion->fisheye_equivalent();
+  if (!cam.camera.distortion || cam.camera.K(0, 1) != 0.0) return std::nullopt;
+  return cam.camera.distortion->fisheye_equivalent();
 }
 
 // OpenCV's 8 coefficients when they are the camera's native model (no skew: OpenCV ignores it).
 std::optional<std::vector<double>> exact_opencv8(const Calibration& cam) {
-  if (cam.K(0, 1) != 0.0) return std::nullopt;
-  if (!cam.distortion) return std::vector<double>(8, 0.0);
-  return cam.distortion->opencv8_equivalent();
+  if (cam.camera.K(0, 1) != 0.0) return std::nullopt;
+  if (!cam.camera.distortion) return std::vector<double>(8, 0.0);
+  return cam.camera.distortion->opencv8_equivalent();
 }
 
 cv::Matx33d K_of(const cv::Matx34d& P) {
@@ -83,17 +83,17 @@ cv::Vec3d Rectification::ray(const cv::Point2d& q, int k) const {
 }
 
 Rectification rectify_pinhole(const Calibration& a, const Calibration& b, const PairTransform& t, double alpha) {
-  const cv::Size size(a.image_width, a.image_height);
-  if (size != cv::Size(b.image_width, b.image_height))
-    throw InputError("pin-hole rectification: the cameras' image sizes differ (" + std::to_string(a.image_width) + "x" +
-                     std::to_string(a.image_height) + ", " + std::to_string(b.image_width) + "x" +
-                     std::to_string(b.image_height) + "): use the latitude-longitude rectification");
+  const cv::Size size(a.camera.image_width, a.camera.image_height);
+  if (size != cv::Size(b.camera.image_width, b.camera.image_height))
+    throw InputError("pin-hole rectification: the cameras' image sizes differ (" + std::to_string(a.camera.image_width) + "x" +
+                     std::to_string(a.camera.image_height) + ", " + std::to_string(b.camera.image_width) + "x" +
+                     std::to_string(b.camera.image_height) + "): use the latitude-longitude rectification");
   Rectification r;
   r.kind = RectificationKind::Pinhole;
   r.size = size;
   r.baseline = cv::norm(t.T);
   cv::Mat R1, R2, P1, P2, Q;
-  const cv::Mat R(t.R), T(t.T), Ka(a.K), Kb(b.K);
+  const cv::Mat R(t.R), T(t.T), Ka(a.camera.K), Kb(b.camera.K);
   const auto Da = fisheye_D(a), Db = fisheye_D(b);
   if (Da && Db) {
     r.opencv_fisheye = true;
@@ -133,7 +133,7 @@ Rectification rectify_latlon(const Calibration& a, const Calibration& b, const P
   r.R[0] = rect_from_a;
   r.R[1] = rect_from_a * t.R.t();
 
-  r.f = 0.5 * (a.K(0, 0) + b.K(0, 0));
+  r.f = 0.5 * (a.camera.K(0, 0) + b.camera.K(0, 0));
   // The union of the fields: the border and an inner grid of each image (a fisheye's image
   // circle may end inside the border).
   double az_min = HUGE_VAL, az_max = -HUGE_VAL, el_min = HUGE_VAL, el_max = -HUGE_VAL;
@@ -141,7 +141,7 @@ Rectification rectify_latlon(const Calibration& a, const Calibration& b, const P
   for (int k = 0; k < 2; ++k) {
     std::vector<cv::Point2d> q = border_pixels(*cams[k]);
     for (int i = 0; i <= 32; ++i)
-      for (int j = 0; j <= 32; ++j) q.emplace_back(i * (cams[k]->image_width - 1) / 32.0, j * (cams[k]->image_height - 1) / 32.0);
+      for (int j = 0; j <= 32; ++j) q.emplace_back(i * (cams[k]->camera.image_width - 1) / 32.0, j * (cams[k]->camera.image_height - 1) / 32.0);
     for (const cv::Point2d& p : q) {
       const auto X = cams[k]->unproject_ray(p);
       if (!X) continue;
@@ -157,8 +157,8 @@ Rectification rectify_latlon(const Calibration& a, const Calibration& b, const P
   const double lim = kMaxLatLonDeg * CV_PI / 180;
   az_min = std::max(az_min, -lim), az_max = std::min(az_max, lim);
   el_min = std::max(el_min, -lim), el_max = std::min(el_max, lim);
-  const int max_w = kMaxSizeFactor * std::max(a.image_width, b.image_width);
-  const int max_h = kMaxSizeFactor * std::max(a.image_height, b.image_height);
+  const int max_w = kMaxSizeFactor * std::max(a.camera.image_width, b.camera.image_width);
+  const int max_h = kMaxSizeFactor * std::max(a.camera.image_height, b.camera.image_height);
   r.f = std::min({r.f, (max_w - 1) / (az_max - az_min), (max_h - 1) / (el_max - el_min)});
   r.az0 = az_min;
   r.el0 = el_min;
@@ -187,7 +187,7 @@ std::optional<double> rectified_border_angle_deg(const Calibration& a, const Cal
 }
 
 Rectification rectify_auto(const Calibration& a, const Calibration& b, const PairTransform& t, double alpha) {
-  if (a.image_width == b.image_width && a.image_height == b.image_height) {
+  if (a.camera.image_width == b.camera.image_width && a.camera.image_height == b.camera.image_height) {
     try {
       Rectification r = rectify_pinhole(a, b, t, alpha);
       const auto angle = rectified_border_angle_deg(a, b, r);
@@ -200,7 +200,7 @@ Rectification rectify_auto(const Calibration& a, const Calibration& b, const Pai
 
 UndistortMaps rectify_maps(const Calibration& cam, const Rectification& r, int k) {
   UndistortMaps maps;
-  const cv::Mat Rk(r.R[k]), Pk(r.P[k]), K(cam.K);
+  const cv::Mat Rk(r.R[k]), Pk(r.P[k]), K(cam.camera.K);
   if (r.kind == RectificationKind::Pinhole) {
     if (const auto D = fisheye_D(cam)) {
       cv::fisheye::initUndistortRectifyMap(K, *D, Rk, Pk, r.size, CV_32FC1, maps.map1, maps.map2);

@@ -26,7 +26,7 @@
 //
 // Maps (cv::remap-ready, CV_32FC1 map1 = source x, map2 = source y; -1 where no ray
 // projects): each rectified pixel's ray, rotated back into camera k by R_k^T, projected
-// with the camera's native model (core/camera/calibration.h). Pin-hole on a camera whose
+// with the camera's native model (core/camera/camera.h). Pin-hole on a camera whose
 // OpenCV model is its own (opencv8 without skew; kannala-brandt): cv::initUndistortRectifyMap
 // / cv::fisheye::initUndistortRectifyMap with R_k, P_k, the same map.
 //

@@ -90,10 +90,10 @@ bool native_from_sibling(Calibration& cal, const std::string& model, const std::
   if (sibling.empty() || !std::filesystem::exists(sibling)) return false;
   try {
     const Calibration own = read_calibration_yaml(sibling);
-    if (!own.distortion || own.distortion->name() != model || own.image_width != cal.image_width ||
-        own.image_height != cal.image_height || cv::norm(own.K - cal.K) > 1e-9 * cal.K(0, 0))
+    if (!own.camera.distortion || own.camera.distortion->name() != model || own.camera.image_width != cal.camera.image_width ||
+        own.camera.image_height != cal.camera.image_height || cv::norm(own.camera.K - cal.camera.K) > 1e-9 * cal.camera.K(0, 0))
       return false;
-    cal.distortion = std::shared_ptr<DistortionModel>(own.distortion->clone());
+    cal.camera.distortion = std::shared_ptr<DistortionModel>(own.camera.distortion->clone());
     return true;
   } catch (const InputError&) {
     return false;
@@ -108,12 +108,12 @@ RigCamera read_camera(const std::string& path, const cv::FileNode& node, const s
   cam.name = y.has("name") ? y.text("name") : key;
   Calibration& cal = cam.calibration;
   cal.length_unit = unit;
-  cal.image_width = y.integer("image_width");
-  cal.image_height = y.integer("image_height");
-  if (cal.image_width <= 0 || cal.image_height <= 0) y.fail("image_width", "image size must be positive");
+  cal.camera.image_width = y.integer("image_width");
+  cal.camera.image_height = y.integer("image_height");
+  if (cal.camera.image_width <= 0 || cal.camera.image_height <= 0) y.fail("image_width", "image size must be positive");
   const std::vector<double> K = y.matrix("camera_matrix", 3, 3);
-  cal.K = cv::Matx33d(K.data());
-  if (!(cal.K(0, 0) > 0 && cal.K(1, 1) > 0) || cal.K(1, 0) != 0 || cal.K(2, 0) != 0 || cal.K(2, 1) != 0 || cal.K(2, 2) != 1)
+  cal.camera.K = cv::Matx33d(K.data());
+  if (!(cal.camera.K(0, 0) > 0 && cal.camera.K(1, 1) > 0) || cal.camera.K(1, 0) != 0 || cal.camera.K(2, 0) != 0 || cal.camera.K(2, 1) != 0 || cal.camera.K(2, 2) != 1)
     y.fail("camera_matrix", "is not [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0");
   std::vector<double> d = y.matrix("distortion_coefficients", -1, -1);
   if (d.size() != 4 && d.size() != 5 && d.size() != 8)
@@ -130,9 +130,9 @@ RigCamera read_camera(const std::string& path, const cv::FileNode& node, const s
         const std::vector<double> c = y.matrix("distortion_center", 1, 2);
         centre = {c[0], c[1]};
       }
-      cal.distortion = make_distortion_model(model, p, domain_from_string(domain), centre);
+      cal.camera.distortion = make_distortion_model(model, p, domain_from_string(domain), centre);
     } else if (model != "none") {
-      cal.distortion = make_distortion_model("opencv8", cal.opencv8);
+      cal.camera.distortion = make_distortion_model("opencv8", cal.opencv8);
       if (model != "opencv8" && !native_from_sibling(cal, model, sibling) && warnings)
         warnings->push_back(path + ": " + key + " has no distortion_params (nor " +
                             (sibling.empty() ? std::string("a camera YAML beside it") : sibling) +

@@ -187,13 +187,13 @@ TEST_CASE("rig export: Kalibr refuses a fit beyond max_fit_px and writes nothing
   CHECK_THROWS_WITH(write_kalibr_camchain(path, rig, obs, strict), Catch::Contains("camera 'cam1'") && Catch::Contains("refused"));
   CHECK_FALSE(fs::exists(path));
   // skew: exact models become fits
-  rig.cameras[0].calibration.K(0, 1) = 0.5;
+  rig.cameras[0].calibration.camera.K(0, 1) = 0.5;
   std::string why;
   CHECK_FALSE(exact_kalibr_camera(rig.cameras[0].calibration, &why));
   CHECK(why.find("skew") != std::string::npos);
   // opencv8 with k3: no radtan
-  rig.cameras[0].calibration.K(0, 1) = 0;
-  rig.cameras[0].calibration.distortion->set_params({-0.28, 0.09, 0, 0, 0.01, 0, 0, 0});
+  rig.cameras[0].calibration.camera.K(0, 1) = 0;
+  rig.cameras[0].calibration.camera.distortion->set_params({-0.28, 0.09, 0, 0, 0.01, 0, 0, 0});
   CHECK_FALSE(exact_kalibr_camera(rig.cameras[0].calibration, &why));
   CHECK(why.find("k3..k6") != std::string::npos);
 }

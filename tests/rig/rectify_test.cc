@@ -32,7 +32,7 @@ double map_error(const Calibration& cam, const Rectification& r, int k, const Un
     for (int u = 0; u < r.size.width; u += 13) {
       const cv::Vec3d X = r.R[k].t() * r.ray(cv::Point2d(u, v), k);
       const auto q = cam.project(cv::Point3d(X[0], X[1], X[2]));
-      if (!q || q->x < 0 || q->y < 0 || q->x > cam.image_width - 1 || q->y > cam.image_height - 1) continue;
+      if (!q || q->x < 0 || q->y < 0 || q->x > cam.camera.image_width - 1 || q->y > cam.camera.image_height - 1) continue;
       worst = std::max(worst, cv::norm(cv::Point2d(maps.map1.at<float>(v, u), maps.map2.at<float>(v, u)) - *q));
       ++*compared;
     }

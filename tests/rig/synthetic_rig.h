@@ -18,18 +18,18 @@ inline Calibration rig_test_camera(const std::string& model, const std::vector<d
                                    cv::Size size = {640, 480},
                                    DistortionModel::Domain domain = DistortionModel::Domain::Normalized) {
   Calibration cal;
-  cal.image_width = size.width;
-  cal.image_height = size.height;
+  cal.camera.image_width = size.width;
+  cal.camera.image_height = size.height;
   cal.length_unit = "mm";
   cal.board_width = 9;
   cal.board_height = 6;
   cal.square_size = 30;
-  cal.K = cv::Matx33d(f, 0, size.width / 2.0 - 3.5, 0, f * 1.002, size.height / 2.0 + 2.25, 0, 0, 1);
+  cal.camera.K = cv::Matx33d(f, 0, size.width / 2.0 - 3.5, 0, f * 1.002, size.height / 2.0 + 2.25, 0, 0, 1);
   cv::Point2d centre(0, 0);
-  if (domain == DistortionModel::Domain::Pixel) centre = {cal.K(0, 2) + 1.5, cal.K(1, 2) - 2.0};
-  if (!model.empty()) cal.distortion = make_distortion_model(model, params, domain, centre);
-  if (cal.distortion)
-    if (const auto c = cal.distortion->opencv8_equivalent()) cal.opencv8 = *c;
+  if (domain == DistortionModel::Domain::Pixel) centre = {cal.camera.K(0, 2) + 1.5, cal.camera.K(1, 2) - 2.0};
+  if (!model.empty()) cal.camera.distortion = make_distortion_model(model, params, domain, centre);
+  if (cal.camera.distortion)
+    if (const auto c = cal.camera.distortion->opencv8_equivalent()) cal.opencv8 = *c;
   return cal;
 }
 
@@ -72,8 +72,8 @@ inline std::vector<View> rig_test_views(const Rig& rig, int k) {
     for (const auto& P : board) {
       const cv::Vec3d X = Rc * (Rb * cv::Vec3d(P.x, P.y, P.z) + rig.ref_from_board[f].tvec) + rig.cameras[k].cam_from_ref.tvec;
       const auto q = rig.cameras[k].calibration.project(cv::Point3d(X[0], X[1], X[2]));
-      const bool in = q && q->x >= 0 && q->y >= 0 && q->x <= rig.cameras[k].calibration.image_width - 1 &&
-                      q->y <= rig.cameras[k].calibration.image_height - 1;
+      const bool in = q && q->x >= 0 && q->y >= 0 && q->x <= rig.cameras[k].calibration.camera.image_width - 1 &&
+                      q->y <= rig.cameras[k].calibration.camera.image_height - 1;
       v.points.push_back(in ? *q : cv::Point2d(0, 0));
       v.weights.push_back(in ? 1.0 : 0.0);
     }
