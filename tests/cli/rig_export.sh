@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # decal calibrate with two cameras on OpenCV's sample stereo pairs (samples/opencv-stereo), its
 # exports loaded by their consumers' own tools: --cameramodel-dir by mrcal (extrinsics =
-# the rig YAML's R, T; mrcal-stereo rectifies the pair with them, its baseline the rig's),
+# the rig YAML's R, T; mrcal-stereo rectifies the pair with them, its baseline the rig's;
+# mrcal-graft-models takes camera 1's extrinsics),
 # --ros-camera-info-dir by PyYAML (R, P = cv2.fisheye.stereoRectify's on the same K, D, R, T
 # in metres; the right camera's P[0][3] = -fx' B), --kalibr by PyYAML (exact kannala-brandt
 # -> pinhole-equidistant with the camera's own numbers, T_cn_cnm1 = [R | T/1000]); the default
@@ -29,6 +30,8 @@ mkdir st
 mrcal-stereo --az-fov-deg 60 --el-fov-deg 45 --outdir st kb/cm/camera-0.cameramodel kb/cm/camera-1.cameramodel \
   "$SRC/samples/opencv-left/original/left01.jpg" "$S/right/right01.jpg" > st.out 2>&1 || fail "mrcal-stereo: $(tail -3 st.out)"
 [[ -s st/left01-rectified.png && -s st/right01-rectified.png ]] || fail "mrcal-stereo wrote no rectified images"
+mrcal-graft-models kb/cm/camera-0.cameramodel kb/cm/camera-1.cameramodel > grafted.cameramodel 2> graft.err ||
+  fail "mrcal-graft-models: $(cat graft.err)"
 
 /usr/bin/python3 - <<'PY' || fail "exports against their consumers' readers"
 import cv2, mrcal, numpy as np, yaml
@@ -43,6 +46,9 @@ for i in (0, 1):
     m = mrcal.cameramodel("kb/cm/camera-%d.cameramodel" % i)
     want = np.zeros(6) if i == 0 else np.r_[cv2.Rodrigues(R)[0].ravel(), T]
     assert np.allclose(m.extrinsics_rt_fromref(), want, rtol=0, atol=1e-12), (i, m.extrinsics_rt_fromref(), want)
+g = mrcal.cameramodel("grafted.cameramodel")
+assert np.allclose(g.extrinsics_rt_fromref(), np.r_[cv2.Rodrigues(R)[0].ravel(), T], rtol=0, atol=1e-7), "grafted extrinsics (10 digits)"
+assert np.allclose(g.intrinsics()[1], mrcal.cameramodel("kb/cm/camera-0.cameramodel").intrinsics()[1]), "grafted intrinsics"
 r0, r1 = (mrcal.cameramodel("st/rectified%d.cameramodel" % i) for i in (0, 1))
 rt10 = mrcal.compose_rt(r1.extrinsics_rt_fromref(), mrcal.invert_rt(r0.extrinsics_rt_fromref()))
 assert abs(np.linalg.norm(rt10[3:]) - np.linalg.norm(T)) < 1e-9 * np.linalg.norm(T), (rt10, np.linalg.norm(T))
