@@ -76,6 +76,15 @@ below "cross-validation even->odd" "$(scalar even_on_odd_epipolar_px "$T/cv.yaml
 below "cross-validation odd->even" "$(scalar odd_on_even_epipolar_px "$T/cv.yaml")" 0.30
 below "halves' translation difference" "$(scalar translation "$T/cv.yaml")" 1.2
 
+# Per-camera sizes and models, the right camera as the reference: the left one then sits at
+# +83.5 mm along x (X_left = R X_right + T).
+"$DECAL" calibrate --corners "$S/corners.vnl" --camera 'left*.jpg' --camera 'right*.jpg' --board 9x6 --spacing 25mm \
+  --image-size 640x480,640x480 --method zhang --model opencv8,poly-r2-r4 --reference 1 -o "$T/ref1.yaml" > "$T/ref1.txt" ||
+  fail "--reference 1 exit $?"
+grep -q 'reference cam1' "$T/ref1.txt" || fail "reference: $(cat "$T/ref1.txt")"
+grep -q '^cam1 right\*.jpg: zhang poly-r2-r4' "$T/ref1.txt" || fail "per-camera model: $(cat "$T/ref1.txt")"
+near "T_x of the left camera from the right" "$(matrix T <(sed -n '/^cam0:/,/^cam1:/p' "$T/ref1.yaml") | head -1)" 83.4 0.8
+
 # Image folders, one per camera: decal detects the corners itself (the same pairs by name).
 "$DECAL" calibrate --camera "$2/samples/opencv-left/original" --camera "$S/right" --board 9x6 --spacing 25mm \
   -o "$T/img.yaml" > "$T/img.txt" || fail "--camera DIR exit $?"
