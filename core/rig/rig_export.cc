@@ -1,5 +1,7 @@
 #include "core/rig/rig_export.h"
 
+#include <cctype>
+#include <cstring>
 #include <filesystem>
 
 #include "core/board.h"
@@ -22,6 +24,20 @@ RosRectification in_metres(const cv::Matx33d& R, const cv::Matx34d& P, double to
   r.P = P;
   for (int row = 0; row < 3; ++row) r.P(row, 3) *= to_metres;
   return r;
+}
+
+// A ROS camera name from the rig camera's name: its glob or folder without the wildcards, the
+// extension and the folders ('left*.jpg' -> left, 'cams/right/' -> right), else camN.
+std::string ros_name(const RigCamera& cam, size_t i) {
+  std::string text = cam.name;
+  while (!text.empty() && text.back() == '/') text.pop_back();
+  text = std::filesystem::path(text).filename().string();
+  if (const size_t dot = text.rfind('.'); dot != std::string::npos && dot > 0) text.resize(dot);
+  std::string kept;
+  for (char c : text)
+    if (!std::strchr("*?[]", c)) kept += c;
+  while (!kept.empty() && !std::isalnum(static_cast<unsigned char>(kept.back()))) kept.pop_back();
+  return ros_camera_name(kept.empty() ? "cam" + std::to_string(i) : kept);
 }
 
 }  // namespace
@@ -63,7 +79,7 @@ std::vector<std::string> write_rig_ros_camera_info(const std::string& dir, const
     std::optional<RosRectification> rect;
     if (static_cast<int>(i) == a) rect = stereo.first;
     if (static_cast<int>(i) == b) rect = stereo.second;
-    write_ros_camera_info(paths[i], rig.cameras[i].calibration, rig.cameras[i].name, rect);
+    write_ros_camera_info(paths[i], rig.cameras[i].calibration, ros_name(rig.cameras[i], i), rect);
   }
   return paths;
 }

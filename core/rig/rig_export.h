@@ -3,7 +3,8 @@
 //     cam_from_ref (mrcal's convention: x_cam = R(r) x_ref + t, the reference camera at the
 //     identity, t in the board's length unit as mrcal's --object-spacing gives it);
 //     files DIR/camera-N.cameramodel as mrcal-calibrate-cameras names them;
-//   - ROS camera_info per camera (core/io/ros_camera_info.h), DIR/camera-N.yaml: the stereo
+//   - ROS camera_info per camera (core/io/ros_camera_info.h), DIR/camera-N.yaml, camera_name the
+//     camera's name without wildcards, folders and extension ('left*.jpg' -> left): the stereo
 //     pair's two cameras with the pin-hole rectification of core/rig/rectify.h (alpha -1:
 //     OpenCV's default scaling, as the rig YAML's P1 P2), R = that camera's rectification rotation, P = its rectified projection with
 //     its translation in metres, so that the right camera has P[0][3] = -fx' B < 0: the pair is

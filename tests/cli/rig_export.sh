@@ -54,6 +54,7 @@ rt10 = mrcal.compose_rt(r1.extrinsics_rt_fromref(), mrcal.invert_rt(r0.extrinsic
 assert abs(np.linalg.norm(rt10[3:]) - np.linalg.norm(T)) < 1e-9 * np.linalg.norm(T), (rt10, np.linalg.norm(T))
 # ROS
 ros = [yaml.safe_load(open("kb/ros/camera-%d.yaml" % i)) for i in (0, 1)]
+assert [r["camera_name"] for r in ros] == ["left", "right"], [r["camera_name"] for r in ros]
 for i in (0, 1):
     assert ros[i]["distortion_model"] == "equidistant"
     assert np.allclose(np.array(ros[i]["camera_matrix"]["data"]).reshape(3, 3), K[i], rtol=1e-15)
