@@ -30,7 +30,8 @@ SplinedLens splined_lens(const SplinedFit& fit) {
 
 }  // namespace
 
-void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs) {
+void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,
+                       const std::optional<Pose>& cam_from_ref) {
   const SplinedReason reason = splined_export_reason(cal);
   if (reason.kind == SplinedReason::Kind::None) return write_cameramodel_opencv8(path, cal);
   std::string why_not;
@@ -38,13 +39,13 @@ void write_cameramodel(const std::string& path, const Calibration& cal, const Ob
     const SplinedFit fit = fit_splined_stereographic(cal, obs);
     // Past 80 degrees OPENCV8's figures leave out the rays it cannot hold: the spline always.
     if (reason.kind == SplinedReason::Kind::Incidence || fit.max_px < cal.opencv_fit_max_px)
-      return write_file_atomic(path, format_cameramodel_splined(cal, splined_lens(fit), reason.text));
+      return write_file_atomic(path, format_cameramodel_splined(cal, splined_lens(fit), reason.text, cam_from_ref));
     why_not = "its max error " + g17(fit.max_px) + " px is not below OPENCV8's";
   } catch (const NumericalError& e) {
     why_not = e.what();
   }
   // OPENCV8 after all, saying why (the second line of the file).
-  std::string text = format_cameramodel_opencv8(cal);
+  std::string text = format_cameramodel_opencv8(cal, cam_from_ref);
   text.insert(text.find('\n') + 1, "# not LENSMODEL_SPLINED_STEREOGRAPHIC although " + reason.text + ": " + why_not + "\n");
   write_file_atomic(path, text);
 }

@@ -8,15 +8,18 @@
 // reach past 80 degrees, and otherwise only when the spline's max error is below OPENCV8's.
 // When the spline is not written after all, the OPENCV8 file's second line says why.
 #pragma once
+#include <optional>
 #include <string>
 
 #include "core/camera/calibration.h"
 #include "core/observations.h"
+#include "core/types.h"
 
 namespace decal {
 
 // Chooses as above and writes `path` atomically; `obs` gives the observed region. Throws as
 // the writers of core/io/cameramodel_io.h and fit_splined_stereographic do.
-void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs);
+void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,
+                       const std::optional<Pose>& cam_from_ref = std::nullopt);
 
 }  // namespace decal

@@ -19,7 +19,7 @@ std::string g17(double v) {
 }
 
 // valid_intrinsics_region, extrinsics, imagersize and the closing brace.
-void write_common_tail(std::ostringstream& out, const Calibration& cal) {
+void write_common_tail(std::ostringstream& out, const Calibration& cal, const std::optional<Pose>& cam_from_ref) {
   if (cal.uncertainty_map) {  // empty: computed, and nowhere below the noise (as mrcal writes it)
     out << "    # where the projection 1-sigma (native model) is below the observation noise "
         << g17(cal.uncertainty_map->noise_px) << " px\n";
@@ -27,8 +27,20 @@ void write_common_tail(std::ostringstream& out, const Calibration& cal) {
     for (const cv::Point2d& p : cal.uncertainty_map->valid_region) out << "    [ " << g17(p.x) << ", " << g17(p.y) << " ],\n";
     out << "    ],\n";
   }
-  out << "    # rt_cam_ref: the camera is the reference frame\n";
-  out << "    'extrinsics': [ 0, 0, 0, 0, 0, 0 ],\n";
+  if (cam_from_ref) {
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(cam_from_ref->rvec[i]) || !std::isfinite(cam_from_ref->tvec[i]))
+        throw NumericalError("cameramodel export: non-finite extrinsics");
+    out << "    # rt_cam_ref: rotation vector, translation (" << cal.length_unit
+        << ") taking reference-frame points into this camera\n";
+    out << "    'extrinsics': [ ";
+    for (int i = 0; i < 6; ++i)
+      out << (i ? ", " : "") << g17(i < 3 ? cam_from_ref->rvec[i] : cam_from_ref->tvec[i - 3]);
+    out << " ],\n";
+  } else {
+    out << "    # rt_cam_ref: the camera is the reference frame\n";
+    out << "    'extrinsics': [ 0, 0, 0, 0, 0, 0 ],\n";
+  }
   out << "    'imagersize': [ " << cal.camera.image_width << ", " << cal.camera.image_height << " ],\n";
   out << "}\n";
 }
@@ -158,7 +170,7 @@ double dropped_skew_max_px(const Calibration& cal) {
   return std::abs(skew) * far_row / fy;
 }
 
-std::string format_cameramodel_opencv8(const Calibration& cal) {
+std::string format_cameramodel_opencv8(const Calibration& cal, const std::optional<Pose>& cam_from_ref) {
   if (cal.opencv8.size() != 8)
     throw InputError("cameramodel export: the calibration has " + std::to_string(cal.opencv8.size()) +
                      " OpenCV coefficients, need 8");
@@ -188,7 +200,7 @@ std::string format_cameramodel_opencv8(const Calibration& cal) {
       << ", " << g17(cal.camera.K(1, 2));
   for (double v : cal.opencv8) out << ", " << g17(v);
   out << " ],\n";
-  write_common_tail(out, cal);
+  write_common_tail(out, cal, cam_from_ref);
   return out.str();
 }
 
@@ -196,7 +208,8 @@ void write_cameramodel_opencv8(const std::string& path, const Calibration& cal) 
   write_file_atomic(path, format_cameramodel_opencv8(cal));
 }
 
-std::string format_cameramodel_splined(const Calibration& cal, const SplinedLens& lens, const std::string& reason) {
+std::string format_cameramodel_splined(const Calibration& cal, const SplinedLens& lens, const std::string& reason,
+                                       const std::optional<Pose>& cam_from_ref) {
   if (cal.camera.image_width <= 0 || cal.camera.image_height <= 0)
     throw InputError("cameramodel export: the calibration has no image size");
   for (double v : lens.intrinsics)
@@ -224,7 +237,7 @@ std::string format_cameramodel_splined(const Calibration& cal, const SplinedLens
     out << g17(lens.intrinsics[i]);
   }
   out << " ],\n";
-  write_common_tail(out, cal);
+  write_common_tail(out, cal, cam_from_ref);
   return out.str();
 }
 
