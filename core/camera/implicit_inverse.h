@@ -7,6 +7,7 @@
 #include <optional>
 
 #include <Eigen/Core>
+#include <Eigen/LU>  // the 2x2 inverse
 #include <opencv2/core.hpp>
 
 #include "core/camera/model.h"
