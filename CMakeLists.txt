@@ -86,6 +86,8 @@ target_link_libraries(decal_tests PRIVATE decal_core decal_validate opencv_imgco
 target_compile_definitions(decal_tests PRIVATE
   DECAL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" DECAL_BINARY="$<TARGET_FILE:decal>")
 add_dependencies(decal_tests decal)
+# tool/'s report and batch summary formatters: the figure table's tests (tests/calibrate/figures_test.cc).
+target_sources(decal_tests PRIVATE tool/calibrate_report.cc tool/batch_summary.cc)
 # The rendered ChArUco images of tests/cli/charuco.sh (found next to the decal binary).
 add_executable(render_charuco tests/support/render_charuco.cc)
 target_include_directories(render_charuco PRIVATE tests)

@@ -49,6 +49,91 @@ Json json_of(const std::optional<double>& v) {
 Json json_of(const std::optional<int>& v) { return v ? Json(*v) : Json(nullptr); }
 Json json_of(const std::optional<std::string>& v) { return v ? Json(*v) : Json(nullptr); }
 
+// ---- figures (core/calibrate/figures.h) --------------------------------------------------
+
+// The batch rows of the table, leading or not, in table order.
+std::vector<const Figure*> batch_figures(bool leading) {
+  std::vector<const Figure*> out;
+  for (const Figure& f : figure_table())
+    if (f.carried_by(kBatchSummary) && f.batch_leading == leading) out.push_back(&f);
+  return out;
+}
+
+// The values of `f` the summary shows: every value, or the one of batch_part.
+std::vector<std::optional<double>> shown_values(const CameraSummary& c, const Figure& f) {
+  const int n = f.batch_part < 0 ? f.size : 1;
+  const auto it = c.figures.find(f.name());
+  std::vector<std::optional<double>> out(n);
+  if (it != c.figures.end())
+    for (int i = 0; i < n; ++i) out[i] = it->second[f.batch_part < 0 ? i : f.batch_part];
+  return out;
+}
+
+std::string csv_header(const std::vector<const Figure*>& figures) {
+  std::string out;
+  for (const Figure* f : figures) {
+    if (f->batch_part < 0 && f->size > 1)
+      for (const std::string& part : f->part_names()) out += std::string(",") + f->batch_name + "_" + part;
+    else
+      out += std::string(",") + f->batch_name;
+  }
+  return out;
+}
+
+std::string csv_fields(const CameraSummary& c, const std::vector<const Figure*>& figures) {
+  std::string out;
+  for (const Figure* f : figures)
+    for (const std::optional<double>& v : shown_values(c, *f))
+      out += "," + (f->kind == FigureKind::count ? csv(v ? std::optional<int>(static_cast<int>(*v)) : std::nullopt) : csv(v));
+  return out;
+}
+
+void put_json_fields(Json& j, const CameraSummary& c, const std::vector<const Figure*>& figures) {
+  for (const Figure* f : figures) {
+    const std::vector<std::optional<double>> values = shown_values(c, *f);
+    const auto json_value = [&](const std::optional<double>& v) {
+      return f->kind == FigureKind::count ? json_of(v ? std::optional<int>(static_cast<int>(*v)) : std::nullopt)
+                                          : json_of(v);
+    };
+    if (values.size() == 1) {
+      j[f->batch_name] = json_value(values[0]);
+    } else if (!values[0]) {
+      j[f->batch_name] = nullptr;
+    } else {
+      Json a = Json::array();
+      for (const auto& v : values) a.push_back(json_value(v));
+      j[f->batch_name] = a;
+    }
+  }
+}
+
+// A figure as the YAML holds it, nullopt when absent or not of the figure's type.
+std::optional<FigureValue> figure_from_yaml(const cv::FileStorage& fs, const Figure& f) {
+  cv::FileNode n;
+  if (f.group) {
+    const cv::FileNode g = fs[f.group];
+    if (!g.isMap()) return std::nullopt;
+    n = g[f.key];
+  } else {
+    n = fs[f.key];
+  }
+  switch (f.kind) {
+    case FigureKind::real:
+      if (n.isReal()) return FigureValue{static_cast<double>(n)};
+      break;
+    case FigureKind::count:
+      if (n.isInt()) return FigureValue{static_cast<double>(static_cast<int>(n))};
+      break;
+    case FigureKind::vector: {
+      cv::Mat m;
+      n >> m;
+      if (static_cast<int>(m.total()) == f.size && m.depth() == CV_64F) return FigureValue(m.begin<double>(), m.end<double>());
+      break;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::string status_of_exit(int exit_code) {
@@ -68,14 +153,9 @@ void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
     // Parsed from memory: cv::FileStorage reads what follows a '?' in a file name as options.
     cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return;
-    auto real = [&](const char* key) -> std::optional<double> {
-      const cv::FileNode n = fs[key];
-      if (n.empty() || !n.isReal()) return std::nullopt;
-      return static_cast<double>(n);
-    };
-    s->rms_px = real("avg_reprojection_error");
-    s->test_rms_px = real("test_reprojection_error");
-    s->opencv_fit_rms_px = real("opencv_fit_rms_px");
+    for (const Figure& f : figure_table())
+      if (f.carried_by(kBatchSummary))
+        if (const auto v = figure_from_yaml(fs, f)) s->figures[f.name()] = *v;
     cv::Mat K;
     fs["camera_matrix"] >> K;
     if (K.rows == 3 && K.cols == 3 && K.type() == CV_64F) {
@@ -89,23 +169,6 @@ void read_numbers_from_yaml(const std::string& path, CameraSummary* s) {
     cv::Mat outliers;
     fs["per_view_outliers"] >> outliers;
     s->outliers = outliers.empty() ? 0 : static_cast<int>(std::lround(cv::sum(outliers)[0]));
-    cv::Mat warp;
-    fs["board_warp"] >> warp;
-    if (warp.total() == 2 && warp.depth() == CV_64F) s->board_warp = cv::Vec2d(warp.at<double>(0), warp.at<double>(1));
-    cv::Mat uncertainty;
-    fs["projection_uncertainty_px"] >> uncertainty;
-    if (uncertainty.total() == 3 && uncertainty.depth() == CV_64F) s->uncertainty_median_px = uncertainty.at<double>(1);
-    s->imager_coverage = real("imager_coverage");
-    s->test_rms_all_px = real("test_reprojection_error_all");
-    if (fs["test_outliers"].isInt()) s->test_outliers = static_cast<int>(fs["test_outliers"]);
-    if (const cv::FileNode x = fs["cross_validation"]; x.isMap()) {
-      auto field = [&](const char* key) -> std::optional<double> {
-        return x[key].isReal() ? std::optional<double>(static_cast<double>(x[key])) : std::nullopt;
-      };
-      s->halves_diff_rms_px = field("halves_diff_rms_px");
-      s->halves_diff_max_px = field("halves_diff_max_px");
-      s->heldout_rms_px = field("heldout_rms_px");
-    }
   } catch (const cv::Exception&) {
     // an unreadable YAML leaves the numbers absent; the status says what happened
   }
@@ -124,24 +187,18 @@ std::string error_line_of_log(const std::string& log) {
 }
 
 std::string format_summary_csv(const std::vector<CameraSummary>& cams) {
-  std::string out =
-      "name,status,exit_code,rms_px,test_rms_px,fx,fy,cx,cy,seconds,error,"
-      "model,outliers,opencv_fit_rms_px,board_warp_kx,board_warp_ky,uncertainty_median_px,imager_coverage,"
-      "test_rms_all_px,test_outliers,halves_diff_rms_px,halves_diff_max_px,heldout_rms_px\n";
-  for (const auto& c : cams) {
-    const std::optional<double> kx = c.board_warp ? std::optional<double>((*c.board_warp)[0]) : std::nullopt;
-    const std::optional<double> ky = c.board_warp ? std::optional<double>((*c.board_warp)[1]) : std::nullopt;
-    out += csv_field(c.name) + "," + c.status + "," + csv(c.exit_code) + "," + csv(c.rms_px) + "," +
-           csv(c.test_rms_px) + "," + csv(c.fx) + "," + csv(c.fy) + "," + csv(c.cx) + "," + csv(c.cy) + "," +
-           seconds_text(c.seconds) + "," + csv_field(c.error) + "," + csv(c.model) + "," + csv(c.outliers) + "," +
-           csv(c.opencv_fit_rms_px) + "," + csv(kx) + "," + csv(ky) + "," + csv(c.uncertainty_median_px) + "," +
-           csv(c.imager_coverage) + "," + csv(c.test_rms_all_px) + "," + csv(c.test_outliers) + "," +
-           csv(c.halves_diff_rms_px) + "," + csv(c.halves_diff_max_px) + "," + csv(c.heldout_rms_px) + "\n";
-  }
+  const std::vector<const Figure*> leading = batch_figures(true), rest = batch_figures(false);
+  std::string out = "name,status,exit_code" + csv_header(leading) + ",fx,fy,cx,cy,seconds,error,model,outliers" +
+                    csv_header(rest) + "\n";
+  for (const auto& c : cams)
+    out += csv_field(c.name) + "," + c.status + "," + csv(c.exit_code) + csv_fields(c, leading) + "," + csv(c.fx) +
+           "," + csv(c.fy) + "," + csv(c.cx) + "," + csv(c.cy) + "," + seconds_text(c.seconds) + "," +
+           csv_field(c.error) + "," + csv(c.model) + "," + csv(c.outliers) + csv_fields(c, rest) + "\n";
   return out;
 }
 
 std::string format_summary_json(const std::vector<CameraSummary>& cams, int jobs, double seconds) {
+  const std::vector<const Figure*> leading = batch_figures(true), rest = batch_figures(false);
   int failed = 0;
   Json list = Json::array();
   for (const auto& c : cams) {
@@ -150,8 +207,7 @@ std::string format_summary_json(const std::vector<CameraSummary>& cams, int jobs
     j["name"] = c.name;
     j["status"] = c.status;
     j["exit_code"] = json_of(c.exit_code);
-    j["rms_px"] = json_of(c.rms_px);
-    j["test_rms_px"] = json_of(c.test_rms_px);
+    put_json_fields(j, c, leading);
     j["fx"] = json_of(c.fx);
     j["fy"] = json_of(c.fy);
     j["cx"] = json_of(c.cx);
@@ -160,17 +216,7 @@ std::string format_summary_json(const std::vector<CameraSummary>& cams, int jobs
     j["error"] = c.error;
     j["model"] = json_of(c.model);
     j["outliers"] = json_of(c.outliers);
-    j["opencv_fit_rms_px"] = json_of(c.opencv_fit_rms_px);
-    j["board_warp"] = c.board_warp ? Json::array({json_of(std::optional<double>((*c.board_warp)[0])),
-                                                  json_of(std::optional<double>((*c.board_warp)[1]))})
-                                   : Json(nullptr);
-    j["uncertainty_median_px"] = json_of(c.uncertainty_median_px);
-    j["imager_coverage"] = json_of(c.imager_coverage);
-    j["test_rms_all_px"] = json_of(c.test_rms_all_px);
-    j["test_outliers"] = json_of(c.test_outliers);
-    j["halves_diff_rms_px"] = json_of(c.halves_diff_rms_px);
-    j["halves_diff_max_px"] = json_of(c.halves_diff_max_px);
-    j["heldout_rms_px"] = json_of(c.heldout_rms_px);
+    put_json_fields(j, c, rest);
     list.push_back(std::move(j));
   }
   Json out;

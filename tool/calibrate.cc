@@ -14,6 +14,7 @@
 #include "core/io/ros_camera_info.h"
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
+#include "core/calibrate/figures.h"
 #include "core/calibrate/cross_validate.h"
 #include "core/calibrate/heldout.h"
 #include "core/imaging/image_set.h"
@@ -121,6 +122,23 @@ const Observations& enough_views(const Observations& obs) {
                      std::to_string(obs.views.size() + obs.skipped.size()) + " images; calibration needs at least " +
                      std::to_string(needed));
   return obs;
+}
+
+// The summary on stdout: the figures' phrases (core/calibrate/figures.h) between the header and
+// the model selection and camera lines.
+void print_summary(const std::string& out, const Calibration& cal) {
+  std::printf("%s: method %s, model %s, %zu views", out.c_str(), cal.method.c_str(),
+              cal.distortion ? cal.distortion->name().c_str() : "none", cal.poses.size());
+  std::fputs(format_summary_phrases(cal).c_str(), stdout);
+  if (const auto& sel = cal.model_selection) {
+    std::printf("\nmodel auto: %s %.4f px", sel->chosen.c_str(), sel->chosen_score);
+    if (!sel->runner_up.empty())
+      std::printf(", runner-up %s %s%.4f px", sel->runner_up.c_str(), sel->runner_up_score_is_bound ? ">= " : "",
+                  sel->runner_up_score);
+    std::printf(" (held-out RMS); board bow %s (%s)", sel->board_warp_estimated ? "estimated" : "not estimated",
+                sel->board_warp_rule.c_str());
+  }
+  std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2));
 }
 
 int run(const std::vector<std::string>& argv) {
@@ -244,26 +262,7 @@ int run(const std::vector<std::string>& argv) {
   if (a.has("plots")) write_plots(a.get("plots"), cal, board, obs);
   outputs.commit();
 
-  if (!quiet) {
-    std::printf("%s: method %s, model %s, %zu views, %d corners\n", out.c_str(), cal.method.c_str(),
-                cal.distortion ? cal.distortion->name().c_str() : "none", cal.poses.size(), cal.used_points);
-    std::printf("RMS %.4f px", cal.rms);
-    if (cal.test_rms)
-      std::printf(", test RMS %.4f px (%d outliers excluded; all %.4f px)", *cal.test_rms, cal.test_outliers.value_or(0),
-                  cal.test_rms_all.value_or(NAN));
-    if (const auto& x = cal.cross_validation)
-      std::printf("\ncross-validation: halves differ by RMS %.4f px (max %.4f) over the observed region, held-out RMS %.4f px",
-                  x->halves_diff_rms_px, x->halves_diff_max_px, x->heldout_rms_px);
-    if (const auto& sel = cal.model_selection) {
-      std::printf("\nmodel auto: %s %.4f px", sel->chosen.c_str(), sel->chosen_score);
-      if (!sel->runner_up.empty())
-        std::printf(", runner-up %s %s%.4f px", sel->runner_up.c_str(), sel->runner_up_score_is_bound ? ">= " : "",
-                    sel->runner_up_score);
-      std::printf(" (held-out RMS); board bow %s (%s)", sel->board_warp_estimated ? "estimated" : "not estimated",
-                  sel->board_warp_rule.c_str());
-    }
-    std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2));
-  }
+  if (!quiet) print_summary(out, cal);
   if (max_rms && !(cal.rms <= *max_rms)) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "quality gate failed: RMS %.4f px > --max-rms %.4f px (outputs written)", cal.rms,

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/calibrate/figures.h"
+
 namespace decal::tool {
 
 namespace {
@@ -12,6 +14,35 @@ using Json = nlohmann::ordered_json;
 template <int N>
 Json array_of(const cv::Vec<double, N>& v) {
   return Json(std::vector<double>(v.val, v.val + N));
+}
+
+Json json_of(const Figure& f, const FigureValue& v) {
+  switch (f.kind) {
+    case FigureKind::real: return v[0];
+    case FigureKind::count: return static_cast<int>(v[0]);
+    case FigureKind::vector: break;
+  }
+  return v;
+}
+
+// The figures of `section` (core/calibrate/figures.h): null when not computed, a group as
+// one object.
+void put_figures(Json& o, const Calibration& cal, FigureSection section) {
+  for (const FigureRun& run : figure_runs(section, kJsonReport)) {
+    if (!run.group) {
+      const Figure& f = *run.rows.front();
+      const auto v = f.get(cal);
+      o[f.key] = v ? json_of(f, *v) : Json();
+      continue;
+    }
+    if (!run.rows.front()->get(cal)) {
+      o[run.group] = nullptr;
+      continue;
+    }
+    Json g;
+    for (const Figure* f : run.rows) g[f->key] = json_of(*f, f->get(cal).value());
+    o[run.group] = g;
+  }
 }
 }  // namespace
 
@@ -47,26 +78,16 @@ std::string format_calibrate_report_json(const Calibration& cal) {
     o["distortion_center"] = nullptr;
   }
   o["distortion_coefficients"] = cal.opencv8;
-  o["opencv_fit_rms_px"] = cal.opencv_fit_rms_px;
-  o["opencv_fit_max_px"] = cal.opencv_fit_max_px;
+  put_figures(o, cal, FigureSection::opencv_fit);
   if (const auto& f = cal.fisheye_fit) {
     o["fisheye_camera_matrix"] = {f->K(0, 0), f->K(0, 1), f->K(0, 2), f->K(1, 0), f->K(1, 1), f->K(1, 2), 0.0, 0.0, 1.0};
     o["fisheye_distortion_coefficients"] = f->D;
     o["fisheye_fit_rms_px"] = f->rms_px;
     o["fisheye_fit_max_px"] = f->max_px;
   }
-  o["avg_reprojection_error"] = cal.rms;
-  o["used_points"] = cal.used_points;
-  o["test_reprojection_error"] = cal.test_rms ? Json(*cal.test_rms) : Json();
-  o["test_reprojection_error_all"] = cal.test_rms_all ? Json(*cal.test_rms_all) : Json();
-  o["test_outliers"] = cal.test_outliers ? Json(*cal.test_outliers) : Json();
-  if (const auto& x = cal.cross_validation)
-    o["cross_validation"] = {{"halves_diff_rms_px", x->halves_diff_rms_px},
-                             {"halves_diff_max_px", x->halves_diff_max_px},
-                             {"heldout_rms_px", x->heldout_rms_px}};
-  else
-    o["cross_validation"] = nullptr;
-  o["board_warp"] = cal.board_warp_refined ? Json{cal.board_warp.kx, cal.board_warp.ky} : Json();
+  put_figures(o, cal, FigureSection::reprojection);
+  put_figures(o, cal, FigureSection::held_out);
+  put_figures(o, cal, FigureSection::board);
   if (const auto& sel = cal.model_selection) {  // --model auto only
     Json m = {{"criterion", sel->criterion}, {"chosen", sel->chosen}, {"chosen_score", sel->chosen_score}};
     m["runner_up"] = sel->runner_up.empty() ? Json() : Json(sel->runner_up);
@@ -79,8 +100,7 @@ std::string format_calibrate_report_json(const Calibration& cal) {
     m["skipped"] = sel->skipped;
     o["model_selection"] = m;
   }
-  o["sigma_fx_fy_cx_cy"] = cal.sigma_fxfycxcy ? array_of(*cal.sigma_fxfycxcy) : Json();
-  o["projection_uncertainty_px"] = cal.projection_uncertainty_px ? array_of(*cal.projection_uncertainty_px) : Json();
+  put_figures(o, cal, FigureSection::uncertainty);
   if (cal.uncertainty_map) {
     const Calibration::UncertaintyMap& m = *cal.uncertainty_map;
     Json rows = Json::array(), region = Json::array();
@@ -92,8 +112,7 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   } else {
     o["uncertainty_map"] = nullptr;
   }
-  o["imager_coverage"] = cal.imager_coverage ? Json(*cal.imager_coverage) : Json();
-  o["incidence_range_deg"] = cal.incidence_range_deg ? array_of(*cal.incidence_range_deg) : Json();
+  put_figures(o, cal, FigureSection::coverage);
   Json views = Json::array();
   for (size_t v = 0; v < cal.poses.size(); ++v) {
     Json view;
@@ -117,8 +136,7 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   } else {
     o["correction"] = nullptr;
   }
-  o["iterations"] = cal.iterations;
-  o["seconds"] = cal.seconds;
+  put_figures(o, cal, FigureSection::solver);
   return o.dump(2) + "\n";
 }
 

@@ -3,14 +3,15 @@
 // Writer: the keys of OpenCV's calibration sample first (so its loaders work unchanged;
 // both frame-count keys nr_of_frames and nframes), then decal's own keys. Scalars that are
 // lengths or errors are written as double (%.16e, exact round trip); counts as int.
-// Keys written only when they apply: distortion_params/_center/_domain (a model is set;
-// _center when the model has one), test_reprojection_error(_all), test_outliers, cross_validation,
-// board_warp (when estimated),
-// projection_uncertainty_px, imager_coverage, incidence_range_deg (when computed),
-// per_view_outliers (non-empty), fisheye_camera_matrix / fisheye_distortion_coefficients /
-// fisheye_fit_rms_px / fisheye_fit_max_px (core/calibrate/fisheye_fit.h),
-// correction (the decoupled method), model_selection (--model auto). No wall-clock key other than calibration_time, so two
-// writes of the same Calibration differ in that line only.
+// The figures (avg_reprojection_error, opencv_fit_*, test_*, cross_validation, board_warp,
+// projection_uncertainty_px, imager_coverage, ...) are the YAML rows of core/calibrate/figures.h,
+// each section at its place below; an optional one is written when computed. Other keys written
+// only when they apply: distortion_params/_center/_domain (a model is set; _center when the
+// model has one), per_view_outliers (non-empty), fisheye_camera_matrix /
+// fisheye_distortion_coefficients / fisheye_fit_rms_px / fisheye_fit_max_px
+// (core/calibrate/fisheye_fit.h), correction (the decoupled method), model_selection (--model
+// auto). No wall-clock key other than calibration_time, so two writes of the same Calibration
+// differ in that line only.
 //
 // Reader: a file with decal_version is decal's own and must have every key the writer
 // always writes. A file without it (plain OpenCV calibration output) needs only
@@ -19,6 +20,7 @@
 // registered, else the calibration has no native distortion model.
 #include "core/io/calibration_yaml.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <fstream>
@@ -31,6 +33,7 @@
 #include "core/io/xml_shape.h"
 #include "core/io/yaml_shape.h"
 #include "core/board.h"
+#include "core/calibrate/figures.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 
@@ -164,6 +167,70 @@ std::vector<double> opencv8_from(const YamlReader& y, const cv::Mat& d) {
   return out;
 }
 
+// ---- figures (core/calibrate/figures.h) -------------------------------------------------
+
+// Writes the figures of `section` that `cal` has, a group as one map.
+void write_figures(cv::FileStorage& fs, const Calibration& cal, FigureSection section) {
+  for (const FigureRun& run : figure_runs(section, kYaml)) {
+    const Figure& first = *run.rows.front();
+    if (!first.get(cal)) continue;
+    if (first.yaml_comment) fs.writeComment(first.yaml_comment);
+    if (run.group) fs << run.group << "{";
+    for (const Figure* f : run.rows) {
+      const FigureValue v = f->get(cal).value();  // a group's figures are there together
+      switch (f->kind) {
+        case FigureKind::real: fs << f->key << v[0]; break;
+        case FigureKind::count: fs << f->key << static_cast<int>(v[0]); break;
+        case FigureKind::vector: fs << f->key << row_matrix(v); break;
+      }
+    }
+    if (run.group) fs << "}";
+  }
+}
+
+std::optional<FigureValue> read_figure(const YamlReader& y, const Figure& f, bool required) {
+  switch (f.kind) {
+    case FigureKind::real:
+      if (const auto v = y.real(f.key, required)) return FigureValue{*v};
+      break;
+    case FigureKind::count:
+      if (const auto n = y.integer(f.key, required)) {
+        if (*n < 0) y.fail(f.key, "is negative");
+        return FigureValue{static_cast<double>(*n)};
+      }
+      break;
+    case FigureKind::vector:
+      if (const auto m = y.matrix(f.key, required, 1, f.size)) return elements(*m);
+      break;
+  }
+  return std::nullopt;
+}
+
+// Every figure the YAML carries, in table order; decal's own files must have the ones every
+// calibration has. A group is a map that holds all of its figures.
+void read_figures(const YamlReader& y, Calibration& cal) {
+  std::vector<std::string> groups_read;
+  for (const Figure& f : figure_table()) {
+    if (!f.carried_by(kYaml)) continue;
+    if (!f.group) {
+      if (const auto v = read_figure(y, f, y.decal_file() && f.always)) f.set(cal, *v);
+      continue;
+    }
+    if (std::find(groups_read.begin(), groups_read.end(), f.group) != groups_read.end()) continue;
+    groups_read.push_back(f.group);
+    const cv::FileNode g = y.node(f.group);
+    if (g.isNone()) continue;
+    if (!g.isMap()) y.fail(f.group, "is not a map");
+    for (const Figure& member : figure_table()) {
+      if (!member.group || std::string(member.group) != f.group || !member.carried_by(kYaml)) continue;
+      const cv::FileNode n = g[member.key];
+      if (n.isNone()) y.missing(member.name());
+      if (!n.isReal() && !n.isInt()) y.fail(member.name(), "is not a number");
+      member.set(cal, {static_cast<double>(n)});
+    }
+  }
+}
+
 }  // namespace
 
 std::string format_calibration_yaml(const Calibration& cal) {
@@ -195,7 +262,7 @@ std::string format_calibration_yaml(const Calibration& cal) {
   fs << "camera_matrix" << cv::Mat(cal.K);
   fs.writeComment("OpenCV k1 k2 p1 p2 k3 k4 k5 k6, fitted to the native distortion model");
   fs << "distortion_coefficients" << row_matrix(cal.opencv8);
-  fs << "avg_reprojection_error" << cal.rms;
+  write_figures(fs, cal, FigureSection::reprojection);
   cv::Mat per_view(static_cast<int>(n), 1, CV_64F), extrinsics(static_cast<int>(n), 6, CV_64F);
   for (size_t i = 0; i < n; ++i) {
     per_view.at<double>(static_cast<int>(i)) = cal.per_view_rms[i];
@@ -240,21 +307,9 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs << "fisheye_fit_rms_px" << f->rms_px;
     fs << "fisheye_fit_max_px" << f->max_px;
   }
-  fs << "opencv_fit_rms_px" << cal.opencv_fit_rms_px;
-  fs << "opencv_fit_max_px" << cal.opencv_fit_max_px;
-  if (cal.test_rms) fs << "test_reprojection_error" << *cal.test_rms;
-  if (cal.test_rms_all) fs << "test_reprojection_error_all" << *cal.test_rms_all;
-  if (cal.test_outliers) fs << "test_outliers" << *cal.test_outliers;
-  if (cal.cross_validation) {
-    const Calibration::CrossValidation& x = *cal.cross_validation;
-    fs.writeComment("the even and odd views' models: difference over the observed region (px), each on the other's corners");
-    fs << "cross_validation" << "{" << "halves_diff_rms_px" << x.halves_diff_rms_px << "halves_diff_max_px"
-       << x.halves_diff_max_px << "heldout_rms_px" << x.heldout_rms_px << "}";
-  }
-  if (cal.board_warp_refined) {
-    fs.writeComment("board bow kx ky (length_unit): z = kx (1 - xn^2) + ky (1 - yn^2), xn yn in [-1, 1] over the corners");
-    fs << "board_warp" << row_matrix({cal.board_warp.kx, cal.board_warp.ky});
-  }
+  write_figures(fs, cal, FigureSection::opencv_fit);
+  write_figures(fs, cal, FigureSection::held_out);
+  write_figures(fs, cal, FigureSection::board);
   if (const auto& sel = cal.model_selection) {  // --model auto: what was chosen over what
     fs << "model_selection" << "{";
     cv::write(fs, "criterion", sel->criterion);
@@ -276,14 +331,8 @@ std::string format_calibration_yaml(const Calibration& cal) {
     }
     fs << "}";
   }
-  if (cal.projection_uncertainty_px) {
-    const cv::Vec3d& u = *cal.projection_uncertainty_px;
-    fs.writeComment("projection 1-sigma of rays (px): imager centre, median and max over the observed region");
-    fs << "projection_uncertainty_px" << row_matrix({u[0], u[1], u[2]});
-  }
-  if (cal.imager_coverage) fs << "imager_coverage" << *cal.imager_coverage;
-  if (cal.incidence_range_deg)
-    fs << "incidence_range_deg" << row_matrix({(*cal.incidence_range_deg)[0], (*cal.incidence_range_deg)[1]});
+  write_figures(fs, cal, FigureSection::uncertainty);
+  write_figures(fs, cal, FigureSection::coverage);
   fs << "image_names" << "[";
   // Every text through cv::write, not fs << text: operator<< takes a text starting with '[' or
   // '{' for the start of a structure. cv::write quotes every text YAML would read otherwise.
@@ -381,7 +430,6 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
     y.fail("camera_matrix", "is not [fx skew cx; 0 fy cy; 0 0 1] with fx, fy > 0");
 
   if (auto d = y.matrix("distortion_coefficients", decal, -1, -1)) cal.opencv8 = opencv8_from(y, *d);
-  cal.rms = y.real("avg_reprojection_error", decal).value_or(0.0);
 
   // Frame count: either key; both must agree when both are there.
   const auto nr = y.integer("nr_of_frames", false), nf = y.integer("nframes", false);
@@ -417,9 +465,7 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
       y.fail("length_unit", e.what());
     }
   }
-  cal.opencv_fit_rms_px = y.real("opencv_fit_rms_px", decal).value_or(0.0);
-  cal.opencv_fit_max_px = y.real("opencv_fit_max_px", decal).value_or(0.0);
-  cal.test_rms = y.real("test_reprojection_error", false);
+  read_figures(y, cal);
   if (auto fk = y.matrix("fisheye_camera_matrix", false, 3, 3)) {
     Calibration::FisheyeFit f;
     for (int i = 0; i < 9; ++i) f.K.val[i] = fk->at<double>(i);
@@ -429,15 +475,6 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
     f.max_px = y.real("fisheye_fit_max_px", false).value_or(0.0);
     cal.fisheye_fit = f;
   }
-  cal.test_rms_all = y.real("test_reprojection_error_all", false);
-  if (const auto n = y.integer("test_outliers", false)) {
-    if (*n < 0) y.fail("test_outliers", "is negative");
-    cal.test_outliers = *n;
-  }
-  if (auto u = y.matrix("projection_uncertainty_px", false, 1, 3))
-    cal.projection_uncertainty_px = cv::Vec3d(u->at<double>(0), u->at<double>(1), u->at<double>(2));
-  cal.imager_coverage = y.real("imager_coverage", false);
-  if (auto r = y.matrix("incidence_range_deg", false, 1, 2)) cal.incidence_range_deg = cv::Vec2d(r->at<double>(0), r->at<double>(1));
   if (auto names = y.strings("image_names", decal)) {
     if (frames && static_cast<int>(names->size()) != *frames && !names->empty())
       y.fail("image_names", "has " + std::to_string(names->size()) + " names for " + std::to_string(*frames) + " frames");
@@ -492,17 +529,6 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path) {
     s.objective_after = field("objective_after");
     s.iterations = static_cast<int>(field("iterations"));
     cal.correction = s;
-  }
-  if (const cv::FileNode x = y.node("cross_validation"); !x.isNone()) {
-    if (!x.isMap()) y.fail("cross_validation", "is not a map");
-    const auto field = [&](const char* key) {
-      const cv::FileNode n = x[key];
-      if (n.isNone()) y.missing(std::string("cross_validation.") + key);
-      if (!n.isReal() && !n.isInt()) y.fail(std::string("cross_validation.") + key, "is not a number");
-      return static_cast<double>(n);
-    };
-    cal.cross_validation = Calibration::CrossValidation{field("halves_diff_rms_px"), field("halves_diff_max_px"),
-                                                        field("heldout_rms_px")};
   }
   return cal;
 }
