@@ -128,7 +128,7 @@ const Observations& enough_views(const Observations& obs) {
 // the model selection and camera lines.
 void print_summary(const std::string& out, const Calibration& cal) {
   std::printf("%s: method %s, model %s, %zu views", out.c_str(), cal.method.c_str(),
-              cal.distortion ? cal.distortion->name().c_str() : "none", cal.poses.size());
+              cal.camera.distortion ? cal.camera.distortion->name().c_str() : "none", cal.poses.size());
   std::fputs(format_summary_phrases(cal).c_str(), stdout);
   if (const auto& sel = cal.model_selection) {
     std::printf("\nmodel auto: %s %.4f px", sel->chosen.c_str(), sel->chosen_score);
@@ -138,7 +138,8 @@ void print_summary(const std::string& out, const Calibration& cal) {
     std::printf(" (held-out RMS); board bow %s (%s)", sel->board_warp_estimated ? "estimated" : "not estimated",
                 sel->board_warp_rule.c_str());
   }
-  std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.K(0, 0), cal.K(1, 1), cal.K(0, 2), cal.K(1, 2));
+  std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2),
+              cal.camera.K(1, 2));
 }
 
 int run(const std::vector<std::string>& argv) {

@@ -26,15 +26,15 @@ namespace {
 // A three-view calibration without any figure set.
 Calibration bare_calibration() {
   Calibration c;
-  c.image_width = 1280;
-  c.image_height = 800;
+  c.camera.image_width = 1280;
+  c.camera.image_height = 800;
   c.board_width = 8;
   c.board_height = 6;
   c.square_size = 24.4;
   c.method = "zhang";
   c.calibration_time = "Wed Dec 23 12:00:00 2026";
-  c.K = cv::Matx33d(612.25, 0, 641.5, 0, 611.75, 399.25, 0, 0, 1);
-  c.distortion = std::shared_ptr<DistortionModel>(
+  c.camera.K = cv::Matx33d(612.25, 0, 641.5, 0, 611.75, 399.25, 0, 0, 1);
+  c.camera.distortion = std::shared_ptr<DistortionModel>(
       make_distortion_model("kannala-brandt", {0.0125, -0.003, 0.0007, -0.0001}, DistortionModel::Domain::Normalized, {0, 0})
           .release());
   for (int i = 0; i < 3; ++i) {
