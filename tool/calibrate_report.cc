@@ -25,26 +25,25 @@ Json json_of(const Figure& f, const FigureValue& v) {
   return v;
 }
 
-// The figures of `section` (core/calibrate/figures.h): null when not computed, a group as
-// one object.
-void put_figures(Json& o, const Calibration& cal, FigureSection section) {
+}  // namespace
+
+void put_figures_json(Json& o, const CalibrationFigures& figures, FigureSection section) {
   for (const FigureRun& run : figure_runs(section, kJsonReport)) {
     if (!run.group) {
       const Figure& f = *run.rows.front();
-      const auto v = f.get(cal);
+      const auto v = f.get(figures);
       o[f.key] = v ? json_of(f, *v) : Json();
       continue;
     }
-    if (!run.rows.front()->get(cal)) {
+    if (!run.rows.front()->get(figures)) {
       o[run.group] = nullptr;
       continue;
     }
     Json g;
-    for (const Figure* f : run.rows) g[f->key] = json_of(*f, f->get(cal).value());
+    for (const Figure* f : run.rows) g[f->key] = json_of(*f, f->get(figures).value());
     o[run.group] = g;
   }
 }
-}  // namespace
 
 std::string format_calibrate_report_json(const Calibration& cal) {
   Json o;
@@ -78,16 +77,16 @@ std::string format_calibrate_report_json(const Calibration& cal) {
     o["distortion_center"] = nullptr;
   }
   o["distortion_coefficients"] = cal.opencv8;
-  put_figures(o, cal, FigureSection::opencv_fit);
+  put_figures_json(o, cal, FigureSection::opencv_fit);
   if (const auto& f = cal.fisheye_fit) {
     o["fisheye_camera_matrix"] = {f->K(0, 0), f->K(0, 1), f->K(0, 2), f->K(1, 0), f->K(1, 1), f->K(1, 2), 0.0, 0.0, 1.0};
     o["fisheye_distortion_coefficients"] = f->D;
     o["fisheye_fit_rms_px"] = f->rms_px;
     o["fisheye_fit_max_px"] = f->max_px;
   }
-  put_figures(o, cal, FigureSection::reprojection);
-  put_figures(o, cal, FigureSection::held_out);
-  put_figures(o, cal, FigureSection::board);
+  put_figures_json(o, cal, FigureSection::reprojection);
+  put_figures_json(o, cal, FigureSection::held_out);
+  put_figures_json(o, cal, FigureSection::board);
   if (const auto& sel = cal.model_selection) {  // --model auto only
     Json m = {{"criterion", sel->criterion}, {"chosen", sel->chosen}, {"chosen_score", sel->chosen_score}};
     m["runner_up"] = sel->runner_up.empty() ? Json() : Json(sel->runner_up);
@@ -100,7 +99,7 @@ std::string format_calibrate_report_json(const Calibration& cal) {
     m["skipped"] = sel->skipped;
     o["model_selection"] = m;
   }
-  put_figures(o, cal, FigureSection::uncertainty);
+  put_figures_json(o, cal, FigureSection::uncertainty);
   if (cal.uncertainty_map) {
     const Calibration::UncertaintyMap& m = *cal.uncertainty_map;
     Json rows = Json::array(), region = Json::array();
@@ -112,7 +111,7 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   } else {
     o["uncertainty_map"] = nullptr;
   }
-  put_figures(o, cal, FigureSection::coverage);
+  put_figures_json(o, cal, FigureSection::coverage);
   Json views = Json::array();
   for (size_t v = 0; v < cal.poses.size(); ++v) {
     Json view;
@@ -136,7 +135,7 @@ std::string format_calibrate_report_json(const Calibration& cal) {
   } else {
     o["correction"] = nullptr;
   }
-  put_figures(o, cal, FigureSection::solver);
+  put_figures_json(o, cal, FigureSection::solver);
   return o.dump(2) + "\n";
 }
 

@@ -27,10 +27,16 @@
 #pragma once
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "core/camera/calibration.h"
 
 namespace decal::tool {
 
 std::string format_calibrate_report_json(const Calibration& cal);
+// The figures of `section` (core/calibrate/figures.h) the report carries, into `o`: null when
+// not computed, a group as one object. For other reports that hold a calibration's figures,
+// such as a rig's per-camera objects.
+void put_figures_json(nlohmann::ordered_json& o, const CalibrationFigures& figures, FigureSection section);
 
 }  // namespace decal::tool

@@ -169,25 +169,6 @@ std::vector<double> opencv8_from(const YamlReader& y, const cv::Mat& d) {
 
 // ---- figures (core/calibrate/figures.h) -------------------------------------------------
 
-// Writes the figures of `section` that `cal` has, a group as one map.
-void write_figures(cv::FileStorage& fs, const Calibration& cal, FigureSection section) {
-  for (const FigureRun& run : figure_runs(section, kYaml)) {
-    const Figure& first = *run.rows.front();
-    if (!first.get(cal)) continue;
-    if (first.yaml_comment) fs.writeComment(first.yaml_comment);
-    if (run.group) fs << run.group << "{";
-    for (const Figure* f : run.rows) {
-      const FigureValue v = f->get(cal).value();  // a group's figures are there together
-      switch (f->kind) {
-        case FigureKind::real: fs << f->key << v[0]; break;
-        case FigureKind::count: fs << f->key << static_cast<int>(v[0]); break;
-        case FigureKind::vector: fs << f->key << row_matrix(v); break;
-      }
-    }
-    if (run.group) fs << "}";
-  }
-}
-
 std::optional<FigureValue> read_figure(const YamlReader& y, const Figure& f, bool required) {
   switch (f.kind) {
     case FigureKind::real:
@@ -233,6 +214,24 @@ void read_figures(const YamlReader& y, Calibration& cal) {
 
 }  // namespace
 
+void write_figures_yaml(cv::FileStorage& fs, const CalibrationFigures& figures, FigureSection section) {
+  for (const FigureRun& run : figure_runs(section, kYaml)) {
+    const Figure& first = *run.rows.front();
+    if (!first.get(figures)) continue;
+    if (first.yaml_comment) fs.writeComment(first.yaml_comment);
+    if (run.group) fs << run.group << "{";
+    for (const Figure* f : run.rows) {
+      const FigureValue v = f->get(figures).value();  // a group's figures are there together
+      switch (f->kind) {
+        case FigureKind::real: fs << f->key << v[0]; break;
+        case FigureKind::count: fs << f->key << static_cast<int>(v[0]); break;
+        case FigureKind::vector: fs << f->key << row_matrix(v); break;
+      }
+    }
+    if (run.group) fs << "}";
+  }
+}
+
 std::string format_calibration_yaml(const Calibration& cal) {
   const size_t n = cal.poses.size();
   if (cal.per_view_rms.size() != n || (!cal.image_names.empty() && cal.image_names.size() != n) ||
@@ -262,7 +261,7 @@ std::string format_calibration_yaml(const Calibration& cal) {
   fs << "camera_matrix" << cv::Mat(cal.camera.K);
   fs.writeComment("OpenCV k1 k2 p1 p2 k3 k4 k5 k6, fitted to the native distortion model");
   fs << "distortion_coefficients" << row_matrix(cal.opencv8);
-  write_figures(fs, cal, FigureSection::reprojection);
+  write_figures_yaml(fs, cal, FigureSection::reprojection);
   cv::Mat per_view(static_cast<int>(n), 1, CV_64F), extrinsics(static_cast<int>(n), 6, CV_64F);
   for (size_t i = 0; i < n; ++i) {
     per_view.at<double>(static_cast<int>(i)) = cal.per_view_rms[i];
@@ -307,9 +306,9 @@ std::string format_calibration_yaml(const Calibration& cal) {
     fs << "fisheye_fit_rms_px" << f->rms_px;
     fs << "fisheye_fit_max_px" << f->max_px;
   }
-  write_figures(fs, cal, FigureSection::opencv_fit);
-  write_figures(fs, cal, FigureSection::held_out);
-  write_figures(fs, cal, FigureSection::board);
+  write_figures_yaml(fs, cal, FigureSection::opencv_fit);
+  write_figures_yaml(fs, cal, FigureSection::held_out);
+  write_figures_yaml(fs, cal, FigureSection::board);
   if (const auto& sel = cal.model_selection) {  // --model auto: what was chosen over what
     fs << "model_selection" << "{";
     cv::write(fs, "criterion", sel->criterion);
@@ -331,8 +330,8 @@ std::string format_calibration_yaml(const Calibration& cal) {
     }
     fs << "}";
   }
-  write_figures(fs, cal, FigureSection::uncertainty);
-  write_figures(fs, cal, FigureSection::coverage);
+  write_figures_yaml(fs, cal, FigureSection::uncertainty);
+  write_figures_yaml(fs, cal, FigureSection::coverage);
   fs << "image_names" << "[";
   // Every text through cv::write, not fs << text: operator<< takes a text starting with '[' or
   // '{' for the start of a structure. cv::write quotes every text YAML would read otherwise.
