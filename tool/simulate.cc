@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/io/atomic_file.h"
+#include "core/sim/rig_sim.h"
 #include "core/sim/simulate.h"
 #include "core/sim/simulate_output.h"
 #include "tool/args.h"
@@ -46,7 +47,26 @@ const char* kUsage =
     "--max-incidence-deg D: the lens sees rays up to D degrees off the axis; boards near the\n"
     "image edges reach D where the image extends that far; corners beyond are missing.\n"
     "--partial F: a fraction F of the views is drawn partly out of frame. Missing corners are\n"
-    "written '- - -' in the .vnl files and marked in truth.yaml's `present`.\n";
+    "written '- - -' in the .vnl files and marked in truth.yaml's `present`.\n"
+    "\n"
+    "Rigs: decal simulate --rig-spec FILE --board WxH --spacing LEN --out DIR\n"
+    "                      [--images N] [--noise PX] [--seed N] [--partial FRACTION]\n"
+    "                      [--tilt-range MIN,MAX]\n"
+    "FILE: '#' comments; one line per camera (2 to 4), camera 0 (the reference) first:\n"
+    "  camera lens=L fx=PX image-size=WxH [fy= principal-point=U,V skew= distortion-center=U,V\n"
+    "         kb=K1,K2,K3,K4 ds=XI,ALPHA tangential=P1,P2 max-incidence-deg=D]\n"
+    "         [rvec-deg=RX,RY,RZ tvec=TX,TY,TZ]\n"
+    "(the lens flags above; rvec-deg, tvec: cam_from_ref, X_cam = R X_cam0 + t, a rotation vector\n"
+    "in degrees and a translation in the board's unit), and optional lines 'link C,C,...': the\n"
+    "cameras that see a frame together (default: all); frames take the links in turn, the board\n"
+    "drawn in one of the link's cameras (taking turns) and seen whole by all of them (a fraction\n"
+    "--partial of the frames: cut by the image edge in some, >= 30 % of the corners in each).\n"
+    "Cameras outside a frame's link do not see it: 'link 0,1' 'link 1,2' joins camera 2 to the\n"
+    "reference only through camera 1; 'link 2' gives frames of camera 2 alone. --images N: the\n"
+    "frames (default 30). Writes DIR/corners.vnl, images camC-NNNN.png (camera C, frame NNNN from\n"
+    "0001: mrcal's frame-number rule and decal calibrate --camera 'cam0-*' --camera 'cam1-*'\n"
+    "pair them) and DIR/rig-truth.yaml (per camera lens, K, image size, rvec/tvec cam_from_ref;\n"
+    "per frame id, rvec/tvec ref_from_board, the cameras that see it).\n";
 
 cv::Point2d parse_point(const Args& a, const std::string& flag, const cv::Point2d& fallback) {
   if (!a.has(flag)) return fallback;
@@ -54,14 +74,62 @@ cv::Point2d parse_point(const Args& a, const std::string& flag, const cv::Point2
   return {v[0], v[1]};
 }
 
+// The generating command, without --out so that two runs into different directories
+// produce byte-identical files.
+std::string generator_of(const std::vector<std::string>& argv, std::uint32_t seed) {
+  std::string generator = "decal simulate";
+  for (size_t i = 0; i < argv.size(); ++i) {
+    if (argv[i] == "--out") {
+      ++i;
+      continue;
+    }
+    generator += " " + argv[i];
+  }
+  return generator + " (seed " + std::to_string(seed) + ")";
+}
+
+std::uint32_t seed_of(const Args& a) {
+  const long seed = a.get_int_or("seed", 1);
+  if (seed < 0 || seed > 4294967295L)
+    throw InputError("--seed: '" + a.get("seed") + "' must be an integer in 0..4294967295");
+  return static_cast<std::uint32_t>(seed);
+}
+
+// --rig-spec FILE: a rig of 2-4 cameras (core/sim/rig_sim.h).
+int run_rig(const Args& a, const std::vector<std::string>& argv) {
+  for (const char* f : {"lens", "fx", "fy", "image-size", "principal-point", "skew", "distortion-center",
+                        "test-images", "outliers", "board-warp", "kb", "ds", "tangential", "max-incidence-deg"})
+    if (a.has(f))
+      throw InputError(std::string("--") + f + ": with --rig-spec the cameras' lenses are in the spec file");
+  a.require("out");
+  RigSimSpec s = read_rig_spec(a.get("rig-spec"), board_from_args(a));
+  s.n_frames = static_cast<int>(std::max(-1L, std::min(a.get_int_or("images", 30), 1000000L)));
+  s.noise_px = a.get_double_or("noise", 0.0);
+  s.partial_fraction = a.get_double_or("partial", 0.0);
+  s.seed = seed_of(a);
+  if (a.has("tilt-range")) {
+    const auto t = parse_list(a.get("tilt-range"), 2, "--tilt-range");
+    s.min_tilt_deg = t[0];
+    s.max_tilt_deg = t[1];
+  }
+  const RigSimulation sim = simulate_rig(s);
+  OutputTransaction outputs;
+  outputs.input(a.get("rig-spec"), "--rig-spec");
+  if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
+  write_rig_simulation(a.get("out"), sim, generator_of(argv, s.seed));
+  outputs.commit();
+  return kExitOk;
+}
+
 int run(const std::vector<std::string>& argv) {
   auto flags = board_flag_specs();
-  for (const char* f : {"lens", "fx", "fy", "image-size", "principal-point", "skew",
+  for (const char* f : {"rig-spec", "lens", "fx", "fy", "image-size", "principal-point", "skew",
                         "distortion-center", "images", "test-images", "noise", "outliers", "seed",
                         "tilt-range", "board-warp", "kb", "ds", "tangential", "max-incidence-deg",
                         "partial", "out"})
     flags.push_back({f});
   const Args a("simulate", argv, flags);
+  if (a.has("rig-spec")) return run_rig(a, argv);
   a.require("lens");
   a.require("fx");
   a.require("image-size");
@@ -87,10 +155,7 @@ int run(const std::vector<std::string>& argv) {
   s.n_test_images = static_cast<int>(std::max(-1L, std::min(a.get_int_or("test-images", 5), 1000000L)));
   s.noise_px = a.get_double_or("noise", 0.0);
   s.outlier_fraction = a.get_double_or("outliers", 0.0);
-  const long seed = a.get_int_or("seed", 1);
-  if (seed < 0 || seed > 4294967295L)
-    throw InputError("--seed: '" + a.get("seed") + "' must be an integer in 0..4294967295");
-  s.seed = static_cast<std::uint32_t>(seed);
+  s.seed = seed_of(a);
   if (a.has("board-warp")) {  // the board's bow, core/board_warp.h, in board units
     const auto w = parse_list(a.get("board-warp"), 2, "--board-warp");
     s.board_warp = cv::Vec2d(w[0], w[1]);
@@ -117,18 +182,7 @@ int run(const std::vector<std::string>& argv) {
     s.min_tilt_deg = t[0];
     s.max_tilt_deg = t[1];
   }
-  // The generating command, without --out so that two runs into different directories
-  // produce byte-identical files.
-  std::string generator = "decal simulate";
-  for (size_t i = 0; i < argv.size(); ++i) {
-    if (argv[i] == "--out") {
-      ++i;
-      continue;
-    }
-    generator += " " + argv[i];
-  }
-  generator += " (seed " + std::to_string(s.seed) + ")";
-
+  const std::string generator = generator_of(argv, s.seed);
   const Simulation sim = simulate(s);
   OutputTransaction outputs;  // the three files written all or none, never onto the input
   if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");

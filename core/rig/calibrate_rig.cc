@@ -80,7 +80,7 @@ Rig calibrate_rig(const Board& board, const RigViews& rv, const RigCalibrateOpti
   for (int c = 0; c < nc; ++c)
     cals[c] = fixed[c] ? place_fixed(*o.fixed[c], board, rv.cameras[c])
                        : calibrate(board, rv.cameras[c], o.image_sizes[c], o.cameras[c]);
-  const RigStart start = rig_start(rv, cals, o.reference);
+  const RigStart start = o.start ? *o.start : rig_start(rv, cals, o.reference);
 
   RigUnknowns u;
   std::vector<bool> free_distortion(nc);

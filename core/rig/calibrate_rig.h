@@ -14,12 +14,17 @@
 
 namespace decal {
 
+struct RigStart;
+
 struct RigCalibrateOptions {
   std::vector<CalibrateOptions> cameras;          // per camera
   std::vector<cv::Size> image_sizes;              // per camera
   std::vector<std::optional<Calibration>> fixed;  // per camera: intrinsics held (empty: none)
   int reference = 0;
   bool reject_outliers = true;
+  // Benchmarks against the truth: the joint solve starts from these extrinsics and board
+  // poses instead of rig_start's (null: rig_start).
+  const RigStart* start = nullptr;
 };
 
 // A camera needs this many views of its own to be calibrated alone.

@@ -452,6 +452,8 @@ SimulationSpec default_spec(Lens lens, double fx, int width, int height, const B
   return s;
 }
 
+void check_simulation_spec(const SimulationSpec& spec) { check_spec(spec); }
+
 Simulation simulate(const SimulationSpec& spec) {
   check_spec(spec);
   const Camera cam{spec.camera(), spec.true_lens(), spec.classic()};

@@ -108,6 +108,8 @@ constexpr int kMaxPoseDraws = 2000;
 // point outside the image, board with < 2x2 corners, negative noise, fraction outside [0,1],
 // tilt range outside [0, 89], lens coefficients out of range); NumericalError when no valid pose is found for some view.
 Simulation simulate(const SimulationSpec& spec);
+// simulate()'s InputError checks of the spec alone, without drawing.
+void check_simulation_spec(const SimulationSpec& spec);
 
 // The observed corners of `views` as decal Observations (weight 1; 0 where missing).
 Observations observations_of(const std::vector<SimulatedView>& views, const Board& board);
