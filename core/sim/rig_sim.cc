@@ -27,6 +27,7 @@ constexpr double kMaxViewAngleDeg = 75.0;
 constexpr double kMinFill = 0.30, kMaxFill = 0.55;
 constexpr double kMinPartialPresent = 0.30;
 constexpr int kDistanceIterations = 8;
+constexpr int kRegionDraws = 200;
 enum Stream : std::uint32_t { kPoses = 11, kNoise = 12, kPartial = 13 };
 
 using Rt = Eigen::Isometry3d;
@@ -381,8 +382,12 @@ RigSimulation simulate_rig(const RigSimSpec& spec) {
     const int region = reg.back();
     reg.pop_back();
     std::optional<RigSimFrame> f;
-    for (int attempt = 0; attempt < kMaxPoseDraws && !f; ++attempt)
-      f = draw_frame(spec, cams, link, primary, rng, region % 3 - 1, region / 3 - 1, partial[k]);
+    // The region's draws first; where the link's cameras do not share that part of the
+    // primary's image, any region.
+    for (int attempt = 0; attempt < kMaxPoseDraws && !f; ++attempt) {
+      const int r = attempt < kRegionDraws ? region : static_cast<int>(rng.index(9));
+      f = draw_frame(spec, cams, link, primary, rng, r % 3 - 1, r / 3 - 1, partial[k]);
+    }
     if (!f)
       throw NumericalError("simulate: no valid board pose for frame " + std::to_string(k + 1) + " (cameras" +
                            [&] { std::string s; for (int c : link) s += " " + std::to_string(c); return s; }() +

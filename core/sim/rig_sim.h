@@ -6,7 +6,8 @@
 // Frames. The rig spec lists `link`s, the sets of cameras that see a frame together (default:
 // all cameras); frame k belongs to link k mod (number of links). A frame's board pose is drawn
 // in one camera of its link (the link's cameras take turns): a target pixel in one of 9 image
-// regions (cycled, shuffled per block of 9 per camera), the ray through it, a distance that
+// regions (cycled, shuffled per block of 9 per camera; any region after 200 draws that the
+// link's cameras do not share), the ray through it, a distance that
 // makes the board's image fill U[0.30, 0.55] of the image diagonal, a rotation that turns the
 // board towards the camera then tilts it by U[min_tilt, max_tilt] in a random direction and
 // spins it by U[-30, 30] deg. The draw is kept when, in every camera of the link, the board
