@@ -5,7 +5,8 @@
 # (LENSMODEL_OPENCV8) on the same corners, and the floor: decal's joint solve started at the
 # true extrinsics and board poses (bench/rig_sim_eval.cc). Errors per non-reference camera:
 # rotation of R_est R_true^T (deg), |t_est - t_true| (mm, the board's unit).
-# Usage: bench/rig_sim.sh [BUILD_DIR]   (default build; needs BUILD_DIR/decal, BUILD_DIR/rig_sim_eval)
+# Usage: [SEEDS="1 2 3"] [ONLY=REGEX] bench/rig_sim.sh [BUILD_DIR]
+#   (default build; needs BUILD_DIR/decal, BUILD_DIR/rig_sim_eval; ONLY: the rigs whose name matches)
 set -euo pipefail
 BUILD=${1:-build}
 SRC=$(cd "$(dirname "$0")/.." && pwd)
@@ -25,6 +26,7 @@ RIGS=("narrow-stereo|narrow-stereo.rig|--images 30 --noise 0.3|1000,980"
 
 for rig in "${RIGS[@]}"; do
   IFS='|' read -r name spec flags focal <<< "$rig"
+  [[ -z ${ONLY:-} || $name =~ $ONLY ]] || continue
   n=$(grep -c '^camera' "$SRC/bench/rig_sim/$spec")
   cams=() globs=()
   for ((c = 0; c < n; ++c)); do
