@@ -45,6 +45,7 @@ struct Camera {
   TrueLens lens;
   bool classic;
 };
+using DrawCamera = Camera;  // outside this namespace, Camera is also decal::Camera
 
 bool inside(const cv::Point2d& q, int w, int h, double margin) {
   return q.x >= margin && q.y >= margin && q.x <= w - 1 - margin && q.y <= h - 1 - margin;
@@ -456,7 +457,7 @@ void check_simulation_spec(const SimulationSpec& spec) { check_spec(spec); }
 
 Simulation simulate(const SimulationSpec& spec) {
   check_spec(spec);
-  const Camera cam{spec.camera(), spec.true_lens(), spec.classic()};
+  const DrawCamera cam{spec.camera(), spec.true_lens(), spec.classic()};
   Simulation sim;
   sim.spec = spec;
   sim.train = draw_views(spec, cam, spec.n_images, kTrainPoses, "train");
