@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
     std::printf("floor rms_px %.6f iterations %d\n", floor.rms, floor.iterations);
     for (size_t c = 0; c < nc; ++c) {
       const Calibration& cal = floor.cameras[c].calibration;
-      std::printf("floor cam%zu model %s %s\n", c, cal.method.c_str(), cal.distortion ? cal.distortion->name().c_str() : "none");
+      std::printf("floor cam%zu model %s %s\n", c, cal.method.c_str(), cal.camera.distortion ? cal.camera.distortion->name().c_str() : "none");
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rig_sim_eval: %s\n", e.what());

@@ -166,14 +166,14 @@ RigSimCamera parse_camera(std::istringstream& line, const Board& board, const st
 
 // ---- the draws ----
 
-struct Camera {
+struct PlacedCamera {  // a rig camera as the draws see it
   TrueLens lens;
   Rt cam_from_ref;
   const SimulationSpec* spec;
 };
 
 // Board seen by camera `cam` with board-to-reference pose ref_from_board.
-RigSimView view_of(const Camera& cam, int index, const Board& board, const Rt& ref_from_board, double margin) {
+RigSimView view_of(const PlacedCamera& cam, int index, const Board& board, const Rt& ref_from_board, double margin) {
   RigSimView v;
   v.camera = index;
   const Rt cb = cam.cam_from_ref * ref_from_board;
@@ -187,16 +187,16 @@ RigSimView view_of(const Camera& cam, int index, const Board& board, const Rt& r
 }
 
 // The board's normal against the ray to its centroid, in camera `cam`.
-bool faces(const Camera& cam, const Rt& ref_from_board, const Eigen::Vector3d& centroid) {
+bool faces(const PlacedCamera& cam, const Rt& ref_from_board, const Eigen::Vector3d& centroid) {
   const Rt cb = cam.cam_from_ref * ref_from_board;
   const Eigen::Vector3d c = cb * centroid, n = cb.linear().col(2);
   return n.dot(c.normalized()) >= std::cos(kMaxViewAngleDeg * kDeg);
 }
 
-std::optional<RigSimFrame> draw_frame(const RigSimSpec& spec, const std::vector<Camera>& cams,
+std::optional<RigSimFrame> draw_frame(const RigSimSpec& spec, const std::vector<PlacedCamera>& cams,
                                       const std::vector<int>& link, int primary, PortableRandom& rng, int ax, int ay,
                                       bool partial) {
-  const Camera& P = cams[primary];
+  const PlacedCamera& P = cams[primary];
   const SimulationSpec& s = *P.spec;
   const double W = s.image_width, H = s.image_height;
   if (partial && ax == 0 && ay == 0) {
@@ -351,7 +351,7 @@ RigSimulation simulate_rig(const RigSimSpec& spec) {
   }
   for (auto& l : links) std::sort(l.begin(), l.end());
   check_links(spec, links);
-  std::vector<Camera> cams;
+  std::vector<PlacedCamera> cams;
   for (const RigSimCamera& c : spec.cameras) cams.push_back({c.lens.true_lens(), rt_of(c.cam_from_ref), &c.lens});
 
   // Which frames are partial: round(F n), by their own stream.
