@@ -49,7 +49,7 @@ Json json_of(const std::optional<double>& v) {
 Json json_of(const std::optional<int>& v) { return v ? Json(*v) : Json(nullptr); }
 Json json_of(const std::optional<std::string>& v) { return v ? Json(*v) : Json(nullptr); }
 
-// ---- figures (core/calibrate/figures.h) --------------------------------------------------
+// ---- figures (core/camera/figures.h) --------------------------------------------------
 
 // The batch rows of the table, leading or not, in table order.
 std::vector<const Figure*> batch_figures(bool leading) {

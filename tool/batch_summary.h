@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/calibrate/figures.h"
+#include "core/camera/figures.h"
 
 namespace decal::tool {
 
@@ -15,7 +15,7 @@ struct CameraSummary {
   std::string status;
   std::optional<int> exit_code;  // the camera's decal calibrate exit code (128 + signal if killed); none if never run
   // From OUT/<name>.yaml: camera_matrix's fx fy cx cy, distortion_model, per_view_outliers summed,
-  // and the figures the batch summary carries (core/calibrate/figures.h) by Figure::name().
+  // and the figures the batch summary carries (core/camera/figures.h) by Figure::name().
   std::optional<double> fx, fy, cx, cy;
   std::optional<std::string> model;
   std::optional<int> outliers;

@@ -14,7 +14,7 @@
 #include "core/io/ros_camera_info.h"
 #include "core/error.h"
 #include "core/calibrate/calibrate.h"
-#include "core/calibrate/figures.h"
+#include "core/camera/figures.h"
 #include "core/calibrate/gates.h"
 #include "core/calibrate/out_of_sample.h"
 #include "core/camera/registry.h"
@@ -137,7 +137,7 @@ const Observations& enough_views(const Observations& obs) {
   return obs;
 }
 
-// The summary on stdout: the figures' phrases (core/calibrate/figures.h) between the header and
+// The summary on stdout: the figures' phrases (core/camera/figures.h) between the header and
 // the model selection and camera lines.
 void print_summary(const std::string& out, const Calibration& cal) {
   std::printf("%s: method %s, model %s, %zu views", out.c_str(), cal.method.c_str(),

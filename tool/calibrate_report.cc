@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/calibrate/figures.h"
+#include "core/camera/figures.h"
 
 namespace decal::tool {
 

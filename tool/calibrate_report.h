@@ -1,6 +1,6 @@
 // The JSON report of "decal calibrate --report OUT.json": every number of the YAML plus
 // per-view RMS, outliers, iterations and time (one object). The figures are the JSON report
-// rows of core/calibrate/figures.h (null when not computed, a group as one object), each
+// rows of core/camera/figures.h (null when not computed, a group as one object), each
 // section at its place among the camera's keys and the structured blocks:
 //
 //   {"command": "calibrate", "decal_version", "method", "calibration_time",
@@ -34,7 +34,7 @@
 namespace decal::tool {
 
 std::string format_calibrate_report_json(const Calibration& cal);
-// The figures of `section` (core/calibrate/figures.h) the report carries, into `o`: null when
+// The figures of `section` (core/camera/figures.h) the report carries, into `o`: null when
 // not computed, a group as one object. For other reports that hold a calibration's figures,
 // such as a rig's per-camera objects.
 void put_figures_json(nlohmann::ordered_json& o, const CalibrationFigures& figures, FigureSection section);

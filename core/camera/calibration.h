@@ -1,6 +1,6 @@
 // The result of a calibration: the camera (K, the native distortion model and the image size;
 // core/camera/camera.h has its projection), the camera in OpenCV's models, the views' poses and
-// per-view figures, and the output figures (CalibrationFigures, core/calibrate/figures.h), as
+// per-view figures, and the output figures (CalibrationFigures, core/camera/figures.h), as
 // written to the YAML (README, "Output YAML"). A board point projects through the view's pose
 // (board -> camera), then through the camera.
 #pragma once
@@ -13,7 +13,7 @@
 
 #include "core/board.h"
 #include "core/board_warp.h"
-#include "core/calibrate/figures.h"
+#include "core/camera/figures.h"
 #include "core/camera/camera.h"
 #include "core/camera/model.h"
 #include "core/observations.h"

@@ -4,7 +4,7 @@
 // both frame-count keys nr_of_frames and nframes), then decal's own keys. Scalars that are
 // lengths or errors are written as double (%.16e, exact round trip); counts as int.
 // The figures (avg_reprojection_error, opencv_fit_*, test_*, cross_validation, board_warp,
-// projection_uncertainty_px, imager_coverage, ...) are the YAML rows of core/calibrate/figures.h,
+// projection_uncertainty_px, imager_coverage, ...) are the YAML rows of core/camera/figures.h,
 // each section at its place below; an optional one is written when computed. Other keys written
 // only when they apply: distortion_params/_center/_domain (a model is set; _center when the
 // model has one), per_view_outliers (non-empty), fisheye_camera_matrix /
@@ -33,7 +33,7 @@
 #include "core/io/xml_shape.h"
 #include "core/io/yaml_shape.h"
 #include "core/board.h"
-#include "core/calibrate/figures.h"
+#include "core/camera/figures.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 
@@ -167,7 +167,7 @@ std::vector<double> opencv8_from(const YamlReader& y, const cv::Mat& d) {
   return out;
 }
 
-// ---- figures (core/calibrate/figures.h) -------------------------------------------------
+// ---- figures (core/camera/figures.h) -------------------------------------------------
 
 std::optional<FigureValue> read_figure(const YamlReader& y, const Figure& f, bool required) {
   switch (f.kind) {

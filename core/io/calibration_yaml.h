@@ -10,7 +10,7 @@
 namespace decal {
 
 std::string format_calibration_yaml(const Calibration& cal);
-// The figures of `section` (core/calibrate/figures.h) that `figures` has, as this file's keys
+// The figures of `section` (core/camera/figures.h) that `figures` has, as this file's keys
 // (a group as one map): for other files that hold a calibration's figures, such as a rig's
 // per-camera blocks.
 void write_figures_yaml(cv::FileStorage& fs, const CalibrationFigures& figures, FigureSection section);

@@ -1,4 +1,4 @@
-// The figure table (core/calibrate/figures.h): every figure set to its own value goes through
+// The figure table (core/camera/figures.h): every figure set to its own value goes through
 // each output its row declares and comes back exactly (the YAML writer and reader, the JSON
 // report, the batch summary read from the YAML, the stdout summary), and no output carries a
 // figure its row does not declare.
@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/calibrate/figures.h"
+#include "core/camera/figures.h"
 #include "core/camera/registry.h"
 #include "core/io/calibration_yaml.h"
 #include "tool/batch_summary.h"

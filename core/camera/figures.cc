@@ -1,4 +1,4 @@
-#include "core/calibrate/figures.h"
+#include "core/camera/figures.h"
 
 #include <cmath>
 #include <cstdio>
