@@ -222,6 +222,9 @@ Eigen::Vector2d pixel(const std::optional<cv::Point2d>& q) { return {q->x, q->y}
 // Central differences of the pixel: relative step for the ray, per-parameter steps scaled to
 // each parameter (the coefficients span 12 decades).
 constexpr double kRayStep = 1e-6;
+// Parameter steps relative to each parameter: larger than the ray's, since the pixel's round-off
+// (~1e-13 px) over a step of the tiny pixel-domain coefficients would swamp the difference.
+constexpr double kParamStep = 1e-4;
 // |analytic - numeric| bound, relative to the Jacobian's size (and a floor in pixels for
 // columns near zero): the differences' truncation and round-off, and the iterative models'
 // inverse (rational: 1e-10 px) divided by the step.
@@ -250,7 +253,8 @@ TEST_CASE("every model: the camera's ray Jacobians match central differences, pr
       for (int i = 0; i < n; ++i) {
         const bool centre = i >= 5 + np;
         if (centre && !cam.distortion->has_centre()) continue;
-        steps[i] = i < 5 ? 1e-4 : centre ? 1e-6 * scale_of(t) : 1e-6 * std::max(std::abs(t.params[i - 5]), 1e-3 / std::pow(scale_of(t), 2));
+        steps[i] = i < 5 ? kParamStep * kPixelScale : centre ? kParamStep * scale_of(t)
+                                 : kParamStep * std::max(std::abs(t.params[i - 5]), 1e-3 / std::pow(scale_of(t), 2));
         moved[i] = {moved_camera(name, t, i, steps[i]), moved_camera(name, t, i, -steps[i])};
       }
       int accepted = 0, accepted_past_90 = 0;
