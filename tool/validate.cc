@@ -40,7 +40,51 @@ const char* kUsage =
     "                      mrcal_fit.cameramodel (mrcal's model)\n"
     "Environment: DECAL_MRCAL_PYTHON, DECAL_MRCAL_CALIBRATE override /usr/bin/python3 and\n"
     "/usr/bin/mrcal-calibrate-cameras.\n"
+    "\n"
+    "Rigs: decal validate --rig RIG.yaml --corners FILE [--corners FILE ...] --camera GLOB --camera GLOB ... BOARD\n"
+    "                      [--lensmodel LENSMODEL_OPENCV8] [--tolerance-px 0.5] [--max-rotation-deg 0.1]\n"
+    "                      [--max-translation 1] [--mrcal-flat-board] [--mrcal-timeout 600]\n"
+    "  runs mrcal-calibrate-cameras once with the globs (one per camera, in the rig's order: frames\n"
+    "  paired by the number in the image names, as decal calibrate pairs them; --object-spacing in\n"
+    "  the board's unit), then compares each camera's own RIG-camN.yaml with mrcal's camera-N model\n"
+    "  as above (one line per camera), and each camera's extrinsic relative to camera 0 (one line\n"
+    "  each): rotation difference (deg) and translation difference (board's unit).\n"
+    "  Pass when every camera passes --tolerance-px and every extrinsic is within\n"
+    "  --max-rotation-deg and --max-translation (board's unit).\n"
     "Exit: 0 pass, 1 verdict failed, 2 bad input or mrcal missing/failed (mrcal's message), 3 numerical.\n";
+
+int run_rig(const Args& args) {
+  MrcalRigCheckRequest o;
+  o.rig_path = args.get("rig");
+  args.require("corners");
+  o.corners_paths = args.all("corners");
+  args.require("camera");
+  o.camera_globs = args.all("camera");
+  o.board = board_from_args(args);
+  for (const char* flag : {"calib", "image-size", "mrcal-model", "report", "plots"})
+    if (args.has(flag)) throw InputError(std::string("decal validate --rig: --") + flag + " does not apply to a rig");
+  if (args.has("lensmodel")) o.lensmodel = args.get("lensmodel");
+  o.tolerance_px = args.get_double_or("tolerance-px", o.tolerance_px);
+  o.max_rotation_deg = args.get_double_or("max-rotation-deg", o.max_rotation_deg);
+  o.max_translation = args.get_double_or("max-translation", o.max_translation);
+  if (!(o.tolerance_px > 0)) throw InputError("decal validate: --tolerance-px must be positive");
+  if (!(o.max_rotation_deg > 0)) throw InputError("decal validate: --max-rotation-deg must be positive");
+  if (!(o.max_translation > 0)) throw InputError("decal validate: --max-translation must be positive");
+  o.mrcal_flat_board = args.has("mrcal-flat-board");
+  o.mrcal_timeout_seconds = args.get_double_or("mrcal-timeout", o.mrcal_timeout_seconds);
+  if (!(o.mrcal_timeout_seconds >= 0)) throw InputError("--mrcal-timeout: must be a number of seconds >= 0 (0 = none)");
+  const std::string file = "libdecal_validate.so";
+  std::string error;
+  void* handle = open_decal_module(file, error);
+  const auto entry = reinterpret_cast<MrcalRigCheckEntry>(decal_module_symbol(handle, file, kMrcalRigCheckEntry, error));
+  if (!entry) throw InputError("decal validate: " + error);
+  MrcalRigCheckVerdict r;
+  entry(&o, &r);
+  for (const std::string& line : r.lines) std::cout << line << '\n';
+  std::cout << std::flush;
+  if (!r.pass) throw GateFailure("validate --rig: a camera or an extrinsic exceeds its tolerance");
+  return kExitOk;
+}
 
 int run(const std::vector<std::string>& argv) {
   std::vector<FlagSpec> spec = board_flag_specs();
@@ -53,9 +97,16 @@ int run(const std::vector<std::string>& argv) {
                                                  {"report"},
                                                  {"plots"},
                                                  {"mrcal-flat-board", 0},
-                                                 {"mrcal-timeout"}})
+                                                 {"mrcal-timeout"},
+                                                 {"rig"},
+                                                 {"camera", 1, true},
+                                                 {"max-rotation-deg"},
+                                                 {"max-translation"}})
     spec.push_back(f);
   const Args args("validate", argv, spec);
+  if (args.has("rig")) return run_rig(args);
+  if (args.has("camera") || args.has("max-rotation-deg") || args.has("max-translation"))
+    throw InputError("decal validate: --camera, --max-rotation-deg and --max-translation need --rig");
   MrcalCheckRequest o;
   o.calib_path = args.get("calib");
   args.require("corners");

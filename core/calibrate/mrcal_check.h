@@ -37,4 +37,31 @@ struct MrcalCheckVerdict {
 using MrcalCheckEntry = void (*)(const MrcalCheckRequest*, MrcalCheckVerdict*);
 constexpr const char* kMrcalCheckEntry = "decal_validate_entry";
 
+// decal validate --rig: one mrcal-calibrate-cameras run with one glob per camera on the same
+// corners, then each camera compared as above and each extrinsic relative to camera 0:
+//   rotation   angle of R_decal R_mrcal^T (degrees)
+//   translation |t_decal - t_mrcal| in the board's unit (mrcal given --object-spacing in it)
+// where decal's cam_from_cam0 = cam_from_ref_i * (cam_from_ref_0)^-1 and mrcal's is rt_cam_ref
+// (mrcal puts camera 0 at its reference).
+struct MrcalRigCheckRequest {
+  std::string rig_path;                  // RIG.yaml; camera i's own model in RIG-camI.yaml
+  std::vector<std::string> corners_paths;
+  std::vector<std::string> camera_globs;  // one per camera of the rig, in its order
+  Board board;
+  std::string lensmodel = "LENSMODEL_OPENCV8";
+  double tolerance_px = 0.5;
+  double max_rotation_deg = 0.1;
+  double max_translation = 1;            // board unit
+  bool mrcal_flat_board = false;
+  double mrcal_timeout_seconds = 600;
+};
+
+struct MrcalRigCheckVerdict {
+  bool pass = false;
+  std::vector<std::string> lines;  // one per camera, then one per extrinsic
+};
+
+using MrcalRigCheckEntry = void (*)(const MrcalRigCheckRequest*, MrcalRigCheckVerdict*);
+constexpr const char* kMrcalRigCheckEntry = "decal_validate_rig_entry";
+
 }  // namespace decal

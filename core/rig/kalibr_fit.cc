@@ -5,7 +5,6 @@
 #include <Eigen/Dense>
 
 #include "core/calibrate/opencv_fit.h"
-#include "core/camera/differentiable.h"
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/solve/block_arrow_lm.h"
@@ -33,8 +32,7 @@ struct PinholeLaw {
   // the pixel of ray x, with d q / d params (2x8) when J is given
   std::optional<cv::Point2d> project(const cv::Point2d& x, Eigen::MatrixXd* J) const {
     Matrix2Xd Jd;
-    const auto* diff = dynamic_cast<const DifferentiableDistortion*>(model.get());
-    const auto m = diff->distort_with_jacobians(x, nullptr, J ? &Jd : nullptr, nullptr);
+    const auto m = model->distort_with_jacobians(x, nullptr, J ? &Jd : nullptr, nullptr);
     if (!m) return std::nullopt;
     if (J) {
       J->setZero(2, 8);
