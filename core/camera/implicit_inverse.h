@@ -7,6 +7,7 @@
 #include <optional>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <opencv2/core.hpp>
 
 #include "core/camera/model.h"
