@@ -33,7 +33,7 @@ SplinedLens splined_lens(const SplinedFit& fit) {
 void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,
                        const std::optional<Pose>& cam_from_ref) {
   const SplinedReason reason = splined_export_reason(cal);
-  if (reason.kind == SplinedReason::Kind::None) return write_cameramodel_opencv8(path, cal);
+  if (reason.kind == SplinedReason::Kind::None) return write_file_atomic(path, format_cameramodel_opencv8(cal, cam_from_ref));
   std::string why_not;
   try {
     const SplinedFit fit = fit_splined_stereographic(cal, obs);
