@@ -16,7 +16,7 @@ TEST_CASE("imager coverage counts the 10x10 cells with a used corner; incidence 
   obs.width = obs.height = 2;
   View v;
   v.name = "a";
-  // cells (0,0), (9,9), (5,0) and (0,5); pixel 9.4 is still cell 0, 9.6 cell 1
+  // cells (0,0), (9,9), (5,0) and (1,5); pixel 9.4 is still cell 0, 9.6 cell 1
   v.points = {{0, 0}, {99, 99}, {55, 9.4}, {9.6, 55}};
   v.weights = {1, 1, 1, 1};
   obs.views = {v};
@@ -32,4 +32,33 @@ TEST_CASE("imager coverage counts the 10x10 cells with a used corner; incidence 
   fill_coverage(cal, board, obs);
   CHECK(*cal.imager_coverage == Approx(0.03));
   CHECK((*cal.incidence_range_deg)[1] == Approx(std::atan(1.0 / 10) * 180 / M_PI));
+}
+
+TEST_CASE("imager coverage: a cell's edge lies between pixels 9 and 10 of a 100-pixel side", "[coverage]") {
+  // Pixel centres are integers, so pixel x covers [x - 0.5, x + 0.5): the first of 10 cells of
+  // 100 pixels is [-0.5, 9.5). A corner just left of that edge shares cell 0 with (0, 0); one
+  // just right of it opens cell 1.
+  const Board board = make_uniform_board(2, 2, 1.0, "mm");
+  Calibration cal;
+  cal.camera.image_width = 100;
+  cal.camera.image_height = 100;
+  cal.poses = {Pose{{0, 0, 0}, {0, 0, 10}}};
+  Observations obs;
+  obs.width = obs.height = 2;
+  View v;
+  v.name = "a";
+  v.weights = {1, 1, 1, 1};
+  constexpr double kJustInside = 9.49, kJustOutside = 9.51;
+  for (const auto& [x, cells] : {std::pair{kJustInside, 1}, std::pair{kJustOutside, 2}}) {
+    v.points = {{0, 0}, {x, 0}, {0, 0}, {0, 0}};
+    obs.views = {v};
+    fill_coverage(cal, board, obs);
+    REQUIRE(cal.imager_coverage);
+    CHECK(*cal.imager_coverage == Approx(cells / 100.0));
+    // The same edge across the rows.
+    v.points = {{0, 0}, {0, x}, {0, 0}, {0, 0}};
+    obs.views = {v};
+    fill_coverage(cal, board, obs);
+    CHECK(*cal.imager_coverage == Approx(cells / 100.0));
+  }
 }
