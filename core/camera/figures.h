@@ -152,7 +152,8 @@ cv::Vec<double, N> vec(const FigureValue& v) {
 }
 inline int count(const FigureValue& v) { return static_cast<int>(v[0]); }
 inline CalibrationFigures::CrossValidation& cross_validation(CalibrationFigures& c) {
-  if (!c.cross_validation) c.cross_validation.emplace();
+  // Assigned, not emplace()d: clang judges the nested type not default-constructible there.
+  if (!c.cross_validation) c.cross_validation = CalibrationFigures::CrossValidation{};
   return *c.cross_validation;
 }
 }  // namespace figure_access
