@@ -6,10 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-BUILD=${BUILD:-build}
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$BUILD" -j"$(nproc)"
-ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)"
+# The README's manual build, word for word (CI runs what a user is told to run); under set -e
+# a failure inside an && list does not stop the script, hence the exit.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release && cmake --build build -j"$(nproc)" && ctest --test-dir build -j"$(nproc)" --output-on-failure || exit 1
 if [ "${DECAL_TEST_QUICK:-0}" != 1 ]; then
   scripts/fuzz.sh
   scripts/sanitize.sh
