@@ -226,8 +226,9 @@ int run_rig(const std::vector<std::string>& argv) {
     cams = split_by_globs(all, specs);
   } else {
     std::vector<cv::Size> found;
+    DistinctFiles distinct("image");  // across the cameras too: one image is one camera's view
     for (size_t c = 0; c < nc; ++c) {
-      const ImageSet set = detect_image_set(camera_files(specs[c]), board, quiet);
+      const ImageSet set = detect_image_set(camera_files(specs[c]), board, quiet, &distinct);
       cams.push_back(set.observations);
       found.push_back(set.size);
     }

@@ -28,7 +28,8 @@ const char* kUsage =
     "Undistorts images through the calibration's native distortion model (not the OpenCV-8\n"
     "fit of the YAML) to a pin-hole camera new_camera_matrix, at the calibration's image size.\n"
     "Each IMAGE must have that size; its undistorted image goes to DIR/<its file name>\n"
-    "(same format, channels and depth; DIR is created; an input is never overwritten).\n"
+    "(same format, channels -- alpha too -- and depth, e.g. 16-bit PNG; DIR is created; an\n"
+    "input is never overwritten).\n"
     "  --alpha A (default 0): cv::getOptimalNewCameraMatrix's free scaling; 0 keeps only\n"
     "      valid pixels, 1 keeps every source pixel (black outside it).\n"
     "  --fov-deg F: a pin-hole of horizontal field of view F degrees (0 < F < 180) centred\n"
@@ -40,8 +41,8 @@ const char* kUsage =
     "      pixel of output pixel (u, v), what 'decal map --distort' gives for the ideal pixel\n"
     "      K new_camera_matrix^-1 (u, v); -1 where the model has no projection.\n"
     "Prints new_camera_matrix and the files written unless --quiet. Exit 2 on bad input\n"
-    "(unreadable image, wrong size): the images before it are written, each file whole,\n"
-    "and the maps are not.\n"
+    "(unreadable, truncated or corrupt image, wrong size): the images before it are\n"
+    "written, each file whole, and the maps are not.\n"
     "\n";
 
 // cv::FileStorage's format from the maps file's extension.
@@ -113,8 +114,7 @@ int run(const std::vector<std::string>& argv) {
   // One image at a time (a set of large images need not fit in memory together); the
   // directory is made and the maps written only once an image has been read and checked.
   for (size_t i = 0; i < images.size(); ++i) {
-    const cv::Mat img = read_image(images[i]);
-    if (img.empty()) throw InputError(images[i], 0, "cannot read image");
+    const cv::Mat img = read_image(images[i], a.has("quiet"));  // refuses what it cannot read fully
     if (img.size() != size)
       throw InputError(images[i], 0, "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
                                          ", the calibration's " + std::to_string(size.width) + "x" +

@@ -184,8 +184,7 @@ int run_undistort_rig(const std::vector<std::string>& argv) {
 
   for (size_t i = 0; i < images.size(); ++i) {
     const Calibration& cal = (i % 2 ? B : A).calibration;
-    const cv::Mat img = read_image(images[i]);
-    if (img.empty()) throw InputError(images[i], 0, "cannot read image");
+    const cv::Mat img = read_image(images[i], quiet);  // refuses what it cannot read fully
     if (img.cols != cal.camera.image_width || img.rows != cal.camera.image_height)
       throw InputError(images[i], 0, "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
                                          ", camera '" + (i % 2 ? B : A).name + "' has " + std::to_string(cal.camera.image_width) +

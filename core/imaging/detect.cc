@@ -188,13 +188,17 @@ std::optional<std::vector<cv::Point2d>> detect_chessboard(const cv::Mat& gray_in
 }
 
 Observations detect_images(const std::vector<std::string>& paths, const Board& board, bool quiet,
-                           std::vector<cv::Size>* sizes) {
+                           std::vector<cv::Size>* sizes, DistinctFiles* distinct) {
+  DistinctFiles own("image");
+  DistinctFiles& seen = distinct ? *distinct : own;
+  for (const std::string& path : paths) seen.add(path);
   Observations obs;
   obs.width = board.width;
   obs.height = board.height;
   for (const std::string& path : paths) {
-    const cv::Mat gray = read_image_gray(path);
-    if (gray.empty()) throw InputError(path, 0, "cannot read image");
+    unsigned long long hash = 0;
+    const cv::Mat gray = read_image_gray(path, quiet, &hash);
+    seen.add_content(path, hash);
     if (sizes) sizes->push_back(gray.size());
     if (board.charuco) {  // partial views kept, their missing corners at weight 0
       View v = detect_charuco(gray, board);

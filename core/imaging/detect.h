@@ -33,6 +33,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/board.h"
+#include "core/distinct_inputs.h"
 #include "core/observations.h"
 
 namespace decal {
@@ -53,9 +54,12 @@ std::vector<std::vector<int>> grid_relabellings(int width, int height);
 // Runs detect_chessboard (detect_charuco for a ChArUco board: views with fewer corners than
 // charuco_view_usable asks are skipped) on each image file. Images where the board is not found go to
 // Observations::skipped with a warning on stderr (unless `quiet`). An image that cannot be
-// read throws InputError naming it. View names are the paths as given. `sizes`, when given,
-// receives each image's size, in the order of `paths`.
+// read fully (read_image_gray) throws InputError naming it; so does the same image twice
+// (DistinctFiles: every path is checked before the first detection, the contents as they are
+// read). View names are the paths as given. `sizes`, when given, receives each image's size,
+// in the order of `paths`. `distinct`, when given, also holds the images of earlier calls
+// (one rig's cameras); else a fresh one is used.
 Observations detect_images(const std::vector<std::string>& paths, const Board& board, bool quiet = false,
-                           std::vector<cv::Size>* sizes = nullptr);
+                           std::vector<cv::Size>* sizes = nullptr, DistinctFiles* distinct = nullptr);
 
 }  // namespace decal

@@ -3,13 +3,14 @@
 
 #include <sys/stat.h>
 
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <iterator>
-#include <map>
 #include <optional>
 
+#include "core/distinct_inputs.h"
 #include "core/error.h"
 
 namespace decal {
@@ -24,24 +25,64 @@ unsigned long be32(const Bytes& b, size_t i) { return (static_cast<unsigned long
 struct Header {
   unsigned long width = 0, height = 0;
   bool complete = false;  // the format's end marker was reached inside the file
+  std::string problem;    // a structural error found before the end (PNG)
+  bool alpha = false;     // PNG: colour type with alpha, or tRNS
 };
+
+// CRC-32 of PNG (ISO 3309 polynomial 0xEDB88320, reflected), over a chunk's type and data.
+// Written out (ten lines) rather than linking zlib into the core for it.
+unsigned long crc32(const unsigned char* p, size_t n) {
+  static const auto table = [] {
+    std::array<unsigned long, 256> t{};
+    for (unsigned long c = 0; c < 256; ++c) {
+      unsigned long r = c;
+      for (int k = 0; k < 8; ++k) r = (r & 1) ? 0xEDB88320UL ^ (r >> 1) : r >> 1;
+      t[c] = r;
+    }
+    return t;
+  }();
+  unsigned long c = 0xFFFFFFFFUL;
+  for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFF] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFUL;
+}
+
+// Bit depths PNG allows for each colour type (ISO/IEC 15948, table 11.1).
+bool png_depth_allowed(unsigned colour, unsigned depth) {
+  switch (colour) {
+    case 0: return depth == 1 || depth == 2 || depth == 4 || depth == 8 || depth == 16;
+    case 3: return depth == 1 || depth == 2 || depth == 4 || depth == 8;
+    case 2: case 4: case 6: return depth == 8 || depth == 16;
+    default: return false;
+  }
+}
 
 // PNG: signature, IHDR (width, height), then chunks (length, type, data, CRC) up to IEND.
 std::optional<Header> png_header(const Bytes& b) {
   static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   if (b.size() < 8 || std::memcmp(b.data(), sig, 8) != 0) return std::nullopt;
   Header h;
-  if (b.size() >= 24 && std::memcmp(&b[12], "IHDR", 4) == 0) {
+  if (b.size() >= 29 && std::memcmp(&b[12], "IHDR", 4) == 0) {
     h.width = be32(b, 16);
     h.height = be32(b, 20);
+    const unsigned depth = b[24], colour = b[25];
+    if (!png_depth_allowed(colour, depth))
+      h.problem = "corrupt PNG image (bit depth " + std::to_string(depth) + " with colour type " +
+                  std::to_string(colour) + ")";
+    h.alpha = colour == 4 || colour == 6;
   }
-  for (size_t i = 8; i + 8 <= b.size();) {
+  for (size_t i = 8; i + 8 <= b.size() && h.problem.empty();) {
     const unsigned long length = be32(b, i);
-    if (std::memcmp(&b[i + 4], "IEND", 4) == 0) {
+    if (length > b.size() - i - 8 || b.size() - i - 8 - length < 4) break;  // ends inside the chunk: truncated
+    const std::string type(reinterpret_cast<const char*>(&b[i + 4]), 4);
+    if (crc32(&b[i + 4], 4 + length) != be32(b, i + 8 + length)) {
+      h.problem = "corrupt PNG image (CRC error in its " + type + " chunk)";
+      break;
+    }
+    if (type == "tRNS") h.alpha = true;
+    if (type == "IEND") {
       h.complete = true;
       break;
     }
-    if (length > b.size()) break;  // a chunk longer than the file: truncated
     i += 12 + length;
   }
   return h;
@@ -96,16 +137,20 @@ Bytes read_file(const std::string& path) {
 
 }  // namespace
 
-void check_image_file(const std::string& path) {
+ImageFileInfo check_image_file(const std::string& path) {
   const Bytes b = read_file(path);
   if (b.empty()) throw InputError(path, 0, "empty image file");
+  ImageFileInfo info;
+  info.content_hash = fnv1a64(b.data(), b.size());
   auto h = png_header(b);
   const char* format = "PNG";
+  info.png = h.has_value();
   if (!h) {
     h = jpeg_header(b);
     format = "JPEG";
+    info.jpeg = h.has_value();
   }
-  if (!h) return;  // another format: OpenCV decides (and applies its pixel limit)
+  if (!h) return info;  // another format: OpenCV decides (and applies its pixel limit)
   if (h->width == 0 || h->height == 0)
     throw InputError(path, 0, std::string("corrupt ") + format + " image (no image size in its header)");
   const double pixels = static_cast<double>(h->width) * static_cast<double>(h->height);
@@ -113,19 +158,10 @@ void check_image_file(const std::string& path) {
     throw InputError(path, 0, std::string(format) + " image of " + std::to_string(h->width) + "x" +
                                   std::to_string(h->height) + " pixels, more than decal's limit of " +
                                   std::to_string(kMaxImagePixels / 1000000) + " Mpixel");
+  if (!h->problem.empty()) throw InputError(path, 0, h->problem);
   if (!h->complete) throw InputError(path, 0, std::string("truncated ") + format + " image (the file ends before its end marker)");
-}
-
-void check_distinct_images(const std::vector<std::string>& paths) {
-  std::map<std::string, size_t> names;
-  std::map<std::pair<dev_t, ino_t>, size_t> files;
-  for (size_t i = 0; i < paths.size(); ++i) {
-    if (!names.emplace(paths[i], i).second) throw InputError(paths[i], 0, "image given twice");
-    struct stat st {};
-    if (::stat(paths[i].c_str(), &st) != 0) continue;  // reported when it is read
-    const auto [f, fresh] = files.emplace(std::make_pair(st.st_dev, st.st_ino), i);
-    if (!fresh) throw InputError(paths[i], 0, "is the same file as " + paths[f->second] + " (image given twice)");
-  }
+  info.png_alpha = h->alpha;
+  return info;
 }
 
 }  // namespace decal

@@ -1,25 +1,29 @@
 #include "core/imaging/image_io.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
+#include <iostream>
 #include <mutex>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/imaging/image_check.h"
 #include "core/os/plugin.h"
 
+#include <opencv2/imgcodecs.hpp>
+
 namespace decal {
 
 namespace {
 
-using ReadGray = void (*)(const char*, cv::Mat*);
+using Read = void (*)(const char*, int, cv::Mat*, std::string*);
 using EncodePng = bool (*)(const cv::Mat*, std::vector<unsigned char>*);
-using ReadAny = void (*)(const char*, cv::Mat*);
 using Encode = bool (*)(const char*, const cv::Mat*, std::vector<unsigned char>*);
 
 struct Module {
-  ReadGray read_gray = nullptr;
+  Read read = nullptr;
   EncodePng encode_png = nullptr;
-  ReadAny read_any = nullptr;
   Encode encode = nullptr;
   std::string error;
 };
@@ -34,31 +38,68 @@ const Module& module() {
     const std::string file = "libdecal_imageio.so";
     void* h = open_decal_module(file, m.error);
     if (!h) return;
-    m.read_gray = reinterpret_cast<ReadGray>(decal_module_symbol(h, file, "decal_imageio_read_gray", m.error));
+    m.read = reinterpret_cast<Read>(decal_module_symbol(h, file, "decal_imageio_read", m.error));
     m.encode_png = reinterpret_cast<EncodePng>(decal_module_symbol(h, file, "decal_imageio_encode_png", m.error));
-    m.read_any = reinterpret_cast<ReadAny>(decal_module_symbol(h, file, "decal_imageio_read_any", m.error));
     m.encode = reinterpret_cast<Encode>(decal_module_symbol(h, file, "decal_imageio_encode", m.error));
   });
   return m;
 }
 
-}  // namespace
+// The lines the codecs printed, trimmed, empty ones dropped.
+std::vector<std::string> message_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const size_t b = line.find_first_not_of(" \t\r"), e = line.find_last_not_of(" \t\r");
+    if (b != std::string::npos) lines.push_back(line.substr(b, e - b + 1));
+  }
+  return lines;
+}
 
-cv::Mat read_image_gray(const std::string& path) {
-  check_image_file(path);
+// Whether a codec's line tells of data it could not read as written.
+bool tells_of_damage(std::string line) {
+  std::transform(line.begin(), line.end(), line.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (const char* word : {"corrupt", "premature", "truncat", "crc", "error", "invalid", "bad ", "extraneous",
+                           "unexpected", "damaged", "not enough", "too much"})
+    if (line.find(word) != std::string::npos) return true;
+  return false;
+}
+
+// cv::imread flags: the codec's judgement of the file's bytes, turned into decal's lines.
+cv::Mat decode(const std::string& path, int flags, bool quiet) {
   const Module& m = module();
   if (!m.error.empty()) throw InputError(path, 0, m.error);
   cv::Mat out;
-  m.read_gray(path.c_str(), &out);
+  std::string printed;
+  m.read(path.c_str(), flags, &out, &printed);
+  const std::vector<std::string> lines = message_lines(printed);
+  const auto damage = std::find_if(lines.begin(), lines.end(), tells_of_damage);
+  if (out.empty() || damage != lines.end()) {
+    const std::string said = damage != lines.end() ? *damage : lines.empty() ? "" : lines.front();
+    throw InputError(path, 0, said.empty() ? "cannot decode the image"
+                                           : "corrupt image (the decoder says: " + said.substr(0, 200) + ")");
+  }
+  if (!quiet)
+    for (const std::string& line : lines) std::cerr << "decal: warning: " << path << ": the decoder says: " << line.substr(0, 200) << "\n";
   return out;
 }
 
-cv::Mat read_image(const std::string& path) {
-  const Module& m = module();
-  if (!m.error.empty()) throw InputError(path, 0, m.error);
-  cv::Mat out;
-  m.read_any(path.c_str(), &out);
-  return out;
+}  // namespace
+
+cv::Mat read_image_gray(const std::string& path, bool quiet, unsigned long long* content_hash) {
+  const ImageFileInfo info = check_image_file(path);
+  if (content_hash) *content_hash = info.content_hash;
+  return decode(path, cv::IMREAD_GRAYSCALE, quiet);
+}
+
+cv::Mat read_image(const std::string& path, bool quiet) {
+  const ImageFileInfo info = check_image_file(path);
+  constexpr int kOwnChannels = cv::IMREAD_ANYCOLOR | cv::IMREAD_ANYDEPTH;  // EXIF orientation applied
+  if (info.jpeg || (info.png && !info.png_alpha)) return decode(path, kOwnChannels, quiet);
+  if (info.png) return decode(path, cv::IMREAD_UNCHANGED, quiet);
+  // Another format: only OpenCV knows whether it has alpha.
+  cv::Mat unchanged = decode(path, cv::IMREAD_UNCHANGED, quiet);
+  return unchanged.channels() == 4 ? unchanged : decode(path, kOwnChannels, true);
 }
 
 std::vector<unsigned char> encode_image(const cv::Mat& img, const std::string& ext, const std::string& what) {

@@ -33,10 +33,31 @@ std::vector<std::string> expand_image_paths(const std::vector<std::string>& path
       out.push_back(p);
       continue;
     }
+    // Each entry judged alone, and the outcome made independent of the listing order: the
+    // names are sorted, and of several bad entries the first by name is reported.
     std::vector<std::string> files;
-    for (const auto& entry : fs::directory_iterator(p, ec))
-      if (entry.is_regular_file(ec) && is_image_file(entry.path())) files.push_back(entry.path().string());
+    std::vector<std::pair<std::string, std::string>> bad;  // entry, why it cannot be followed
+    fs::directory_iterator it(p, ec), end;
+    for (; !ec && it != end; it.increment(ec)) {
+      const fs::path entry = it->path();
+      if (!is_image_file(entry)) continue;
+      std::error_code sec, lec;
+      const fs::file_status st = fs::status(entry, sec);
+      if (sec || !fs::exists(st)) {
+        const bool link = fs::is_symlink(fs::symlink_status(entry, lec));
+        std::string why = "cannot be read (" + sec.message() + ")";
+        if (link && st.type() == fs::file_type::not_found) why = "is a dangling symbolic link (its target does not exist)";
+        else if (link) why = "is a symbolic link that cannot be followed (" + sec.message() + ")";
+        bad.emplace_back(entry.string(), why);
+        continue;
+      }
+      if (fs::is_regular_file(st)) files.push_back(entry.string());
+    }
     if (ec) throw InputError(p, 0, "cannot list the directory: " + ec.message());
+    if (!bad.empty()) {
+      std::sort(bad.begin(), bad.end());
+      throw InputError(bad.front().first, 0, bad.front().second + ", in the image folder " + p);
+    }
     if (files.empty()) throw InputError(p, 0, "directory holds no image files (.jpg .png .bmp .tif .pgm ...)");
     std::sort(files.begin(), files.end());
     out.insert(out.end(), files.begin(), files.end());
@@ -44,14 +65,12 @@ std::vector<std::string> expand_image_paths(const std::vector<std::string>& path
   return out;
 }
 
-ImageSet detect_image_set(const std::vector<std::string>& paths, const Board& board, bool quiet) {
+ImageSet detect_image_set(const std::vector<std::string>& paths, const Board& board, bool quiet,
+                          DistinctFiles* distinct) {
   if (paths.empty()) throw InputError("no image given");
-  for (size_t i = 1; i < paths.size(); ++i)
-    if (std::find(paths.begin(), paths.begin() + i, paths[i]) != paths.begin() + i)
-      throw InputError(paths[i], 0, "image given twice");
   ImageSet set;
   std::vector<cv::Size> sizes;
-  set.observations = detect_images(paths, board, quiet, &sizes);
+  set.observations = detect_images(paths, board, quiet, &sizes, distinct);
   set.size = sizes.front();
   for (size_t i = 1; i < sizes.size(); ++i)
     if (sizes[i] != set.size)

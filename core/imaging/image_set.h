@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/board.h"
+#include "core/distinct_inputs.h"
 #include "core/observations.h"
 
 namespace decal {
@@ -23,7 +24,9 @@ struct ImageSet {
 };
 
 // detect_images over `paths`. Throws InputError when there is no path, an image cannot be
-// read, or the images differ in size (naming the first that differs from the first image).
-ImageSet detect_image_set(const std::vector<std::string>& paths, const Board& board, bool quiet);
+// read, an image is given twice (`distinct` as in detect_images), or the images differ in
+// size (naming the first that differs from the first image).
+ImageSet detect_image_set(const std::vector<std::string>& paths, const Board& board, bool quiet,
+                          DistinctFiles* distinct = nullptr);
 
 }  // namespace decal

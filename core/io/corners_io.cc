@@ -13,7 +13,6 @@
 //   - limits (corners_io.h): line length, views and corner rows in all, checked as they come.
 #include "core/io/corners_io.h"
 
-#include <sys/stat.h>
 
 #include <cerrno>
 #include <cmath>
@@ -28,6 +27,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/io/bounded_line.h"
+#include "core/distinct_inputs.h"
 #include "core/error.h"
 
 namespace decal {
@@ -305,6 +305,19 @@ Observations parse_with(std::istream& in, const std::string& name, int width, in
   return reader.finish(check_min_views);
 }
 
+// The same view under two names (identical corners) counts twice in the fit: refused,
+// naming both blocks.
+void refuse_repeated_views(const Observations& obs, const Totals& totals) {
+  const auto r = first_repeated_view(obs);
+  if (!r) return;
+  const std::string& earlier = obs.views[r->earlier].name;
+  const std::string& later = obs.views[r->later].name;
+  const auto& [file, line] = totals.images.at(later);
+  const auto& [first_file, first_line] = totals.images.at(earlier);
+  throw InputError(file, line, "image " + quote_input(later) + " has the same corners as image " + quote_input(earlier) +
+                                   " (" + first_file + ":" + std::to_string(first_line) + "): the same view given twice");
+}
+
 void open_corners(std::ifstream& in, const std::string& path) {
   in.open(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open corners file");
@@ -315,7 +328,9 @@ void open_corners(std::ifstream& in, const std::string& path) {
 Observations parse_corners_vnl(std::istream& in, const std::string& name, int width, int height,
                                const CornersReadOptions& options) {
   Totals totals;
-  return parse_with(in, name, width, height, options, totals, true);
+  Observations obs = parse_with(in, name, width, height, options, totals, true);
+  refuse_repeated_views(obs, totals);
+  return obs;
 }
 
 Observations read_corners_vnl(const std::string& path, int width, int height,
@@ -332,18 +347,9 @@ Observations read_corners_files(const std::vector<std::string>& paths, int width
   all.width = width;
   all.height = height;
   Totals totals;
-  std::vector<std::pair<size_t, std::pair<dev_t, ino_t>>> ids;  // path index -> its file's identity
-  for (size_t k = 0; k < paths.size(); ++k) {
-    const std::string& path = paths[k];
-    for (size_t j = 0; j < k; ++j)
-      if (paths[j] == path) throw InputError(path, 0, "corner file given twice");
-    struct stat st {};
-    if (::stat(path.c_str(), &st) == 0) {
-      for (const auto& [j, id] : ids)
-        if (id == std::make_pair(st.st_dev, st.st_ino))
-          throw InputError(path, 0, "is the same file as " + paths[j] + " (corner file given twice)");
-      ids.push_back({k, {st.st_dev, st.st_ino}});
-    }
+  DistinctFiles files("corner file");
+  for (const std::string& path : paths) {
+    files.add(path);
     std::ifstream in;
     open_corners(in, path);
     Observations o = parse_with(in, path, width, height, options, totals, paths.size() == 1);
@@ -354,6 +360,7 @@ Observations read_corners_files(const std::vector<std::string>& paths, int width
     throw InputError(paths.back() + ": " + std::to_string(all.views.size()) + " images with detections in the " +
                      std::to_string(paths.size()) + " corner files, at least " + std::to_string(options.min_views) +
                      " needed");
+  refuse_repeated_views(all, totals);
   return all;
 }
 

@@ -71,9 +71,11 @@ rc=$?
 "$DECAL" calibrate --quiet --corners "$DATA/corners-16x16.vnl" "${BOARD[@]}" --method zhang --model rational \
   -o "$TMP/x.yaml" 2>/dev/null
 [ $? = 2 ] && [ ! -e "$TMP/x.yaml" ] || fail "--method zhang --model rational should exit 2 without output"
-# Degenerate views: CalibIm1 twice (under another name) + CalibIm2 = 2 orientations -> exit 3
-# naming the parallel views, and no output.
-{ grep -v '^CalibIm[345]' "$DATA/corners-16x16.vnl"; grep '^CalibIm1' "$DATA/corners-16x16.vnl" | sed 's/^CalibIm1/copy/'; } \
+# Degenerate views: CalibIm1 twice (under another name, its x moved by 1e-3 px: the very same
+# corners are refused as a view given twice) + CalibIm2 = 2 orientations -> exit 3 naming the
+# parallel views, and no output.
+{ grep -v '^CalibIm[345]' "$DATA/corners-16x16.vnl"
+  grep '^CalibIm1' "$DATA/corners-16x16.vnl" | awk '{ printf "copy %.17g %s %s\n", $2 + 1e-3, $3, $4 }'; } \
   >"$TMP/degenerate.vnl"
 "$DECAL" calibrate --quiet --corners "$TMP/degenerate.vnl" "${BOARD[@]}" --method zhang -o "$TMP/deg.yaml" 2>"$TMP/deg.err"
 rc=$?

@@ -31,12 +31,13 @@ refused "one camera" "a rig needs two or more" "${C[@]}" --camera 'left*.jpg' "$
 # Right images renumbered 21..34: no number pairs.
 awk '!/^#/ && $1 ~ /^right/ { n = substr($1, 6, 2) + 20; $1 = "right" n ".jpg" } { print }' "$S/corners.vnl" > "$T/unpaired.vnl"
 refused "numbers pair nothing" "the frame numbers pair no images" --corners "$T/unpaired.vnl" --camera 'left*.jpg' --camera 'right*.jpg' "${B[@]}"
-# A third camera of two views (right01, right02 renamed side01, side02).
-awk '/^# filename/ { print } !/^#/ && ($1 == "right01.jpg" || $1 == "right02.jpg") { sub(/^right/, "side", $1); print }' "$S/corners.vnl" > "$T/side.vnl"
+# A third camera of two views (right01, right02 renamed side01, side02, x moved by 1e-3 px:
+# the very same corners would be refused as one view given twice).
+awk '/^# filename/ { print } !/^#/ && ($1 == "right01.jpg" || $1 == "right02.jpg") { sub(/^right/, "side", $1); printf "%s %.17g %s %s\n", $1, $2 + 1e-3, $3, $4 }' "$S/corners.vnl" > "$T/side.vnl"
 refused "too few views" "camera side*.jpg: 2 view(s) (frames 1 2)" "${C[@]}" --corners "$T/side.vnl" \
   --camera 'left*.jpg' --camera 'right*.jpg' --camera 'side*.jpg' "${B[@]}"
 # A third camera of three views at frames nobody else has.
-awk '/^# filename/ { print } !/^#/ && ($1 == "right01.jpg" || $1 == "right02.jpg" || $1 == "right03.jpg") { n = substr($1, 6, 2) + 40; $1 = "side" n ".jpg"; print }' \
+awk '/^# filename/ { print } !/^#/ && ($1 == "right01.jpg" || $1 == "right02.jpg" || $1 == "right03.jpg") { n = substr($1, 6, 2) + 40; printf "side%d.jpg %.17g %s %s\n", n, $2 + 1e-3, $3, $4 }' \
   "$S/corners.vnl" > "$T/apart.vnl"
 refused "no shared frame" "camera side*.jpg shares no frame with camera left*.jpg or a camera joined to it (its frames: 41 42 43)" \
   "${C[@]}" --corners "$T/apart.vnl" --camera 'left*.jpg' --camera 'right*.jpg' --camera 'side*.jpg' "${B[@]}"

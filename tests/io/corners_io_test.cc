@@ -19,11 +19,16 @@ namespace {
 
 constexpr int kW = 3, kH = 2;  // the small board of the table tests: 6 rows per image
 
-// One image's full block of a 3x2 board, all corners present with level 0.
+// One image's full block of a 3x2 board, all corners present with level 0. The corners
+// (10.5 + j, 20.25 + j), j = 0..rows-1, start at j = k for the k-th letter of the alphabet (A: 0),
+// so that views of other names are other views (the same corners twice are refused).
 std::string block(const std::string& name, int rows = kW * kH) {
   std::string s;
-  for (int i = 0; i < rows; ++i)
-    s += name + " " + std::to_string(10 + i) + ".5 " + std::to_string(20 + i) + ".25 0\n";
+  const int k = name.empty() ? 0 : ((name[0] - 'A') % rows + rows) % rows;
+  for (int i = 0; i < rows; ++i) {
+    const int j = (i + k) % rows;
+    s += name + " " + std::to_string(10 + j) + ".5 " + std::to_string(20 + j) + ".25 0\n";
+  }
   return s;
 }
 
@@ -76,7 +81,7 @@ TEST_CASE("the good table file reads as 3 views", "[corners]") {
   CHECK(obs.width == kW);
   CHECK(obs.height == kH);
   CHECK(obs.views[1].name == "B");
-  CHECK(obs.views[1].points[5] == cv::Point2d(15.5, 25.25));
+  CHECK(obs.views[1].points[4] == cv::Point2d(15.5, 25.25));  // B starts at j = 1
   CHECK(obs.views[2].count_present() == 6);
   CHECK(obs.skipped.empty());
 }
@@ -222,11 +227,11 @@ TEST_CASE("corners off the --image-size imager are an error naming the line and 
 }
 
 TEST_CASE("views the pipeline cannot use are refused with their line", "[corners]") {
-  // 4x3 board: 12 rows per image; lines 1 legend, 2-13 A, 14-25 B, 26-37 C
+  // 4x3 board: 12 rows per image; lines 1 legend, 2-13 A, 14-25 B, 26-37 C (A's moved by 1 px in x)
   const auto blk = [](const std::string& name, int missing_from) {
     std::string t;
     for (int i = 0; i < 12; ++i)
-      t += i >= missing_from ? name + " - - -\n" : name + " " + std::to_string(10 * (i % 4)) + " " + std::to_string(10 * (i / 4)) + " 0\n";
+      t += i >= missing_from ? name + " - - -\n" : name + " " + std::to_string(10 * (i % 4) + (name == "C")) + " " + std::to_string(10 * (i / 4)) + " 0\n";
     return t;
   };
   const std::string text = kLegend + blk("A", 12) + blk("B", 7) + blk("C", 12);
@@ -498,4 +503,15 @@ TEST_CASE("random mutations of a valid file either read consistently or name a l
   }
   CHECK(accepted > 100);  // the mutations are not all fatal ...
   CHECK(rejected > 1000); // ... and most are caught
+}
+
+TEST_CASE("the same view under two names is refused, naming both blocks", "[corners]") {
+  // B's block again under the name Z, after C: lines 20-25.
+  std::istringstream b(block("B"));
+  std::string z;
+  for (std::string l; std::getline(b, l);) z += "Z" + l.substr(1) + "\n";
+  CHECK(error_of(good_file() + z) == "bad.vnl:20: image 'Z' has the same corners as image 'B' (bad.vnl:8): the same view given twice");
+  // One corner moved by 1e-9 px is another view; a corner missing in one of them too.
+  CHECK(parse(good_file() + with_line(z, 3, "Z 13.500000001 23.25 0")).views.size() == 4);
+  CHECK(parse(good_file() + with_line(z, 3, "Z - - -")).views.size() == 4);
 }
