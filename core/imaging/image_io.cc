@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <mutex>
+#include <regex>
 #include <sstream>
 
 #include "core/error.h"
@@ -45,11 +46,15 @@ const Module& module() {
   return m;
 }
 
-// The lines the codecs printed, trimmed, empty ones dropped.
+// The lines the codecs printed, trimmed, empty ones dropped, without OpenCV's source
+// location ("OpenCV(4.6.0) FILE:LINE: error: (-2:Unspecified error) ", "[ WARN:0@0.01] global
+// FILE (LINE) FUNCTION "): what is left is the codec's own words.
 std::vector<std::string> message_lines(const std::string& text) {
+  static const std::regex location(R"(OpenCV\([^)]*\) \S+:\d+: error: \([^)]*\) |^\[ ?\w+:[^\]]*\] global \S+ \(\d+\) \S+ )");
   std::vector<std::string> lines;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) {
+    line = std::regex_replace(line, location, "");
     const size_t b = line.find_first_not_of(" \t\r"), e = line.find_last_not_of(" \t\r");
     if (b != std::string::npos) lines.push_back(line.substr(b, e - b + 1));
   }
