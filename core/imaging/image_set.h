@@ -15,7 +15,11 @@ namespace decal {
 
 // Each entry as given when it is not a directory; a directory becomes its image files
 // (extensions jpg jpeg png bmp tif tiff pgm ppm pnm webp, any case; not recursive), sorted
-// by name. Throws InputError naming a directory without image files.
+// by name (bytewise), each entry judged alone: one with an image's name that cannot be
+// followed (dangling or looping symbolic link, no permission) throws InputError naming it
+// (of several, the first by name, so the listing order never matters); one that is no
+// regular file (a folder, FIFO or device) is passed over. Throws InputError naming a
+// directory without image files.
 std::vector<std::string> expand_image_paths(const std::vector<std::string>& paths_or_dirs);
 
 struct ImageSet {
