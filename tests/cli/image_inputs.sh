@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Image inputs, the same rules for every command: one reader (a truncated JPEG, a JPEG whose
 # data libjpeg calls corrupt, a PNG with a CRC error are refused with decal's one line and
-# nothing of the codec's, --quiet too, in undistort, detect and calibrate --images);
+# nothing of the codec's, --quiet too, in undistort, detect and calibrate --images; a harmless
+# codec warning becomes decal's warning line);
 # undistort keeps alpha and 16-bit depth (every channel remapped as the 8-bit ones); a view
 # given twice (same folder twice, another spelling, hard link, symbolic link, a copy, the same
 # corners under another name, in calibrate, detect, batch and a rig) exits 2 naming both;
@@ -50,7 +51,12 @@ cv2.imwrite('rgba.png', np.dstack([img, alpha]))
 cv2.imwrite('bgr.png', img)
 cv2.imwrite('alpha.png', alpha)
 cv2.imwrite('deep.png', img.astype(np.uint16) * 256 + rng.integers(0, 256, img.shape, dtype=np.uint16))
-cv2.imwrite('other.png', cv2.imread(sys.argv[1] + '/left02.jpg', cv2.IMREAD_GRAYSCALE), [cv2.IMWRITE_PNG_COMPRESSION, 1])
+import struct, zlib
+ok, small = cv2.imencode('.png', np.full((8, 8), 128, np.uint8))
+small = small.tobytes()
+def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d))
+at = small.find(b'IDAT') - 4  # an ICC profile too short to use: libpng warns, the pixels are whole
+open('iccp.png', 'wb').write(small[:at] + chunk(b'iCCP', b'junk\0\0' + zlib.compress(b'x' * 200)) + small[at:])
 PYEOF
 
 # --- 1. one reader: truncated, corrupt, CRC error; --quiet too; no output written ---
@@ -65,7 +71,12 @@ for q in "" --quiet; do
     calibrate --board 9x6 --spacing 25mm -o c1.yaml $q --images corrupt.jpg in/left01.jpg in/left02.jpg in/left03.jpg
 done
 [ ! -e o1 ] && [ ! -e d1.vnl ] && [ ! -e c1.yaml ] || fail "an output was written from a corrupt image"
-echo "ok   corrupt images refused with one line"
+# A harmless codec warning: decal's warning line (none under --quiet), the image used.
+"$DECAL" detect --board 9x6 -o w.vnl iccp.png 2>err.txt || fail "iCCP warning: exit $?"
+grep -qx "decal: warning: iccp.png: the decoder says: libpng warning: iCCP: too short" err.txt &&
+  ! grep -qv '^decal: ' err.txt || fail "iCCP warning: $(cat err.txt)"
+"$DECAL" detect --board 9x6 -o w.vnl --quiet iccp.png 2>err.txt && [ ! -s err.txt ] || fail "iCCP --quiet: $(cat err.txt)"
+echo "ok   corrupt images refused with one line, codec warnings in decal's"
 
 # --- 2. undistort keeps alpha and 16-bit depth: every channel remapped as the 8-bit ones ---
 "$DECAL" undistort --calib left.yaml --out-dir o2 --quiet rgba.png bgr.png alpha.png deep.png
