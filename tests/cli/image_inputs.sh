@@ -107,6 +107,9 @@ refused "detect copy" "^decal: copy.jpg: has the same content as four/left03.jpg
 { cat "$CORNERS"; grep '^left01.jpg ' "$CORNERS" | sed 's/^left01.jpg/again.jpg/'; } >again.vnl
 refused "corners again" "^decal: again.vnl:[0-9]+: image 'again.jpg' has the same corners as image 'left01.jpg' \(again.vnl:[0-9]+\)" \
   calibrate --corners again.vnl --board 9x6 --spacing 25mm --image-size 640x480 -o c3.yaml
+{ echo '# filename x y level'; grep -E '^left0[1-3]\.jpg ' "$CORNERS"; grep -E '^left0[1-3]\.jpg ' "$CORNERS" | sed 's/^left/right/'; } >rigdup.vnl
+refused "rig corners: one view in two cameras" "^decal: rigdup.vnl:[0-9]+: image 'right01.jpg' has the same corners as image 'left01.jpg'" \
+  calibrate --corners rigdup.vnl --camera 'left*.jpg' --camera 'right*.jpg' --board 9x6 --spacing 25mm --image-size 640x480 -o rig.yaml
 mkdir cama camb && for i in 1 2; do cp four/left0$i.jpg cama/; cp four/left0$i.jpg camb/right0$i.jpg; done
 refused "rig cameras share an image" "^decal: camb/right01.jpg: has the same content as cama/left01.jpg" \
   calibrate --camera cama --camera camb --board 9x6 --spacing 25mm -o rig.yaml --quiet
