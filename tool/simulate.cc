@@ -15,7 +15,7 @@ namespace {
 
 const char* kUsage =
     "usage: decal simulate --lens rectilinear|stereographic|equidistant|equisolid|orthographic|\n"
-    "                             kannala-brandt|double-sphere\n"
+    "                             kannala-brandt|double-sphere|decentred-fisheye\n"
     "                      --fx PX --image-size WxH --board WxH (--spacing LEN | --object-points FILE\n"
     "                      [--units U]) --out DIR\n"
     "                      [--fy PX] [--principal-point U,V] [--skew PX] [--distortion-center U,V]\n"
@@ -23,6 +23,7 @@ const char* kUsage =
     "                      [--seed N] [--tilt-range MIN,MAX] [--board-warp KX,KY]\n"
     "                      [--kb K1,K2,K3,K4] [--ds XI,ALPHA] [--tangential P1,P2]\n"
     "                      [--max-incidence-deg D] [--partial FRACTION]\n"
+    "                      [--decentring P1,P2] [--thin-prism S1,S2,S3,S4]\n"
     "\n"
     "Simulates chessboard corners seen by a pin-hole camera K = [fx skew cx; 0 fy cy; 0 0 1]\n"
     "followed by a lens mapping (Ricolfe-Viala 2013 eq. 22-26: rectilinear f tan(t),\n"
@@ -44,6 +45,9 @@ const char* kUsage =
     "kannala-brandt (OpenCV's fisheye law) r = f t_d, t_d = t (1 + K1 t^2 + K2 t^4 + K3 t^6 +\n"
     "K4 t^8), --kb (default 0,0,0,0); double-sphere (Usenko et al. 2018) --ds XI,ALPHA\n"
     "(required). --tangential P1,P2 adds OpenCV's decentring on top of any lens.\n"
+    "decentred-fisheye: a lens no radial family holds; OpenCV's decentring --decentring P1,P2\n"
+    "and thin prism --thin-prism S1,S2,S3,S4 (default 0) act on the angle plane t (x, y) / |(x, y)|\n"
+    "first, then the kannala-brandt law --kb maps that plane's radius.\n"
     "--max-incidence-deg D: the lens sees rays up to D degrees off the axis; boards near the\n"
     "image edges reach D where the image extends that far; corners beyond are missing.\n"
     "--partial F: a fraction F of the views is drawn partly out of frame. Missing corners are\n"
@@ -98,7 +102,8 @@ std::uint32_t seed_of(const Args& a) {
 // --rig-spec FILE: a rig of 2-4 cameras (core/sim/rig_sim.h).
 int run_rig(const Args& a, const std::vector<std::string>& argv) {
   for (const char* f : {"lens", "fx", "fy", "image-size", "principal-point", "skew", "distortion-center",
-                        "test-images", "outliers", "board-warp", "kb", "ds", "tangential", "max-incidence-deg"})
+                        "test-images", "outliers", "board-warp", "kb", "ds", "tangential", "max-incidence-deg",
+                        "decentring", "thin-prism"})
     if (a.has(f))
       throw InputError(std::string("--") + f + ": with --rig-spec the cameras' lenses are in the spec file");
   a.require("out");
@@ -126,7 +131,7 @@ int run(const std::vector<std::string>& argv) {
   for (const char* f : {"rig-spec", "lens", "fx", "fy", "image-size", "principal-point", "skew",
                         "distortion-center", "images", "test-images", "noise", "outliers", "seed",
                         "tilt-range", "board-warp", "kb", "ds", "tangential", "max-incidence-deg",
-                        "partial", "out"})
+                        "partial", "decentring", "thin-prism", "out"})
     flags.push_back({f});
   const Args a("simulate", argv, flags);
   if (a.has("rig-spec")) return run_rig(a, argv);
@@ -139,8 +144,12 @@ int run(const std::vector<std::string>& argv) {
   if (!lens)
     throw InputError("--lens: '" + lens_text +
                      "' is not one of rectilinear, stereographic, equidistant, equisolid, orthographic, "
-                     "kannala-brandt, double-sphere");
-  if (a.has("kb") && *lens != Lens::KannalaBrandt) throw InputError("--kb: only with --lens kannala-brandt");
+                     "kannala-brandt, double-sphere, decentred-fisheye");
+  if (a.has("kb") && *lens != Lens::KannalaBrandt && *lens != Lens::DecentredFisheye)
+    throw InputError("--kb: only with --lens kannala-brandt or decentred-fisheye");
+  for (const char* f : {"decentring", "thin-prism"})
+    if (a.has(f) && *lens != Lens::DecentredFisheye)
+      throw InputError(std::string("--") + f + ": only with --lens decentred-fisheye");
   if (a.has("ds") != (*lens == Lens::DoubleSphere))
     throw InputError(a.has("ds") ? "--ds: only with --lens double-sphere" : "--lens double-sphere needs --ds XI,ALPHA");
   if (a.has("distortion-center") && !is_mapping_lens(*lens))
@@ -172,6 +181,14 @@ int run(const std::vector<std::string>& argv) {
   if (a.has("tangential")) {
     const auto p = parse_list(a.get("tangential"), 2, "--tangential");
     s.tangential = cv::Vec2d(p[0], p[1]);
+  }
+  if (a.has("decentring")) {
+    const auto p = parse_list(a.get("decentring"), 2, "--decentring");
+    s.decentring = cv::Vec2d(p[0], p[1]);
+  }
+  if (a.has("thin-prism")) {
+    const auto p = parse_list(a.get("thin-prism"), 4, "--thin-prism");
+    s.thin_prism = cv::Vec4d(p[0], p[1], p[2], p[3]);
   }
   s.max_incidence_deg = a.get_double_or("max-incidence-deg", 0.0);
   if (a.has("max-incidence-deg") && !(s.max_incidence_deg >= 1 && s.max_incidence_deg <= 180))

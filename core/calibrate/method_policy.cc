@@ -44,8 +44,9 @@ std::map<std::string, MethodPolicy> build_policies() {
   }();
   // kannala-brandt: from the equidistant start (its law at k = 0), skew 0 as cv::fisheye needs.
   // double-sphere, eucm: fisheye laws on rays, from the equidistant start (their parameters
-  // fitted to its law), skew 0 as kannala-brandt.
-  for (const char* fisheye : {"kannala-brandt", "double-sphere", "eucm"}) {
+  // fitted to its law), skew 0 as kannala-brandt. kannala-brandt-prism: kannala-brandt's start,
+  // its non-radial terms from 0.
+  for (const char* fisheye : {"kannala-brandt", "kannala-brandt-prism", "double-sphere", "eucm"}) {
     MethodPolicy p;
     p.methods = zhang;
     p.fit_centre = false;
@@ -87,6 +88,13 @@ std::vector<std::pair<Method, std::string>> auto_candidates() {
   // The decoupled method's best family, OpenCV's rational model, and the fisheye family on rays
   // (the only one that holds corners at and past 90 degrees).
   return {{Method::Decoupled, "division"}, {Method::Zhang, "opencv8"}, {Method::Zhang, "kannala-brandt"}};
+}
+
+std::optional<std::string> auto_refinement(Method method, const std::string& model) {
+  // The fisheye law with non-radial terms costs a candidate's folds: tried only where the radial
+  // fisheye law has already won, so the screening of every other lens stays as fast.
+  if (method == Method::Zhang && model == "kannala-brandt") return std::string("kannala-brandt-prism");
+  return std::nullopt;
 }
 
 std::string default_model(Method method) {

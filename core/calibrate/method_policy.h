@@ -3,6 +3,7 @@
 // sees past 90 degrees, its domain) is the model's and the registry's (core/camera/registry.h);
 // this table is the methods' choice, keyed by the registry's model names.
 #pragma once
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,6 +42,9 @@ bool model_allows(const std::string& model, Method method);
 std::vector<std::string> model_names_for(Method method);      // registry order
 // The (method, model) pairs --model auto chooses among, in registry order.
 std::vector<std::pair<Method, std::string>> auto_candidates();
+// --model auto's refinement of a winning candidate: the finer family scored after the screening
+// only when (method, model) has won it (kannala-brandt -> kannala-brandt-prism); nullopt for none.
+std::optional<std::string> auto_refinement(Method method, const std::string& model);
 // The model a method uses when --model is not given.
 std::string default_model(Method method);
 // The domain a method fits its models in: decoupled in pixels (about a centre), Zhang in

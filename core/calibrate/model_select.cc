@@ -215,6 +215,20 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     if (folds.empty()) break;
   }
   if (!best) std::rethrow_exception(first_failure);
+
+  // Refinement of the winner (auto_refinement, method_policy.h): scored on the same folds, it
+  // takes the choice only by kWinMargin; otherwise it leaves no trace, the screening's record
+  // stays as it was.
+  if (!folds.empty())
+    if (const auto finer = auto_refinement(method_from_string(best->request.method), best->request.model)) {
+      CalibrateOptions r = best->request;
+      r.model = *finer;
+      const auto s = score_on(board, folds, r, solve, winning_sse(best->score), nullptr);
+      if (s && !s->bound && s->sse < winning_sse(best->score)) {
+        others.push_back(*best);
+        best = Scored{r, *s};
+      }
+    }
   std::stable_sort(others.begin(), others.end(),
                    [](const Scored& a, const Scored& b) { return a.score.score < b.score.score; });
   others.insert(others.begin(), *best);

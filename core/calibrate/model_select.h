@@ -13,6 +13,8 @@
 // whose test SSE after some folds already loses to the best complete one stops there (its
 // score then a lower bound). Ties go to the earlier candidate: a later one wins only with a
 // score kWinMargin below the best so far; the bow the same way against the flat board.
+// A finer family of the winner (auto_refinement, core/calibrate/method_policy.h) is then scored on
+// the same folds and takes the choice only by the same margin.
 // A candidate that fails (a model that cannot hold corners past 90 degrees, a decoupled start
 // that fails) is skipped with its reason; when all fail, the first one's error is thrown.
 #pragma once

@@ -6,6 +6,7 @@
 #include "core/camera/double_sphere.h"
 #include "core/camera/eucm.h"
 #include "core/camera/kannala_brandt.h"
+#include "core/camera/kannala_brandt_prism.h"
 #include "core/camera/opencv8.h"
 #include "core/camera/radial_poly.h"
 #include "core/camera/rational.h"
@@ -44,6 +45,11 @@ std::vector<ModelInfo> build_registry() {
             "where 1 + k4 r^2 + k5 r^4 + k6 r^6 > 0", factory<OpenCV8Model>()),
       entry("kannala-brandt", "Kannala-Brandt fisheye k1 k2 k3 k4 (OpenCV's cv::fisheye, normalized coordinates)",
             "rays where theta_d(theta) increases, at and past 90 degrees too", factory<KannalaBrandtModel>()),
+      entry("kannala-brandt-prism",
+            "Kannala-Brandt on rays plus decentring p1 p2 and thin-prism s1..s4 terms in the fisheye plane "
+            "(not radial about one centre)",
+            "kannala-brandt's rays where the non-radial step stays near the identity (det > 1/4)",
+            factory<KannalaBrandtPrismModel>()),
       entry("double-sphere", "Usenko-Demmel-Cremers double sphere xi alpha (normalized coordinates, on rays)",
             "xi in [-1, 1], alpha in [0, 1]; rays with z > -w2 |X| (past 90 degrees when w2 > 0)",
             factory<DoubleSphereModel>()),

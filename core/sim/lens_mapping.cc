@@ -17,6 +17,7 @@ std::string lens_name(Lens lens) {
     case Lens::Orthographic: return "orthographic";
     case Lens::KannalaBrandt: return "kannala-brandt";
     case Lens::DoubleSphere: return "double-sphere";
+    case Lens::DecentredFisheye: return "decentred-fisheye";
   }
   return "";
 }
@@ -24,7 +25,7 @@ std::string lens_name(Lens lens) {
 std::optional<Lens> lens_from_name(const std::string& name) {
   for (Lens l : all_lenses())
     if (lens_name(l) == name) return l;
-  for (Lens l : {Lens::KannalaBrandt, Lens::DoubleSphere})
+  for (Lens l : {Lens::KannalaBrandt, Lens::DoubleSphere, Lens::DecentredFisheye})
     if (lens_name(l) == name) return l;
   return std::nullopt;
 }
@@ -34,7 +35,9 @@ std::vector<Lens> all_lenses() {
           Lens::Orthographic};
 }
 
-bool is_mapping_lens(Lens lens) { return lens != Lens::KannalaBrandt && lens != Lens::DoubleSphere; }
+bool is_mapping_lens(Lens lens) {
+  return lens != Lens::KannalaBrandt && lens != Lens::DoubleSphere && lens != Lens::DecentredFisheye;
+}
 
 double lens_max_angle(Lens lens) {
   return (lens == Lens::Rectilinear || lens == Lens::Orthographic) ? kPi / 2 : kPi;

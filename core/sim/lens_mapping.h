@@ -18,12 +18,14 @@
 
 namespace decal {
 
-// The five mapping lenses, and two lens laws with coefficients that are not mappings of
+// The five mapping lenses, and three lens laws with coefficients that are not mappings of
 // theta alone (core/sim/true_lens.h): lens_radius / lens_angle know only the five.
-enum class Lens { Rectilinear, Stereographic, Equidistant, Equisolid, Orthographic, KannalaBrandt, DoubleSphere };
+enum class Lens {
+  Rectilinear, Stereographic, Equidistant, Equisolid, Orthographic, KannalaBrandt, DoubleSphere, DecentredFisheye
+};
 
 // "rectilinear" | "stereographic" | "equidistant" | "equisolid" | "orthographic" |
-// "kannala-brandt" | "double-sphere"
+// "kannala-brandt" | "double-sphere" | "decentred-fisheye"
 std::string lens_name(Lens lens);
 // Inverse of lens_name; std::nullopt for any other text.
 std::optional<Lens> lens_from_name(const std::string& name);

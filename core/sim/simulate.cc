@@ -386,7 +386,8 @@ void check_spec(const SimulationSpec& s) {
     fail("the tilt range must satisfy 0 <= min <= max <= 89 deg");
   if (!(s.margin_px >= 0) || 2 * s.margin_px >= std::min(s.image_width, s.image_height) - 1)
     fail("the margin does not leave any image");
-  const bool kb = s.lens == Lens::KannalaBrandt, ds = s.lens == Lens::DoubleSphere;
+  const bool decentred = s.lens == Lens::DecentredFisheye;
+  const bool kb = s.lens == Lens::KannalaBrandt || decentred, ds = s.lens == Lens::DoubleSphere;
   for (int i = 0; i < 4; ++i)
     if (!std::isfinite(s.kb[i])) fail("the kannala-brandt coefficients must be finite");
   if (!kb && s.kb != cv::Vec4d(0, 0, 0, 0)) fail("kannala-brandt coefficients for a " + lens_name(s.lens) + " lens");
@@ -399,6 +400,10 @@ void check_spec(const SimulationSpec& s) {
     fail("a " + lens_name(s.lens) + " lens is centred on the principal point (no distortion centre)");
   if (!(std::abs(s.tangential[0]) <= 0.1 && std::abs(s.tangential[1]) <= 0.1))
     fail("the tangential coefficients must be in [-0.1, 0.1]");
+  if (!decentred && (s.decentring != cv::Vec2d(0, 0) || s.thin_prism != cv::Vec4d(0, 0, 0, 0)))
+    fail("decentring and thin-prism coefficients for a " + lens_name(s.lens) + " lens");
+  for (double v : {s.decentring[0], s.decentring[1], s.thin_prism[0], s.thin_prism[1], s.thin_prism[2], s.thin_prism[3]})
+    if (!(std::abs(v) <= 0.1)) fail("the decentring and thin-prism coefficients must be in [-0.1, 0.1]");
   if (!(s.max_incidence_deg == 0 || (s.max_incidence_deg >= 1 && s.max_incidence_deg <= 180)))
     fail("the maximum incidence must be in 1..180 deg");
   if (!(s.partial_fraction >= 0 && s.partial_fraction <= 1)) fail("the partial fraction must be in [0, 1]");
@@ -426,6 +431,8 @@ TrueLens SimulationSpec::true_lens() const {
   t.kb = kb;
   t.xi = ds_xi, t.alpha = ds_alpha;
   t.tangential = tangential;
+  t.decentring = decentring;
+  t.thin_prism = thin_prism;
   if (max_incidence_deg > 0) t.max_incidence = max_incidence_deg * kDeg;
   return t;
 }

@@ -70,6 +70,8 @@ struct SimulationSpec {
   cv::Vec4d kb{0, 0, 0, 0};           // kannala-brandt k1..k4
   double ds_xi = 0, ds_alpha = 0.5;   // double-sphere
   cv::Vec2d tangential{0, 0};         // p1, p2 on top of any lens
+  cv::Vec2d decentring{0, 0};         // decentred-fisheye: p1, p2 on the angle plane
+  cv::Vec4d thin_prism{0, 0, 0, 0};   // decentred-fisheye: s1..s4 on the angle plane
   double max_incidence_deg = 0;       // field stop; 0 = the lens law's own reach
   double partial_fraction = 0;        // of the views, drawn partly out of frame
 

@@ -39,6 +39,57 @@ std::optional<cv::Point2d> recentre(const cv::Vec2d& p, const cv::Point2d& mt) {
 
 double angle_off_axis(const cv::Vec3d& v) { return std::atan2(std::hypot(v[0], v[1]), v[2]); }
 
+// The decentred-fisheye lens's non-radial step N(v) on the angle plane and its Jacobian's
+// determinant (true_lens.h).
+cv::Point2d nonradial(const cv::Vec2d& p, const cv::Vec4d& s, const cv::Point2d& v, double* det = nullptr) {
+  const double a = v.x, b = v.y, r2 = a * a + b * b;
+  if (det) {
+    const double gx = 2 * s[0] + 4 * s[1] * r2, gy = 2 * s[2] + 4 * s[3] * r2;
+    const double j00 = 1 + 2 * p[0] * b + 6 * p[1] * a + gx * a, j01 = 2 * p[0] * a + 2 * p[1] * b + gx * b;
+    const double j10 = 2 * p[0] * a + 2 * p[1] * b + gy * a, j11 = 1 + 6 * p[0] * b + 2 * p[1] * a + gy * b;
+    *det = j00 * j11 - j01 * j10;
+  }
+  return {a + 2 * p[0] * a * b + p[1] * (r2 + 2 * a * a) + s[0] * r2 + s[1] * r2 * r2,
+          b + p[0] * (r2 + 2 * b * b) + 2 * p[1] * a * b + s[2] * r2 + s[3] * r2 * r2};
+}
+
+// N^-1 by Newton's method from v' itself, the Jacobian by central differences of N (a
+// polynomial, so steps of 1e-7 leave ~1e-14 error in it; the iteration's fixed point is exact).
+std::optional<cv::Point2d> nonradial_inverse(const cv::Vec2d& p, const cv::Vec4d& s, const cv::Point2d& vt) {
+  cv::Point2d v = vt;
+  const double tol = 1e-15 * (1 + std::hypot(vt.x, vt.y));
+  for (int it = 0; it < 60; ++it) {
+    const cv::Point2d e = nonradial(p, s, v) - vt;
+    if (std::hypot(e.x, e.y) <= tol) return v;
+    const double h = 1e-7;
+    const cv::Point2d cx = (nonradial(p, s, v + cv::Point2d(h, 0)) - nonradial(p, s, v - cv::Point2d(h, 0))) / (2 * h);
+    const cv::Point2d cy = (nonradial(p, s, v + cv::Point2d(0, h)) - nonradial(p, s, v - cv::Point2d(0, h))) / (2 * h);
+    const double det = cx.x * cy.y - cy.x * cx.y;
+    if (!(det > 0)) return std::nullopt;
+    v -= cv::Point2d((cy.y * e.x - cy.x * e.y) / det, (cx.x * e.y - cx.y * e.x) / det);
+  }
+  const cv::Point2d e = nonradial(p, s, v) - vt;
+  if (std::hypot(e.x, e.y) <= 1e3 * tol) return v;
+  return std::nullopt;
+}
+
+
+// theta in [0, top] with theta_d(theta) = rd (theta_d increasing there): Newton's steps kept
+// inside a shrinking bracket.
+double kb_inverse(const cv::Vec4d& kb, double top, double rd) {
+  double lo = 0, hi = top, t = std::min(rd, top);
+  for (int it = 0; it < 100; ++it) {
+    const double f = kb_theta_d(kb, t) - rd;
+    (f > 0 ? hi : lo) = t;
+    if (std::abs(f) <= 1e-16 * (1 + rd)) break;
+    double next = t - f / kb_slope(kb, t);
+    if (!(next > lo && next < hi)) next = (lo + hi) / 2;
+    if (next == t) break;
+    t = next;
+  }
+  return t;
+}
+
 }  // namespace
 
 double kb_theta_d(const cv::Vec4d& k, double t) {
@@ -82,7 +133,7 @@ LensCamera TrueLens::mapping_camera() const {
 
 double TrueLens::reach() const {
   double law = kPi;
-  if (lens == Lens::KannalaBrandt) {
+  if (lens == Lens::KannalaBrandt || lens == Lens::DecentredFisheye) {
     law = kb_domain();
   } else if (lens == Lens::DoubleSphere) {
     const double w1 = alpha <= 0.5 ? alpha / (1 - alpha) : (1 - alpha) / alpha;
@@ -105,6 +156,10 @@ std::optional<cv::Point2d> TrueLens::project(const cv::Vec3d& v) const {
     const double rho = std::hypot(v[0], v[1]);
     const double s = rho > 0 ? kb_theta_d(kb, theta) / rho : 0;
     m = {v[0] * s, v[1] * s};
+  } else if (lens == Lens::DecentredFisheye) {
+    const auto md = decentred_project(v);
+    if (!md) return std::nullopt;
+    m = *md;
   } else if (lens == Lens::DoubleSphere) {
     const double d1 = cv::norm(v);
     const double zs = xi * d1 + v[2];
@@ -129,7 +184,7 @@ std::optional<cv::Point2d> TrueLens::project(const cv::Vec3d& v) const {
 
 std::optional<cv::Vec3d> TrueLens::unproject(const cv::Point2d& q) const {
   if (!std::isfinite(q.x) || !std::isfinite(q.y)) return std::nullopt;
-  const cv::Point2d c = (lens == Lens::KannalaBrandt || lens == Lens::DoubleSphere) ? cv::Point2d(cx, cy) : centre;
+  const cv::Point2d c = is_mapping_lens(lens) ? centre : cv::Point2d(cx, cy);
   const double my = (q.y - c.y) / fy;
   cv::Point2d m((q.x - c.x - skew * my) / fx, my);
   if (tangential != cv::Vec2d(0, 0)) {
@@ -141,19 +196,13 @@ std::optional<cv::Vec3d> TrueLens::unproject(const cv::Point2d& q) const {
   if (lens == Lens::KannalaBrandt) {
     const double rd = std::hypot(m.x, m.y), top = kb_domain();
     if (rd > kb_theta_d(kb, top)) return std::nullopt;
-    // theta_d is increasing on [0, top]: Newton's steps kept inside a shrinking bracket
-    double lo = 0, hi = top, t = std::min(rd, top);
-    for (int it = 0; it < 100; ++it) {
-      const double f = kb_theta_d(kb, t) - rd;
-      (f > 0 ? hi : lo) = t;
-      if (std::abs(f) <= 1e-16 * (1 + rd)) break;
-      double next = t - f / kb_slope(kb, t);
-      if (!(next > lo && next < hi)) next = (lo + hi) / 2;
-      if (next == t) break;
-      t = next;
-    }
+    const double t = kb_inverse(kb, top, rd);
     const double s = rd > 0 ? std::sin(t) / rd : 0;
     v = {m.x * s, m.y * s, std::cos(t)};
+  } else if (lens == Lens::DecentredFisheye) {
+    const auto r = decentred_unproject(m);
+    if (!r) return std::nullopt;
+    v = *r;
   } else if (lens == Lens::DoubleSphere) {
     const double r2 = m.x * m.x + m.y * m.y;
     if (alpha > 0.5 && !(r2 <= 1 / (2 * alpha - 1))) return std::nullopt;
@@ -173,6 +222,33 @@ std::optional<cv::Vec3d> TrueLens::unproject(const cv::Point2d& q) const {
   if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) return std::nullopt;
   if (angle_off_axis(v) > reach()) return std::nullopt;
   return v;
+}
+
+std::optional<cv::Point2d> TrueLens::decentred_project(const cv::Vec3d& v) const {
+  const double rho = std::hypot(v[0], v[1]), theta = angle_off_axis(v);
+  const cv::Point2d a = rho > 0 ? cv::Point2d(v[0], v[1]) * (theta / rho) : cv::Point2d(0, 0);
+  if (!(rho > 0) && v[2] < 0) return std::nullopt;  // straight behind: no direction in the plane
+  double det = 0;
+  const cv::Point2d w = nonradial(decentring, thin_prism, a, &det);
+  const double tw = std::hypot(w.x, w.y);
+  if (!(det > 0) || !(tw < kb_domain())) return std::nullopt;
+  const double s = tw > 0 ? kb_theta_d(kb, tw) / tw : 1.0;
+  return w * s;
+}
+
+std::optional<cv::Vec3d> TrueLens::decentred_unproject(const cv::Point2d& m) const {
+  const double rd = std::hypot(m.x, m.y), top = kb_domain();
+  if (!(rd < kb_theta_d(kb, top))) return std::nullopt;
+  const double tw = kb_inverse(kb, top, rd);
+  const cv::Point2d w = rd > 0 ? m * (tw / rd) : cv::Point2d(0, 0);
+  const auto a = nonradial_inverse(decentring, thin_prism, w);
+  if (!a) return std::nullopt;
+  double det = 0;
+  nonradial(decentring, thin_prism, *a, &det);
+  const double theta = std::hypot(a->x, a->y);
+  if (!(det > 0) || !(theta <= kPi)) return std::nullopt;
+  const double s = theta > 0 ? std::sin(theta) / theta : 0;
+  return cv::Vec3d(a->x * s, a->y * s, std::cos(theta));
 }
 
 }  // namespace decal

@@ -9,6 +9,13 @@
 //                           d1 = |X|, d2 = |(x, y, xi d1 + z)|,
 //                           m = (x, y) / (alpha d2 + (1 - alpha)(xi d1 + z)),
 //                           valid for z > -w2 d1 (eq. 43-45);
+//   decentred-fisheye, a lens no radial family holds (a decentred, tilted element): the
+//     non-radial part acts on the angle plane v = theta (x, y) / |(x, y)| before the radial
+//     kannala-brandt law (k1..k4),
+//       v' = v + (2 p1 a b + p2 (r^2 + 2 a^2) + s1 r^2 + s2 r^4,
+//                 p1 (r^2 + 2 b^2) + 2 p2 a b + s3 r^2 + s4 r^4),   (a, b) = v, r = |v|,
+//       m = theta_d(|v'|) v' / |v'|,
+//     valid while |v'| is inside the kannala-brandt law's domain and det(dv'/dv) > 0;
 // then, on top of any of them, tangential decentring of the normalised distorted point m
 // (OpenCV's p1, p2; for the mapping lenses m = A^-1 (q_d - c) about their distortion centre c):
 //     m' = m + (2 p1 x y + p2 (r^2 + 2 x^2), p1 (r^2 + 2 y^2) + 2 p2 x y),  r = |m|,
@@ -32,6 +39,8 @@ struct TrueLens {
   cv::Vec4d kb{0, 0, 0, 0};             // kannala-brandt k1..k4
   double xi = 0, alpha = 0.5;           // double-sphere
   cv::Vec2d tangential{0, 0};           // p1, p2
+  cv::Vec2d decentring{0, 0};           // decentred-fisheye: p1, p2 on the angle plane
+  cv::Vec4d thin_prism{0, 0, 0, 0};     // decentred-fisheye: s1..s4 on the angle plane
   double max_incidence = 3.14159265358979323846;  // rad, field stop
 
   // Unit or any-length camera-frame ray -> pixel; nullopt beyond reach() or where the law
@@ -49,6 +58,9 @@ struct TrueLens {
   double kb_domain() const;
   mutable cv::Vec4d domain_kb_{NAN, NAN, NAN, NAN};
   mutable double domain_ = 0;
+  // decentred-fisheye: the law without the field stop
+  std::optional<cv::Point2d> decentred_project(const cv::Vec3d& v) const;
+  std::optional<cv::Vec3d> decentred_unproject(const cv::Point2d& m) const;
 };
 
 // kannala-brandt: theta_d(theta), and the first theta in (0, pi] where it stops growing (pi

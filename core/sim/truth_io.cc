@@ -134,7 +134,11 @@ std::string format_truth_yaml(const Simulation& sim, const std::string& generato
      << s.outlier_fraction << "min_tilt_deg" << s.min_tilt_deg << "max_tilt_deg" << s.max_tilt_deg
      << "margin_px" << s.margin_px;
   if (s.board_warp != cv::Vec2d(0, 0)) fs << "board_warp" << std::vector<double>{s.board_warp[0], s.board_warp[1]};
-  if (s.lens == Lens::KannalaBrandt) fs << "kb_coefficients" << std::vector<double>{s.kb[0], s.kb[1], s.kb[2], s.kb[3]};
+  if (s.lens == Lens::KannalaBrandt || s.lens == Lens::DecentredFisheye)
+    fs << "kb_coefficients" << std::vector<double>{s.kb[0], s.kb[1], s.kb[2], s.kb[3]};
+  if (s.lens == Lens::DecentredFisheye)
+    fs << "decentring" << std::vector<double>{s.decentring[0], s.decentring[1]} << "thin_prism"
+       << std::vector<double>{s.thin_prism[0], s.thin_prism[1], s.thin_prism[2], s.thin_prism[3]};
   if (s.lens == Lens::DoubleSphere) fs << "double_sphere" << std::vector<double>{s.ds_xi, s.ds_alpha};
   if (s.tangential != cv::Vec2d(0, 0)) fs << "tangential" << std::vector<double>{s.tangential[0], s.tangential[1]};
   if (s.max_incidence_deg > 0) fs << "max_incidence_deg" << s.max_incidence_deg;
@@ -196,9 +200,15 @@ Truth read_truth(const std::string& path) {
       const auto w = r.list(r.root, "board_warp", 2);
       s.board_warp = {w[0], w[1]};
     }
-    if (s.lens == Lens::KannalaBrandt) {
+    if (s.lens == Lens::KannalaBrandt || s.lens == Lens::DecentredFisheye) {
       const auto k = r.list(r.root, "kb_coefficients", 4);
       s.kb = {k[0], k[1], k[2], k[3]};
+    }
+    if (s.lens == Lens::DecentredFisheye) {
+      const auto p = r.list(r.root, "decentring", 2);
+      const auto q = r.list(r.root, "thin_prism", 4);
+      s.decentring = {p[0], p[1]};
+      s.thin_prism = {q[0], q[1], q[2], q[3]};
     }
     if (s.lens == Lens::DoubleSphere) {
       const auto d = r.list(r.root, "double_sphere", 2);
