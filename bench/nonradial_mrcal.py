@@ -56,8 +56,7 @@ def main():
     oi.update(do_optimize_intrinsics_distortions=True, do_apply_outlier_rejection=True)
     stats = mrcal.optimize(**oi)
     mrcal.cameramodel(optimization_inputs=oi, icam_intrinsics=0).write(out)
-    print("mrcal splined (%s): RMS %.4f px, %d outliers" % (lensmodel, stats["rms_reproj_error__pixels"],
-                                                        stats["Noutliers_board"] if "Noutliers_board" in stats else -1))
+    print("mrcal splined (%s): RMS %.4f px" % (lensmodel, stats["rms_reproj_error__pixels"]))
 
 
 if __name__ == "__main__":

@@ -335,3 +335,47 @@ TEST_CASE("wide-lens spec errors are input errors", "[sim]") {
   s.kb = {0.1, 0, 0, 0};
   fails(s, "kannala-brandt coefficients for a stereographic");
 }
+
+TEST_CASE("decentred-fisheye: the non-radial step on the angle plane, round trips past 90 deg, truth.yaml",
+          "[sim]") {
+  // at zero decentring and prism it is the kannala-brandt lens
+  TrueLens d = kb_lens(380, kWide);
+  d.lens = Lens::DecentredFisheye;
+  const TrueLens k = kb_lens(380, kWide);
+  for (double theta : {0.0, 0.4, 1.2, 1.9, 2.3}) CHECK(cv::norm(*d.project(ray_at(theta, 0.8)) - *k.project(ray_at(theta, 0.8))) < 1e-9);
+  // the step: v = theta (cos phi, sin phi), v' = v + (2 p1 a b + p2 (r^2 + 2 a^2) + s1 r^2 + s2 r^4,
+  // p1 (r^2 + 2 b^2) + 2 p2 a b + s3 r^2 + s4 r^4), then m = theta_d(|v'|) v' / |v'|
+  d.decentring = {6e-4, -4e-4};
+  d.thin_prism = {8e-4, -1e-4, -6e-4, 1e-4};
+  const double theta = 1.6, phi = 2.2, a = theta * std::cos(phi), b = theta * std::sin(phi), r2 = theta * theta;
+  const cv::Point2d w(a + 2 * 6e-4 * a * b - 4e-4 * (r2 + 2 * a * a) + 8e-4 * r2 - 1e-4 * r2 * r2,
+                      b + 6e-4 * (r2 + 2 * b * b) - 2 * 4e-4 * a * b - 6e-4 * r2 + 1e-4 * r2 * r2);
+  const double tw = std::hypot(w.x, w.y), s = kb_theta_d(kWide, tw) / tw;
+  const cv::Point2d want(d.cx + d.fx * w.x * s, d.cy + d.fy * w.y * s);
+  CHECK(cv::norm(*d.project(ray_at(theta, phi)) - want) < 1e-9);
+  check_round_trip(d, 2.2);
+
+  SimulationSpec spec = default_spec(Lens::DecentredFisheye, 380, 1280, 800, make_uniform_board(10, 7, 30, "mm"));
+  spec.kb = kWide;
+  spec.decentring = d.decentring;
+  spec.thin_prism = d.thin_prism;
+  spec.max_incidence_deg = 105;
+  spec.n_images = 3;
+  spec.n_test_images = 0;
+  const Simulation sim = simulate(spec);
+  const auto dir = std::filesystem::temp_directory_path() / ("decal-decentred-test-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "truth.yaml").string();
+  write_truth(path, sim, "g");
+  const Truth t = read_truth(path);
+  std::filesystem::remove_all(dir);
+  CHECK(t.sim.spec.lens == Lens::DecentredFisheye);
+  CHECK(t.sim.spec.kb == spec.kb);
+  CHECK(t.sim.spec.decentring == spec.decentring);
+  CHECK(t.sim.spec.thin_prism == spec.thin_prism);
+  CHECK(format_truth_yaml(t.sim, "g") == format_truth_yaml(sim, "g"));
+  // only that lens takes them
+  SimulationSpec bad = kb_spec(380, kWide);
+  bad.thin_prism = {1e-3, 0, 0, 0};
+  CHECK_THROWS_AS(simulate(bad), InputError);
+}
