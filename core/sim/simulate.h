@@ -20,7 +20,8 @@
 // corners) distinct corners, each moved by U[5, 50] px in a uniform random direction, redrawn
 // until inside the image. Test views get the same noise and no outliers.
 // Wide lenses and partial boards (only when asked; none of it draws a random number otherwise):
-//   - kannala-brandt / double-sphere lenses and tangential decentring (core/sim/true_lens.h);
+//   - kannala-brandt / double-sphere / decentred-fisheye lenses and tangential decentring
+//     (core/sim/true_lens.h);
 //     their boards may reach past 90 deg off the axis (the placement works on rays);
 //   - max_incidence_deg D: the lens images rays up to D off the axis (a field stop); an edge
 //     region's target is pulled in to the pixel at incidence D where that is inside the image,

@@ -11,7 +11,8 @@
 //   board_width, board_height, square_size (0 for an object-points board), length_unit,
 //   object_points         (W*H)x3 in length_unit, board order
 //   noise_px, outlier_fraction, min_tilt_deg, max_tilt_deg, margin_px
-//   only when used: board_warp [kx, ky]; kb_coefficients [k1, k2, k3, k4] (kannala-brandt);
+//   only when used: board_warp [kx, ky]; kb_coefficients [k1, k2, k3, k4] (kannala-brandt,
+//   decentred-fisheye); decentring [p1, p2] and thin_prism [s1, s2, s3, s4] (decentred-fisheye);
 //   double_sphere [xi, alpha]; tangential [p1, p2]; max_incidence_deg; partial_fraction
 //   With fx fy cx cy skew and distortion_center these give the true lens exactly:
 //   Truth::sim.spec.true_lens() (core/sim/true_lens.h) projects any ray and unprojects any pixel.
