@@ -38,7 +38,7 @@ Simulation decentred_fisheye(const Board& board) {
   spec.max_incidence_deg = 100;
   spec.partial_fraction = 0.5;
   spec.noise_px = 0.1;
-  spec.n_images = 12;
+  spec.n_images = 10;
   spec.n_test_images = 4;
   spec.seed = 2;
   return simulate(spec);
