@@ -20,7 +20,8 @@
 // corners) distinct corners, each moved by U[5, 50] px in a uniform random direction, redrawn
 // until inside the image. Test views get the same noise and no outliers.
 // Wide lenses and partial boards (only when asked; none of it draws a random number otherwise):
-//   - kannala-brandt / double-sphere lenses and tangential decentring (core/sim/true_lens.h);
+//   - kannala-brandt / double-sphere / decentred-fisheye lenses and tangential decentring
+//     (core/sim/true_lens.h);
 //     their boards may reach past 90 deg off the axis (the placement works on rays);
 //   - max_incidence_deg D: the lens images rays up to D off the axis (a field stop); an edge
 //     region's target is pulled in to the pixel at incidence D where that is inside the image,
@@ -70,6 +71,8 @@ struct SimulationSpec {
   cv::Vec4d kb{0, 0, 0, 0};           // kannala-brandt k1..k4
   double ds_xi = 0, ds_alpha = 0.5;   // double-sphere
   cv::Vec2d tangential{0, 0};         // p1, p2 on top of any lens
+  cv::Vec2d decentring{0, 0};         // decentred-fisheye: p1, p2 on the angle plane
+  cv::Vec4d thin_prism{0, 0, 0, 0};   // decentred-fisheye: s1..s4 on the angle plane
   double max_incidence_deg = 0;       // field stop; 0 = the lens law's own reach
   double partial_fraction = 0;        // of the views, drawn partly out of frame
 
