@@ -15,6 +15,7 @@
 #include <set>
 
 #include "core/io/atomic_file.h"
+#include "core/io/output_plan.h"
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/batch_summary.h"
@@ -156,6 +157,35 @@ std::vector<std::string> camera_names(const std::vector<std::string>& dirs) {
       throw InputError(printable(d), 0, "two data sets named '" + names.back() + "': their outputs would collide");
   }
   return names;
+}
+
+// The output plan, checked before an earlier run's outputs are removed: no file batch writes
+// or removes is a data set's corner file, and no camera's -plots folder (removed whole)
+// holds a data set.
+void check_outputs(const fs::path& out, const std::vector<std::string>& dirs, const std::vector<std::string>& names) {
+  OutputPlan plan;
+  for (const auto& d : dirs)
+    for (const char* f : {"corners.vnl", "test-corners.vnl"}) plan.input((fs::path(d) / f).string(), "DATASET_DIR");
+  plan.folder(out.string(), "--out-dir");
+  for (const char* s : {"summary.csv", "summary.json"}) plan.output((out / s).string(), "--out-dir");
+  for (const auto& n : names)
+    for (const char* suffix : kAllSuffixes) {
+      const fs::path p = out / (n + suffix);
+      if (std::strcmp(suffix, "-plots") != 0) {
+        plan.output(p.string(), "--out-dir");
+        continue;
+      }
+      std::error_code ec;
+      const std::string plots = fs::canonical(p, ec).string() + "/";
+      if (ec) continue;
+      for (const auto& d : dirs) {
+        const std::string data = fs::canonical(d, ec).string() + "/";
+        if (!ec && data.compare(0, plots.size(), plots) == 0)
+          throw InputError(p.string(), 0, "--out-dir: refusing to remove the data set " + printable(d) +
+                                              " (the camera's plots folder of an earlier run)");
+      }
+    }
+  plan.check();
 }
 
 // The calibrate flags given to batch, passed to every camera's calibrate as given.
@@ -315,6 +345,7 @@ int run(const std::vector<std::string>& argv) {
   const std::vector<std::string> names = camera_names(dirs);
 
   const fs::path out = a.get("out-dir");
+  check_outputs(out, dirs, names);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (!fs::is_directory(out)) throw InputError(out.string(), 0, "cannot create the output directory");

@@ -240,6 +240,11 @@ int run(const std::vector<std::string>& argv) {
   outputs.output(a.get("o"), "-o");
   for (const char* f : {"cameramodel", "report", "ros-camera-info", "save-corners"})
     if (a.has(f)) outputs.output(a.get(f), std::string("--") + f);
+  if (a.has("plots")) {
+    outputs.folder(a.get("plots"), "--plots");
+    for (const char* f : {"residuals.png", "residual_magnitude.png", "distortion.png", "uncertainty.png"})
+      outputs.output((std::filesystem::path(a.get("plots")) / f).string(), "--plots");
+  }
   outputs.check();
 
   // Detection after every flag and output is checked (it is the slow part).

@@ -206,15 +206,23 @@ int run_rig(const std::vector<std::string>& argv) {
   if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
   outputs.output(out, "-o");
   for (size_t c = 0; c < nc; ++c) outputs.output(sibling(out, static_cast<int>(c)), "-o (camera " + std::to_string(c) + ")");
-  for (const auto& [flag, ext] : {std::pair{"cameramodel-dir", ".cameramodel"}, {"ros-camera-info-dir", ".yaml"}})
+  if (!from_corners)
+    for (const auto& spec : specs)
+      for (const auto& f : camera_files(spec)) outputs.input(f, "--camera " + spec);
+  const std::pair<const char*, const char*> dirs[] = {{"cameramodel-dir", ".cameramodel"}, {"ros-camera-info-dir", ".yaml"}};
+  for (const auto& [flag, ext] : dirs)
     if (a.has(flag)) {
-      std::error_code ec;
-      std::filesystem::create_directories(a.get(flag), ec);
-      if (ec) throw InputError(a.get(flag), 0, "cannot create the directory: " + ec.message());
+      outputs.folder(a.get(flag), std::string("--") + flag);
       for (const auto& f : rig_camera_files(a.get(flag), nc, ext)) outputs.output(f, std::string("--") + flag);
     }
   if (a.has("kalibr")) outputs.output(a.get("kalibr"), "--kalibr");
   outputs.check();
+  for (const auto& dir : dirs)
+    if (a.has(dir.first)) {
+      std::error_code ec;
+      std::filesystem::create_directories(a.get(dir.first), ec);
+      if (ec) throw InputError(a.get(dir.first), 0, "cannot create the directory: " + ec.message());
+    }
 
   const int min_corners = ro.cameras[0].method == "decoupled" ? kMinCornersProjective : kMinCornersHomography;
   std::vector<Observations> cams;

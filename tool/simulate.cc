@@ -1,5 +1,7 @@
 // decal simulate: ground-truth synthetic corners (core/sim/simulate.h) -> corners.vnl,
 // test-corners.vnl, truth.yaml.
+#include <filesystem>
+#include <initializer_list>
 #include <iostream>
 
 #include "core/error.h"
@@ -95,6 +97,13 @@ std::uint32_t seed_of(const Args& a) {
   return static_cast<std::uint32_t>(seed);
 }
 
+// The files of `out` (a folder simulate creates) declared and checked.
+void plan_outputs(OutputTransaction& outputs, const std::string& out, std::initializer_list<const char*> names) {
+  outputs.folder(out, "--out");
+  for (const char* name : names) outputs.output((std::filesystem::path(out) / name).string(), "");
+  outputs.check();
+}
+
 // --rig-spec FILE: a rig of 2-4 cameras (core/sim/rig_sim.h).
 int run_rig(const Args& a, const std::vector<std::string>& argv) {
   for (const char* f : {"lens", "fx", "fy", "image-size", "principal-point", "skew", "distortion-center",
@@ -112,10 +121,11 @@ int run_rig(const Args& a, const std::vector<std::string>& argv) {
     s.min_tilt_deg = t[0];
     s.max_tilt_deg = t[1];
   }
-  const RigSimulation sim = simulate_rig(s);
-  OutputTransaction outputs;
+  OutputTransaction outputs;  // checked before the simulation; all written or none
   outputs.input(a.get("rig-spec"), "--rig-spec");
   if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
+  plan_outputs(outputs, a.get("out"), {"corners.vnl", "rig-truth.yaml"});
+  const RigSimulation sim = simulate_rig(s);
   write_rig_simulation(a.get("out"), sim, generator_of(argv, s.seed));
   outputs.commit();
   return kExitOk;
@@ -183,9 +193,10 @@ int run(const std::vector<std::string>& argv) {
     s.max_tilt_deg = t[1];
   }
   const std::string generator = generator_of(argv, s.seed);
-  const Simulation sim = simulate(s);
-  OutputTransaction outputs;  // the three files written all or none, never onto the input
+  OutputTransaction outputs;  // the three files checked before the simulation, written all or none
   if (a.has("object-points")) outputs.input(a.get("object-points"), "--object-points");
+  plan_outputs(outputs, a.get("out"), {"corners.vnl", "test-corners.vnl", "truth.yaml"});
+  const Simulation sim = simulate(s);
   write_simulation(a.get("out"), sim, generator);
   outputs.commit();
   return kExitOk;

@@ -12,6 +12,7 @@
 #include "core/imaging/undistort.h"
 #include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
+#include "core/io/output_plan.h"
 #include "tool/args.h"
 #include "tool/command.h"
 #include "tool/undistort_rig.h"
@@ -84,12 +85,17 @@ int run(const std::vector<std::string>& argv) {
       const fs::path name = fs::path(in).filename();
       if (!names.insert(name.string()).second)
         throw InputError(in, 0, "two inputs named '" + name.string() + "' would both be written to " + dir.string());
-      const fs::path out = dir / name;
-      std::error_code ec;
-      if (fs::equivalent(out, in, ec)) throw InputError(in, 0, "--out-dir is the image's own directory: it would be overwritten");
-      outputs.push_back(out.string());
+      outputs.push_back((dir / name).string());
     }
   }
+  // The output plan: every file written, never onto an input, all checked before the work.
+  OutputPlan plan;
+  plan.input(a.get("calib"), "--calib");
+  for (const std::string& in : images) plan.input(in, "IMAGE");
+  if (a.has("out-dir")) plan.folder(a.get("out-dir"), "--out-dir");
+  for (const std::string& out : outputs) plan.output(out, "--out-dir");
+  if (a.has("maps")) plan.output(a.get("maps"), "--maps");
+  plan.check();
 
   const Calibration cal = read_calibration_yaml(a.get("calib"));
   const cv::Size size(cal.camera.image_width, cal.camera.image_height);

@@ -153,14 +153,15 @@ int run_undistort_rig(const std::vector<std::string>& argv) {
       throw InputError(in, 0, "two inputs named '" + name.string() + "' would both be written to " + a.get("out-dir"));
     outputs.push_back((fs::path(a.get("out-dir")) / name).string());
   }
+  if (a.has("out-dir")) tx.folder(a.get("out-dir"), "--out-dir");
+  for (const auto& o : outputs) tx.output(o, "--out-dir");
+  if (a.has("maps")) tx.output(a.get("maps"), "--maps");
+  tx.check();
   if (a.has("out-dir")) {
     std::error_code ec;
     fs::create_directories(a.get("out-dir"), ec);
     if (ec) throw InputError(a.get("out-dir"), 0, "cannot create the directory: " + ec.message());
   }
-  for (const auto& o : outputs) tx.output(o, "--out-dir");
-  if (a.has("maps")) tx.output(a.get("maps"), "--maps");
-  tx.check();
 
   std::vector<std::string> warnings;
   const Rig rig = read_rig_yaml(a.get("rig"), &warnings);

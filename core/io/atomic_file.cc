@@ -89,47 +89,6 @@ std::string folder_of(const std::string& path) {
   return path.substr(0, slash);
 }
 
-std::string name_of(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
-const char* kind_of(mode_t mode) {
-  if (S_ISDIR(mode)) return "a directory";
-  if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "a special file";
-}
-
-// What an output will be: the file it names when that exists, else its folder and name.
-struct OutputId {
-  bool exists = false;
-  dev_t dev = 0;
-  ino_t ino = 0;
-  std::string name;  // when it does not exist
-  bool operator==(const OutputId& o) const {
-    return exists == o.exists && dev == o.dev && ino == o.ino && name == o.name;
-  }
-};
-
-OutputId output_id(const std::string& path) {
-  OutputId id;
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0) {
-    id.exists = true;
-  } else if (::stat(folder_of(path).c_str(), &st) == 0) {
-    id.name = name_of(path);
-  } else {
-    id.name = path;  // an unreachable folder: refused by the check anyway
-    return id;
-  }
-  id.dev = st.st_dev;
-  id.ino = st.st_ino;
-  return id;
-}
-
 [[noreturn]] void fail(const std::string& path, const std::string& what) { throw InputError(path, 0, what); }
 
 std::string errno_text() { return std::strerror(errno); }
@@ -179,56 +138,20 @@ OutputTransaction::~OutputTransaction() {
 
 OutputTransaction* OutputTransaction::current() { return g_open; }
 
-void OutputTransaction::input(const std::string& path, const std::string& flag) { inputs_.push_back({path, flag}); }
+void OutputTransaction::input(const std::string& path, const std::string& flag) { plan_.input(path, flag); }
 
-void OutputTransaction::output(const std::string& path, const std::string& flag) {
-  outputs_.push_back({path, flag.empty() ? "output" : flag});
-}
+void OutputTransaction::output(const std::string& path, const std::string& flag) { plan_.output(path, flag); }
 
-std::string OutputTransaction::flag_of(const std::string& path) const {
-  for (const Declared& d : outputs_)
-    if (d.path == path) return d.flag;
-  return "";
-}
+void OutputTransaction::folder(const std::string& dir, const std::string& flag) { plan_.folder(dir, flag); }
 
-// Messages: "PATH: FLAG: problem" ("PATH: problem" for an undeclared output).
-void OutputTransaction::check_output(const std::string& path, const std::string& flag) const {
-  const std::string who = flag.empty() ? "" : flag + ": ";
-  if (path.empty()) throw InputError(who + "empty file name");
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0) {
-    if (!S_ISREG(st.st_mode)) fail(path, who + "refusing to replace " + kind_of(st.st_mode) + " (not a regular file)");
-    for (const Declared& in : inputs_) {
-      struct stat is {};
-      if (::stat(in.path.c_str(), &is) == 0 && is.st_dev == st.st_dev && is.st_ino == st.st_ino)
-        fail(path, who + "refusing to overwrite the input " + in.flag + " " + in.path);
-    }
-  } else if (errno != ENOENT) {
-    fail(path, who + "cannot write: " + errno_text());
-  }
-  const std::string folder = folder_of(path);
-  if (::stat(folder.c_str(), &st) != 0) fail(path, who + "cannot write: folder " + folder + ": " + errno_text());
-  if (!S_ISDIR(st.st_mode)) fail(path, who + "cannot write: " + folder + " is not a directory");
-  if (::access(folder.c_str(), W_OK | X_OK) != 0)
-    fail(path, who + "cannot write in folder " + folder + ": " + errno_text());
-}
-
-void OutputTransaction::check() const {
-  for (size_t i = 0; i < outputs_.size(); ++i) {
-    check_output(outputs_[i].path, outputs_[i].flag);
-    const OutputId id = output_id(outputs_[i].path);
-    for (size_t j = 0; j < i; ++j)
-      if (output_id(outputs_[j].path) == id)
-        fail(outputs_[i].path, outputs_[i].flag + ": the same file as " + outputs_[j].flag + " " + outputs_[j].path);
-  }
-}
+void OutputTransaction::check() const { plan_.check(); }
 
 void OutputTransaction::stage(const std::string& path, const std::string& content) {
-  const std::string flag = flag_of(path);
-  check_output(path, flag);
-  const OutputId id = output_id(path);
+  const std::string flag = plan_.flag_of(path);
+  plan_.check_output(path, flag);
+  const std::string id = output_identity(path);
   for (const Staged& s : staged_)
-    if (output_id(s.path) == id) fail(path, (flag.empty() ? "" : flag + ": ") + "the same file as the output " + s.path);
+    if (!id.empty() && output_identity(s.path) == id) fail(path, (flag.empty() ? "" : flag + ": ") + "the same file as the output " + s.path);
 
   const std::string temp = folder_of(path) + "/.decal-XXXXXX";
   if (temp.size() >= PATH_MAX) fail(path, "cannot write: " + std::string(std::strerror(ENAMETOOLONG)));
@@ -257,7 +180,7 @@ void OutputTransaction::stage(const std::string& path, const std::string& conten
 void OutputTransaction::remove_on_commit(const std::string& path) { removals_.push_back(path); }
 
 void OutputTransaction::commit() {
-  for (const Staged& s : staged_) check_output(s.path, flag_of(s.path));  // things may have changed during the run
+  for (const Staged& s : staged_) plan_.check_output(s.path, plan_.flag_of(s.path));  // things may have changed during the run
   std::vector<std::string> folders;
   while (!staged_.empty()) {
     const Staged s = staged_.front();

@@ -6,13 +6,12 @@
 // flushed to disk, and renamed onto its name only when complete. Its permissions are
 // those of a new file under the umask.
 //
-// Every output is checked before it is written: after symlinks it is a regular file or
-// does not exist (a FIFO, device, directory or socket is refused, never replaced), it is
-// not the same file as any declared input (st_dev/st_ino, so hard links and symlinks
-// count too) nor as another output, and its folder exists and is writable.
+// Every output is checked before it is written, by the rules of the output plan
+// (core/io/output_plan.h): never onto an input or another output, never onto a special
+// file, in a writable folder.
 //
-// OutputTransaction: a command declares its inputs and outputs up front and check()s them
-// before its work; while the transaction is open, write_file_atomic() stages into it, and
+// OutputTransaction: a command declares its inputs and outputs up front (its OutputPlan)
+// and check()s them all before its work; while the transaction is open, write_file_atomic() stages into it, and
 // commit() renames every staged file into place only when all of them are complete (all or
 // nothing). Temp files are removed when the transaction ends without commit (an exception)
 // and when the process gets SIGTERM, SIGINT or SIGHUP (an async-signal-safe handler, then
@@ -21,6 +20,8 @@
 #include <string>
 #include <sys/types.h>
 #include <vector>
+
+#include "core/io/output_plan.h"
 
 namespace decal {
 
@@ -46,7 +47,9 @@ class OutputTransaction {
   // stat-ed is ignored here (its reader reports it).
   void input(const std::string& path, const std::string& flag);
   void output(const std::string& path, const std::string& flag);
-  // Checks every declared output (see above); throws InputError for the first refused one.
+  // A folder the command creates after check() (OutputPlan::folder).
+  void folder(const std::string& dir, const std::string& flag);
+  // Checks every declared output (OutputPlan::check); throws InputError for the first refused one.
   void check() const;
 
   // Writes `content` to a new temp file for `path` (checked first, declared or not).
@@ -59,18 +62,13 @@ class OutputTransaction {
   void commit();
 
  private:
-  struct Declared {
-    std::string path, flag;
-  };
   struct Staged {
     std::string path;
     int slot;  // the temp's slot in the signal handler's table
   };
-  std::string flag_of(const std::string& path) const;  // as declared, else "output"
-  void check_output(const std::string& path, const std::string& flag) const;
   void discard();
 
-  std::vector<Declared> inputs_, outputs_;
+  OutputPlan plan_;
   std::vector<Staged> staged_;
   std::vector<std::string> removals_;
 };

@@ -32,6 +32,31 @@ std::string matrix(const char* key, int rows, int cols, const std::vector<double
 
 }  // namespace
 
+std::string yaml11_string(const std::string& text) {
+  static const char* const kOtherTypes[] = {"null", "~", "yes", "no", "on", "off", "true", "false", "y", "n"};
+  bool plain = !text.empty() && std::isalpha(static_cast<unsigned char>(text[0]));
+  for (char c : text) plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  std::string lower;
+  for (char c : text) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* word : kOtherTypes) plain = plain && lower != word;
+  if (plain) return text;
+  std::string quoted = "\"";
+  for (char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      quoted += '\\';
+      quoted += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      quoted += hex;
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "\"";
+}
+
 std::string ros_camera_name(const std::string& text) {
   std::string s;
   for (char c : text) s += std::isalnum(static_cast<unsigned char>(c)) || c == '_' ? c : '_';
@@ -51,7 +76,7 @@ std::string format_ros_camera_info(const Calibration& cal, const std::string& ca
   std::string s = "# ROS camera_info written by decal " DECAL_VERSION "\n";
   s += "image_width: " + std::to_string(cal.camera.image_width) + "\n";
   s += "image_height: " + std::to_string(cal.camera.image_height) + "\n";
-  s += "camera_name: " + ros_camera_name(camera_name) + "\n";
+  s += "camera_name: " + yaml11_string(ros_camera_name(camera_name)) + "\n";
   s += matrix("camera_matrix", 3, 3, {K(0, 0), K(0, 1), K(0, 2), K(1, 0), K(1, 1), K(1, 2), K(2, 0), K(2, 1), K(2, 2)});
   const auto fisheye = cal.camera.distortion ? cal.camera.distortion->fisheye_equivalent() : std::nullopt;
   if (fisheye) {

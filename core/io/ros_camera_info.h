@@ -41,6 +41,12 @@ std::string format_ros_camera_info(const Calibration& cal, const std::string& ca
 void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name,
                            const std::optional<RosRectification>& stereo = std::nullopt);
 
+// `text` as a YAML 1.1 scalar that every reader loads as that string: plain when it is a
+// letter then letters, digits and '_' and not a word YAML 1.1 reads as null or a boolean
+// (null ~ yes no on off true false y n, in any case); else double-quoted ('"', '\\' and
+// control characters escaped).
+std::string yaml11_string(const std::string& text);
+
 // %.17g with a '.' in the mantissa ("1e-05" is a string to YAML 1.1, "1.0e-05" a float), no "-0".
 std::string yaml11_number(double v);
 

@@ -60,3 +60,21 @@ TEST_CASE("ros camera_info: camera names are made valid", "[ros]") {
   CHECK(ros_camera_name("") == "camera");
   CHECK(ros_camera_name("_x") == "camera__x");
 }
+
+TEST_CASE("ros camera_info: names YAML 1.1 reads as null or a boolean are quoted", "[ros]") {
+  for (const char* word : {"null", "Null", "NULL", "yes", "No", "on", "OFF", "oFf", "true", "False", "y", "N"})
+    CHECK(yaml11_string(word) == std::string("\"") + word + "\"");
+  for (const char* text : {"", "~", "1e3", "0x1F", ".inf", "a: b", "#x", "-", "@a", "a b"})
+    CHECK(yaml11_string(text) == std::string("\"") + text + "\"");
+  CHECK(yaml11_string("say \"hi\"\\") == "\"say \\\"hi\\\"\\\\\"");
+  CHECK(yaml11_string("a\nb") == "\"a\\x0ab\"");
+  for (const char* plain : {"left", "camera_1e3", "nullable", "yes_cam", "Y2", "front_left_cam"})
+    CHECK(yaml11_string(plain) == plain);
+  Calibration cal;
+  cal.camera.image_width = 64;
+  cal.camera.image_height = 48;
+  cal.camera.K = cv::Matx33d(50, 0, 32, 0, 50, 24, 0, 0, 1);
+  cal.opencv8 = std::vector<double>(8, 0.0);
+  CHECK(format_ros_camera_info(cal, "null").find("\ncamera_name: \"null\"\n") != std::string::npos);
+  CHECK(format_ros_camera_info(cal, "1e3").find("\ncamera_name: camera_1e3\n") != std::string::npos);
+}
