@@ -59,7 +59,7 @@ std::string output_identity(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
   std::error_code ec;
-  const fs::path canonical = fs::weakly_canonical(path, ec);
+  const fs::path canonical = fs::weakly_canonical(fs::absolute(path, ec), ec);
   return ec ? std::string() : "path " + canonical.string();
 }
 
@@ -77,8 +77,10 @@ std::string OutputPlan::flag_of(const std::string& path) const {
 
 bool OutputPlan::in_planned_folder(const std::string& path) const {
   const std::string folder = lexical(folder_of(path));
-  for (const Declared& f : folders_)
-    if (lexical(f.path) == folder) return true;
+  for (const Declared& f : folders_) {  // the folder or one of its parents, created with it
+    const std::string planned = lexical(f.path);
+    if (planned == folder || planned.rfind(folder == "/" ? folder : folder + "/", 0) == 0) return true;
+  }
   return false;
 }
 

@@ -9,8 +9,8 @@
 //   - after symlinks it exists and is not a regular file (a FIFO, device, directory or
 //     socket is never replaced);
 //   - its folder does not exist, is not a directory or is not writable. A folder declared
-//     with folder() may be missing (the command creates it once the plan holds): then its
-//     nearest existing ancestor must be a writable directory.
+//     with folder() (or a parent of one) may be missing (the command creates it once the
+//     plan holds): then its nearest existing ancestor must be a writable directory.
 // Each refusal is an InputError "PATH: FLAG: problem" (exit 2). Inputs that cannot be
 // stat-ed are skipped here (their readers report them).
 #pragma once
@@ -23,7 +23,8 @@ class OutputPlan {
  public:
   void input(const std::string& path, const std::string& flag);
   void output(const std::string& path, const std::string& flag);
-  // `dir` is created by the command after check(): outputs inside it need not find it yet.
+  // `dir` is created by the command after check(): outputs inside it or in one of its
+  // parents need not find their folder yet.
   void folder(const std::string& dir, const std::string& flag);
 
   // Checks every declared output; throws InputError for the first refused one.

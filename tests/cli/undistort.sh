@@ -102,7 +102,7 @@ refused "no alpha camera" "give --fov-deg F" --calib wide.yml --out-dir bad in/l
 "$DECAL" undistort --calib wide.yml --out-dir fov --fov-deg 60 --quiet in/left02.jpg || fail "--fov-deg on the folding lens"
 [ -s fov/left02.jpg ] || fail "no fov/left02.jpg"
 before=$(md5sum in/left02.jpg)
-refused "own directory" "overwritten" --calib left.yaml --out-dir in in/left02.jpg
+refused "own directory" "refusing to overwrite the input IMAGE" --calib left.yaml --out-dir in in/left02.jpg
 [ "$(md5sum in/left02.jpg)" = "$before" ] || fail "an input was overwritten"
 ls | grep -q '\.tmp\.' && fail "temporary file left behind"
 echo "undistort.sh: ok"

@@ -79,6 +79,14 @@ TEST_CASE("output plan: two outputs that are one file", "[io][output_plan]") {
   existing.output(t / "b.yaml", "-o");
   existing.output(t / "c.yaml", "--report");
   CHECK(refusal(existing).find("--report: the same file as -o") != std::string::npos);
+  const fs::path cwd = fs::current_path();
+  fs::current_path(t.path);
+  OutputPlan relative;  // relative spellings of one missing file
+  relative.output("r.yaml", "-o");
+  relative.output("./r.yaml", "--report");
+  const std::string why = refusal(relative);
+  fs::current_path(cwd);
+  CHECK(why == "./r.yaml: --report: the same file as -o r.yaml");
   OutputPlan different;
   different.output(t / "sub/a.yaml", "-o");
   different.output(t / "link/b.yaml", "--report");
@@ -116,6 +124,14 @@ TEST_CASE("output plan: a folder the command creates", "[io][output_plan]") {
   plan.output(t / "new/./deeper/a.png", "--maps");
   CHECK(refusal(plan).find("--maps: the same file as --out-dir") != std::string::npos);
   CHECK(!fs::exists(t / "new"));  // checking creates nothing
+  OutputPlan parent;  // an output in a parent of a planned folder: created with it
+  parent.folder(t / "new/deeper", "--cameramodel-dir");
+  parent.output(t / "new/rig.yaml", "-o");
+  CHECK(refusal(parent).empty());
+  OutputPlan sibling;
+  sibling.folder(t / "new/deeper", "--cameramodel-dir");
+  sibling.output(t / "other/rig.yaml", "-o");
+  CHECK(refusal(sibling).find("cannot write: folder " + (t / "other")) != std::string::npos);
 
   touch(t / "file");
   OutputPlan under_file;
