@@ -3,6 +3,7 @@
 
 #include "core/calibrate/mrcal_check.h"
 #include "core/error.h"
+#include "core/io/output_plan.h"
 #include "core/os/plugin.h"
 #include "tool/args.h"
 #include "tool/command.h"
@@ -127,6 +128,17 @@ int run(const std::vector<std::string>& argv) {
   if (!(o.mrcal_timeout_seconds >= 0)) throw InputError("--mrcal-timeout: must be a number of seconds >= 0 (0 = none)");
   if (o.mrcal_flat_board && o.mrcal_model_path)
     throw InputError("decal validate: --mrcal-flat-board applies to the mrcal run, not to --mrcal-model");
+  OutputPlan plan;  // checked before the mrcal run, the slow part
+  plan.input(o.calib_path, "--calib");
+  for (const auto& f : o.corners_paths) plan.input(f, "--corners");
+  if (o.mrcal_model_path) plan.input(*o.mrcal_model_path, "--mrcal-model");
+  if (o.report_path) plan.output(*o.report_path, "--report");
+  if (o.plots_dir) {
+    plan.folder(*o.plots_dir, "--plots");
+    for (const char* f : {"validate_diff_observed.png", "validate_diff_imager.png", "mrcal_fit.cameramodel"})
+      plan.output(*o.plots_dir + "/" + f, "--plots");
+  }
+  plan.check();
   // libdecal_validate.so (with mrcal) is loaded only here: see core/os/plugin.h.
   const std::string file = "libdecal_validate.so";
   std::string error;

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Every command's output plan is checked, all of it, before any work: an output that is an
 # input (the same path, another spelling, a symlink, a hard link) is refused with one line and
-# exit 2 and the input stays as it was; undistort checks --maps before writing any image;
-# batch never removes a data set as an earlier run's output; ROS camera_info names that YAML
-# 1.1 would read as null or a boolean are quoted (PyYAML and cv2.FileStorage read the names).
+# exit 2 and the input stays as it was (undistort, validate, a rig); undistort checks --maps before
+# writing any image; batch never removes a data set as an earlier run's output; ROS
+# camera_info names that YAML 1.1 would read as null or a boolean are quoted (PyYAML and
+# cv2.FileStorage read the names).
 set -euo pipefail
 DECAL=$1
 SRC=$2
@@ -61,6 +62,18 @@ refused "image onto --calib" "o3/a.pgm: --out-dir: refusing to overwrite the inp
 calib_kept "image onto --calib"
 "$DECAL" undistort --calib cal.yaml --out-dir new/dir --quiet in/a.pgm in/b.pgm
 [ -s new/dir/a.pgm ] && [ -s new/dir/b.pgm ] || fail "a good undistort into a new folder wrote nothing"
+
+# ---- validate: --report onto its --calib, refused before the mrcal run
+refused "validate --report = --calib" "./cal.yaml: --report: refusing to overwrite the input --calib cal.yaml" \
+  "$DECAL" validate --calib cal.yaml --corners "$CORNERS" "${B[@]}" --report ./cal.yaml
+calib_kept "validate --report"
+
+# ---- a rig's -o onto one of its images, refused before detection
+mkdir rig
+cp in/a.pgm rig/l1.pgm && cp in/a.pgm rig/r1.pgm && cp in/a.pgm l1-keep.pgm
+refused "rig -o onto an image" "rig/l1.pgm: -o: refusing to overwrite the input --camera rig/l*.pgm rig/l1.pgm" \
+  "$DECAL" calibrate --camera 'rig/l*.pgm' --camera 'rig/r*.pgm' --board 9x6 --spacing 25mm -o rig/l1.pgm --quiet
+cmp -s rig/l1.pgm l1-keep.pgm || fail "calibrate replaced a rig image"
 
 # ---- batch: a camera's -plots folder of an earlier run is never a data set
 mkdir -p d/cam d/cam-plots
