@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every command's output plan is checked, all of it, before any work: an output that is an
 # input (the same path, another spelling, a symlink, a hard link) is refused with one line and
-# exit 2 and the input stays as it was (undistort, validate, a rig); undistort checks --maps before
-# writing any image; batch never removes a data set as an earlier run's output; ROS
+# exit 2 and the input stays as it was (undistort, validate, a rig); undistort checks --maps
+# before writing any image; batch never removes a data set as an earlier run's output; ROS
 # camera_info names that YAML 1.1 would read as null or a boolean are quoted (PyYAML and
 # cv2.FileStorage read the names).
 set -euo pipefail
