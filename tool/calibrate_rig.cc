@@ -209,7 +209,8 @@ int run_rig(const std::vector<std::string>& argv) {
   if (!from_corners)
     for (const auto& spec : specs)
       for (const auto& f : camera_files(spec)) outputs.input(f, "--camera " + spec);
-  const std::pair<const char*, const char*> dirs[] = {{"cameramodel-dir", ".cameramodel"}, {"ros-camera-info-dir", ".yaml"}};
+  const std::pair<const char*, const char*> dirs[] = {{"cameramodel-dir", ".cameramodel"},
+                                                      {"ros-camera-info-dir", ".yaml"}};
   for (const auto& [flag, ext] : dirs)
     if (a.has(flag)) {
       outputs.folder(a.get(flag), std::string("--") + flag);

@@ -11,11 +11,11 @@
 // file, in a writable folder.
 //
 // OutputTransaction: a command declares its inputs and outputs up front (its OutputPlan)
-// and check()s them all before its work; while the transaction is open, write_file_atomic() stages into it, and
-// commit() renames every staged file into place only when all of them are complete (all or
-// nothing). Temp files are removed when the transaction ends without commit (an exception)
-// and when the process gets SIGTERM, SIGINT or SIGHUP (an async-signal-safe handler, then
-// the signal's previous action).
+// and check()s them all before its work; while the transaction is open, write_file_atomic()
+// stages into it, and commit() renames every staged file into place only when all of them
+// are complete (all or nothing). Temp files are removed when the transaction ends without
+// commit (an exception) and when the process gets SIGTERM, SIGINT or SIGHUP (an
+// async-signal-safe handler, then the signal's previous action).
 #pragma once
 #include <string>
 #include <sys/types.h>

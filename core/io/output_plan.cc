@@ -58,9 +58,11 @@ void check_creatable(const std::string& dir, const std::string& path, const std:
 std::string output_identity(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0) return "inode " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
-  std::error_code ec;
-  const fs::path canonical = fs::weakly_canonical(fs::absolute(path, ec), ec);
-  return ec ? std::string() : "path " + canonical.string();
+  std::error_code absolute_error, canonical_error;
+  const fs::path absolute = fs::absolute(path, absolute_error);
+  if (absolute_error) return "";
+  const fs::path canonical = fs::weakly_canonical(absolute, canonical_error);
+  return canonical_error ? std::string() : "path " + canonical.string();
 }
 
 void OutputPlan::input(const std::string& path, const std::string& flag) { inputs_.push_back({path, flag}); }

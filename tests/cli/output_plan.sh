@@ -84,7 +84,8 @@ refused "batch, a data set as a -plots folder" "d/cam-plots: --out-dir: refusing
 [ -f d/cam-plots/corners.vnl ] || fail "batch removed a data set"
 mkdir d2
 ln d/cam/corners.vnl d2/cam.yaml
-refused "batch, an output linked to a data set's corners" "d2/cam.yaml: --out-dir: refusing to overwrite the input DATASET_DIR" \
+refused "batch, an output linked to a data set's corners" \
+  "d2/cam.yaml: --out-dir: refusing to overwrite the input DATASET_DIR" \
   "$DECAL" batch --out-dir d2 "${B[@]}" --quiet d/cam
 cmp -s d/cam/corners.vnl "$CORNERS" && [ -f d2/cam.yaml ] || fail "batch replaced a corner file"
 

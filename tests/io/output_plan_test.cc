@@ -137,8 +137,8 @@ TEST_CASE("output plan: a folder the command creates", "[io][output_plan]") {
   OutputPlan under_file;
   under_file.folder(t / "file/sub", "--out-dir");
   under_file.output(t / "file/sub/a.png", "--out-dir");
-  CHECK(refusal(under_file).find("cannot create folder " + (t / "file/sub") + ": " + (t / "file") + " is not a directory") !=
-        std::string::npos);
+  const std::string not_dir = "cannot create folder " + (t / "file/sub") + ": " + (t / "file") + " is not a directory";
+  CHECK(refusal(under_file).find(not_dir) != std::string::npos);
   OutputPlan is_file;
   is_file.folder(t / "file", "--out-dir");
   CHECK(refusal(is_file) == (t / "file") + ": --out-dir: not a directory");
