@@ -107,9 +107,17 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   const RequestSolve solve_one = [&](const Observations& o, const CalibrateOptions& r) {
     return solve_request(board, o, image_size, r);
   };
+  // The screening's solves: a decoupled one keeps its steps 1-3 in the fold's memo, where the
+  // same fold with the bow starts (the same numbers as solving it afresh).
+  const MemoSolve screen_one = [&](const Observations& o, const CalibrateOptions& r, SolveMemo* memo) {
+    if (!memo || method_from_string(r.method) != Method::Decoupled) return solve_request(board, o, image_size, r);
+    if (!memo->decoupled || !memo->decoupled->serves(r))
+      memo->decoupled = std::make_shared<DecoupledStart>(decoupled_start(board, o, image_size, r));
+    return decoupled_finish(*memo->decoupled, board, o, image_size, r);
+  };
   // --model auto: the data's choice of method, model and bow, then that request to the end.
   std::optional<ModelChoice> choice;
-  if (is_auto_model(options)) choice = select_model(board, obs, options, solve_one);
+  if (is_auto_model(options)) choice = select_model(board, obs, options, screen_one);
   const auto finish = [&](const CalibrateOptions& request) {
     const auto solve = [&](const Observations& o) { return solve_one(o, request); };
     Calibration cal = request.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);

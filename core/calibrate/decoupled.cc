@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "core/calibrate/method_policy.h"
 #include "core/camera/registry.h"
@@ -15,14 +16,15 @@
 
 namespace decal {
 
-Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv::Size image_size,
-                                const CalibrateOptions& options, DecoupledExtras* extras) {
-  DecoupledExtras local;
-  DecoupledExtras& ex = extras ? *extras : local;
+DecoupledStart decoupled_start(const Board& board, const Observations& obs, cv::Size image_size,
+                               const CalibrateOptions& options) {
+  DecoupledStart st;
+  st.options = options;
+  DecoupledExtras& ex = st.extras;
+  Calibration& cal = st.cal;
   if (obs.views.size() < 3) throw NumericalError("decoupled calibration needs at least 3 views");
 
   // 1. Correction.
-  Calibration cal;
   cv::Point2d centre = image_centre(image_size);
   std::shared_ptr<DistortionModel> correction_model;
   if (options.correction == "projective") {
@@ -46,7 +48,8 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   ex.correction_model = correction_model;
   // The corners the correction could not place (projective: beyond the map's reach, e.g.
   // incidence near 90 deg) are left out of every later step.
-  Observations used = obs;
+  st.used = obs;
+  Observations& used = st.used;
   int excluded = 0;
   for (size_t v = 0; v < obs.views.size(); ++v)
     for (int i = 0; i < board.size(); ++i)
@@ -105,9 +108,32 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
   LmResult pr = refine_lm(board, ex.corrected, K, nullptr, poses, pin);
   ex.pinhole_rms_px = std::sqrt(pr.final_cost / std::max(1, int(q_d.size())));
   cal.iterations = pr.iterations;
+  st.K = K;
+  st.poses = poses;
+  st.model = fit.model;
+  return st;
+}
 
-  // 4. Optional joint refinement on the detected points.
-  std::shared_ptr<DistortionModel> model = fit.model;
+bool DecoupledStart::serves(const CalibrateOptions& o) const {
+  return o.method == options.method && o.correction == options.correction && o.model == options.model &&
+         o.refine == options.refine && o.cai_deg == options.cai_deg && o.focal_px == options.focal_px &&
+         o.focal_weight == options.focal_weight && o.loose == options.loose;
+}
+
+Calibration decoupled_finish(const DecoupledStart& st, const Board& board, const Observations& obs, cv::Size image_size,
+                             const CalibrateOptions& options, DecoupledExtras* extras) {
+  if (!st.serves(options)) throw std::logic_error("decoupled_finish: the start was made for other options");
+  DecoupledExtras local;
+  DecoupledExtras& ex = extras ? *extras : local;
+  ex = st.extras;
+  Calibration cal = st.cal;
+  const Observations& used = st.used;
+  const MethodPolicy& policy = method_policy(model_info(chosen_model(options)).name);
+  cv::Matx33d K = st.K;
+  std::vector<Pose> poses = st.poses;
+  // 4. Optional joint refinement on the detected points (on a copy of the fitted model: the
+  // start may serve several finishes).
+  std::shared_ptr<DistortionModel> model(st.model->clone());
   if (options.refine) {
     LmOptions jo;
     jo.fix_skew = true;
@@ -142,6 +168,11 @@ Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv:
 
   cal.warnings = ex.warnings;  // printed once by calibrate(), not once per outlier round
   return cal;
+}
+
+Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv::Size image_size,
+                                const CalibrateOptions& options, DecoupledExtras* extras) {
+  return decoupled_finish(decoupled_start(board, obs, image_size, options), board, obs, image_size, options, extras);
 }
 
 }  // namespace decal

@@ -36,6 +36,25 @@ struct DecoupledExtras {            // what the Calibration does not hold, for r
   std::vector<std::string> warnings;
 };
 
+// Steps 1-3, which do not depend on the bow (options.board_warp): --model auto's screening
+// solves each fold with and without it from one start. `options`: what it was made with.
+struct DecoupledStart {
+  CalibrateOptions options;
+  Calibration cal;                  // the correction's stats, the pin-hole LM's iterations
+  DecoupledExtras extras;
+  Observations used;                // obs without the corners the correction could not place
+  cv::Matx33d K;
+  std::vector<Pose> poses;
+  std::shared_ptr<DistortionModel> model;  // step 2's fit (copied by every finish)
+  // Whether a solve with options `o` may start here: every field but the bow's the same.
+  bool serves(const CalibrateOptions& o) const;
+};
+DecoupledStart decoupled_start(const Board& board, const Observations& obs, cv::Size image_size,
+                               const CalibrateOptions& options);
+// Steps 4-5 from `start` (made for the same obs, and serving `options`).
+Calibration decoupled_finish(const DecoupledStart& start, const Board& board, const Observations& obs,
+                             cv::Size image_size, const CalibrateOptions& options, DecoupledExtras* extras = nullptr);
+
 // The options are those validate_options accepts. Throws NumericalError (degenerate views, the
 // fit folds inside the observed region, no convergence).
 Calibration calibrate_decoupled(const Board& board, const Observations& obs, cv::Size image_size,

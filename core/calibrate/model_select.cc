@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include <opencv2/calib3d.hpp>
 
@@ -108,32 +110,83 @@ double held_out_sse(const Calibration& cal, const Board& board, const Observatio
   return sse;
 }
 
-// The held-out score of a request on the folds; nullopt with *failure set when a fold fails.
-// Stops once the SSE passes give_up_sse (infinity: never).
-std::optional<HeldOutScore> score_on(const Board& board, const std::vector<Fold>& folds, const CalibrateOptions& request,
-                                     const RequestSolve& solve, double give_up_sse, std::exception_ptr* failure) {
-  HeldOutScore s;
+// One fold of one request: its held-out SSE, or why it failed.
+struct FoldOutcome {
+  bool done = false;
+  double sse = 0;
+  std::exception_ptr failure;
+  bool input_error = false;  // the request itself is wrong: rethrown, not a property of the candidate
+};
+
+FoldOutcome solve_fold(const Board& board, const Fold& fold, const CalibrateOptions& request, const MemoSolve& solve,
+                       SolveMemo& memo) {
+  FoldOutcome out;
+  out.done = true;
+  try {
+    const Calibration cal = solve(fold.train, request, &memo);
+    out.sse = held_out_sse(cal, board, fold.test);
+    if (!std::isfinite(out.sse)) throw NumericalError("held-out error is not finite");
+  } catch (const InputError&) {
+    out.failure = std::current_exception();
+    out.input_error = true;
+  } catch (...) {
+    out.failure = std::current_exception();
+  }
+  return out;
+}
+
+enum class Resolved { Pending, Scored, Failed };
+
+// A request's score from its folds' outcomes as the sequential rule makes it: the folds in
+// order, stopping once the SSE passes give_up_sse (infinity: never). Pending when it needs a
+// fold of index >= `limit` or one not done yet. Rethrows an InputError it reaches.
+Resolved resolve(const std::vector<Fold>& folds, const std::vector<FoldOutcome>& outcomes, double give_up_sse,
+                 size_t limit, HeldOutScore* s, std::exception_ptr* failure) {
+  HeldOutScore score;
   for (size_t f = 0; f < folds.size(); ++f) {
-    try {
-      const Calibration cal = solve(folds[f].train, request);
-      const double sse = held_out_sse(cal, board, folds[f].test);
-      if (!std::isfinite(sse)) throw NumericalError("held-out error is not finite");
-      s.sse += sse;
-      s.corners += folds[f].test_corners;
-    } catch (const InputError&) {
-      throw;  // the request itself is wrong: not a property of the candidate
-    } catch (const std::exception&) {
-      if (failure) *failure = std::current_exception();
-      return std::nullopt;
+    if (f >= limit || !outcomes[f].done) return Resolved::Pending;
+    if (outcomes[f].failure) {
+      if (outcomes[f].input_error) std::rethrow_exception(outcomes[f].failure);
+      if (failure) *failure = outcomes[f].failure;
+      return Resolved::Failed;
     }
-    if (s.sse > give_up_sse && f + 1 < folds.size()) {
-      s.bound = true;
-      for (size_t g = f + 1; g < folds.size(); ++g) s.corners += folds[g].test_corners;
+    score.sse += outcomes[f].sse;
+    score.corners += folds[f].test_corners;
+    if (score.sse > give_up_sse && f + 1 < folds.size()) {
+      score.bound = true;
+      for (size_t g = f + 1; g < folds.size(); ++g) score.corners += folds[g].test_corners;
       break;
     }
   }
-  s.score = std::sqrt(s.sse / std::max(1L, s.corners));
-  return s;
+  score.score = std::sqrt(score.sse / std::max(1L, score.corners));
+  if (s) *s = score;
+  return Resolved::Scored;
+}
+
+// Runs run(i) for every i in [0, n) on up to the machine's cores, in order of i; a job is
+// left out when needed(i), asked under the lock before it starts, says no. Whatever the
+// threads' timing, the jobs the sequential rule reads are all run.
+void run_jobs(size_t n, const std::function<void(size_t)>& run, const std::function<bool(size_t)>& needed,
+              std::mutex& lock) {
+  size_t next = 0;
+  const auto worker = [&] {
+    for (;;) {
+      size_t i;
+      {
+        std::lock_guard<std::mutex> g(lock);
+        do {
+          if (next >= n) return;
+          i = next++;
+        } while (!needed(i));
+      }
+      run(i);
+    }
+  };
+  const size_t threads = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
 }
 
 // The SSE a later request must beat to win against `best` (kWinMargin on the score).
@@ -158,6 +211,12 @@ void name_choice(ModelChoice& choice) {
 
 ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
                          const RequestSolve& solve) {
+  return select_model(board, obs, options,
+                      [&](const Observations& o, const CalibrateOptions& r, SolveMemo*) { return solve(o, r); });
+}
+
+ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
+                         const MemoSolve& solve) {
   const std::vector<Fold> folds = make_folds(obs);
   ModelChoice choice;
   Calibration::ModelSelection& rec = choice.record;
@@ -174,6 +233,58 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
   base.loose = true;
   const double never = std::numeric_limits<double>::infinity();
 
+  std::vector<CalibrateOptions> requests;
+  for (const auto& [method, model] : auto_candidates()) {
+    CalibrateOptions r = base;
+    r.method = to_string(method);
+    r.model = model;
+    requests.push_back(r);
+  }
+  const size_t nc = requests.size(), nf = folds.size();
+  // Every candidate's folds run side by side; the choice is then made from their outcomes in
+  // the candidates' order, as one after the other would make it.
+  std::vector<std::vector<FoldOutcome>> outcomes(nc, std::vector<FoldOutcome>(nf));
+  std::vector<std::vector<SolveMemo>> memos(nc, std::vector<SolveMemo>(nf));
+  std::mutex lock;
+  // The best score among candidates [0, c) and its index, or false while one is pending.
+  const auto best_before = [&](size_t c, std::optional<HeldOutScore>& best, size_t& best_index) {
+    best.reset();
+    for (size_t k = 0; k < c; ++k) {
+      HeldOutScore s;
+      const Resolved r = resolve(folds, outcomes[k], best ? winning_sse(*best) : never, nf, &s, nullptr);
+      if (r == Resolved::Pending) return false;
+      if (r == Resolved::Scored && (!best || (!s.bound && s.sse < winning_sse(*best)))) {
+        best = s;
+        best_index = k;
+      }
+    }
+    return true;
+  };
+  if (!folds.empty()) {
+    run_jobs(
+        nc * nf,
+        [&](size_t i) {
+          FoldOutcome o = solve_fold(board, folds[i % nf], requests[i / nf], solve, memos[i / nf][i % nf]);
+          std::lock_guard<std::mutex> g(lock);
+          outcomes[i / nf][i % nf] = std::move(o);
+        },
+        [&](size_t i) {
+          // Left out when the candidate's earlier folds already decide it (failed, or lost).
+          const size_t c = i / nf, f = i % nf;
+          if (f == 0) return true;
+          try {
+            std::optional<HeldOutScore> best;
+            size_t b = 0;
+            if (!best_before(c, best, b)) return true;
+            return resolve(folds, outcomes[c], best ? winning_sse(*best) : never, f, nullptr, nullptr) ==
+                   Resolved::Pending;
+          } catch (...) {
+            return true;  // an InputError: rethrown when the choice is made
+          }
+        },
+        lock);
+  }
+
   struct Scored {
     CalibrateOptions request;
     HeldOutScore score;
@@ -181,16 +292,14 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
   std::optional<Scored> best;
   std::vector<Scored> others;  // the other candidates that scored
   std::exception_ptr first_failure;
-  for (const auto& [method, model] : auto_candidates()) {
-    CalibrateOptions r = base;
-    r.method = to_string(method);
-    r.model = model;
+  for (size_t c = 0; c < nc; ++c) {
+    const CalibrateOptions& r = requests[c];
     std::exception_ptr failure;
     std::optional<HeldOutScore> s;
     if (folds.empty()) {
       // Nothing to hold out: the first candidate that solves all the views.
       try {
-        solve(obs, r);
+        solve(obs, r, nullptr);
         s = HeldOutScore{};
       } catch (const InputError&) {
         throw;
@@ -198,7 +307,9 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
         failure = std::current_exception();
       }
     } else {
-      s = score_on(board, folds, r, solve, best ? winning_sse(best->score) : never, &failure);
+      HeldOutScore here;
+      if (resolve(folds, outcomes[c], best ? winning_sse(best->score) : never, nf, &here, &failure) == Resolved::Scored)
+        s = here;
     }
     if (!s) {
       rec.skipped.push_back(name_of(r) + ": " + reason_of(failure));
@@ -230,11 +341,34 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     CalibrateOptions bowed = best->request;
     bowed.board_warp = true;
     rec.flat_score = best->score.score;
+    // The chosen candidate's folds again with the bow (a decoupled solve starts from its flat
+    // solve's steps 1-3, in the fold's memo), side by side.
+    size_t bi = 0;
+    while (bi < nc && !(requests[bi].method == best->request.method && requests[bi].model == best->request.model)) ++bi;
+    std::vector<SolveMemo> no_memo(nf);
+    std::vector<SolveMemo>& memo = bi < nc ? memos[bi] : no_memo;
+    std::vector<FoldOutcome> bow_outcomes(nf);
+    const double give_up = winning_sse(best->score);
+    run_jobs(
+        nf,
+        [&](size_t f) {
+          FoldOutcome o = solve_fold(board, folds[f], bowed, solve, memo[f]);
+          std::lock_guard<std::mutex> g(lock);
+          bow_outcomes[f] = std::move(o);
+        },
+        [&](size_t f) {
+          try {
+            return f == 0 || resolve(folds, bow_outcomes, give_up, f, nullptr, nullptr) == Resolved::Pending;
+          } catch (...) {
+            return true;
+          }
+        },
+        lock);
     std::exception_ptr failure;
-    const auto s = score_on(board, folds, bowed, solve, winning_sse(best->score), &failure);
-    if (s) {
-      rec.bowed_score = s->score;
-      if (!s->bound && s->sse < winning_sse(best->score)) choice.request.board_warp = true;
+    HeldOutScore s;
+    if (resolve(folds, bow_outcomes, give_up, nf, &s, &failure) == Resolved::Scored) {
+      rec.bowed_score = s.score;
+      if (!s.bound && s.sse < give_up) choice.request.board_warp = true;
     } else {
       rec.skipped.push_back(name_of(bowed) + " with the bow: " + reason_of(failure));
     }

@@ -17,6 +17,7 @@
 // that fails) is skipped with its reason; when all fail, the first one's error is thrown.
 #pragma once
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -28,12 +29,24 @@
 
 namespace decal {
 
+struct DecoupledStart;
+
 inline constexpr int kMaxScreenedViews = 40;
 inline constexpr int kThinAbove = 60;       // corners per view beyond which the screening thins them
 inline constexpr double kWinMargin = 0.01;  // relative, on the score
 
 // One solve of one request (options.method / model / board_warp / loose set), no outlier rounds.
 using RequestSolve = std::function<Calibration(const Observations&, const CalibrateOptions&)>;
+
+// What one screened request leaves for another on the same views: the decoupled method's
+// steps 1-3 (core/calibrate/decoupled.h), which the bow does not change. One per candidate
+// and fold; a solve may fill it and read it.
+struct SolveMemo {
+  std::shared_ptr<DecoupledStart> decoupled;
+};
+// A solve that may use `memo` (nullptr: none). The screening calls it from several threads at
+// once, each call with its own memo: it must not touch shared state.
+using MemoSolve = std::function<Calibration(const Observations&, const CalibrateOptions&, SolveMemo* memo)>;
 
 struct ModelChoice {
   CalibrateOptions request;                 // the chosen method, model and bow (loose off)
@@ -51,6 +64,11 @@ bool fall_back(ModelChoice& choice, const std::string& reason);
 
 // Chooses among auto_candidates() (options.model == "auto"; the other fields as given) and
 // decides the bow (options.select_board_warp; else options.board_warp as given).
+// The candidates' folds run side by side on the machine's cores (std::thread); the choice is
+// made from their outcomes in the candidates' order, so it and every score are those of one
+// candidate after the other, whatever the threads' timing.
+ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
+                         const MemoSolve& solve);
 ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
                          const RequestSolve& solve);
 

@@ -2,6 +2,7 @@
 // fisheye past 90 degrees chooses kannala-brandt, a narrow lens is not calibrated worse than by
 // the previous default (decoupled/division), a bowed board turns the bow on and a flat one
 // keeps it off; failing candidates are skipped, and when all fail the first one's error is thrown.
+#include <atomic>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -152,7 +153,7 @@ TEST_CASE("model auto: failing candidates are skipped, all failing throws the fi
   REQUIRE(c.record.skipped.size() == 1);
   CHECK(c.record.skipped[0] == first + ": first candidate fails");
 
-  int calls = 0;
+  std::atomic<int> calls{0};
   const RequestSolve failing = [&](const Observations&, const CalibrateOptions& r) -> Calibration {
     ++calls;
     if (r.method + "/" + r.model == first) throw NumericalError("the first one's reason");
@@ -164,5 +165,7 @@ TEST_CASE("model auto: failing candidates are skipped, all failing throws the fi
   } catch (const NumericalError& e) {
     CHECK(std::string(e.what()) == "the first one's reason");
   }
-  CHECK(calls == static_cast<int>(candidates.size()));  // each stops at its first failing fold
+  // each stops at its first failing fold (the folds run side by side: a later one may have started)
+  CHECK(calls >= static_cast<int>(candidates.size()));
+  CHECK(calls <= 2 * static_cast<int>(candidates.size()));
 }
