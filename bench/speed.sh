@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Speed benchmark: decal calibrate (each method) vs mrcal-calibrate-cameras (OPENCV8 and
-# splined) vs OpenCV calibrateCamera (rational model, C++: bench/opencv_calibrate.cc, no
-# Python start-up), on the same corners; medians of several runs and ratios side by side;
-# then decal batch --jobs 1 vs --jobs 2 throughput.
+# Speed benchmark: decal calibrate (the default, --model auto, and each method) vs
+# mrcal-calibrate-cameras (OPENCV8 and splined) vs OpenCV calibrateCamera (rational model, C++:
+# bench/opencv_calibrate.cc, no Python start-up), on the same corners; medians of several runs,
+# ratios to the default side by side, and the goals (OpenCV rational >= 2x, mrcal OPENCV8 >=
+# 20x the default's time) checked in CPU and in wall time; then decal batch --jobs 1 vs --jobs 2.
 #
 #   bench/speed.sh [BUILD_DIR]         (default build; needs decal and opencv_calibrate built)
 # Environment: REPS (runs per fast tool, default 5), SLOW_REPS (mrcal, default 3),
@@ -11,8 +12,9 @@
 # Data: simulated with decal simulate (equidistant fisheye fx 700 px, 1280x960, board 11x15
 # = 165 corners, 0.3 px noise, seed 1) with 15 and 60 views; and the 186-view ultra-wide set
 # /work/shared/data/mrcal-d750-samyang12mm (6016x4016, 10x10). Wall and CPU (user + sys) times
-# of whole processes (start-up, file reading and writing included) for every tool alike; the
-# ratios use CPU time, which a loaded machine disturbs far less than wall time.
+# of whole processes (start-up, file reading and writing included) for every tool alike; CPU
+# time (all threads) is what a loaded machine disturbs far less; the default's screening runs on
+# the machine's cores, so its wall time is below its CPU time where cores are free.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
@@ -78,13 +80,14 @@ for ds in $DATASETS; do
   if [ "$ds" = d750 ]; then reps=${D750_REPS:-3}; slow=${D750_REPS:-1}; fi
   views=$(grep -v '^#' "$CORNERS" | awk '{print $1}' | uniq | wc -l)
   echo "== $ds: $views views x $((W * H)) corners, ${IW}x${IH}"
-  row dataset tool "wall_s" "cpu_s" "wall_ratio" "cpu_ratio" "(medians; ratio = tool time / decal decoupled time)"
+  row dataset tool "wall_s" "cpu_s" "wall_ratio" "cpu_ratio" "(medians; ratio = tool time / decal default time)"
   CAL=("$DECAL" calibrate --quiet --corners "$CORNERS" --board "${W}x${H}" --spacing "$SPACING"
        --image-size "${IW}x${IH}")
   fast=10; [ "$ds" = d750 ] && fast=1  # INNER for the fast tools
   export INNER=$fast
-  MED[decoupled]=$(time_runs "$reps" "$T/log" "${CAL[@]}" -o "$T/o.yaml")
-  MED[decoupled-paper]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --correction paper -o "$T/o.yaml")
+  MED[default]=$(time_runs "$reps" "$T/log" "${CAL[@]}" -o "$T/o.yaml")
+  MED[decoupled]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --method decoupled -o "$T/o.yaml")
+  MED[decoupled-paper]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --method decoupled --correction paper -o "$T/o.yaml")
   MED[zhang]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --method zhang -o "$T/o.yaml")
   MED[zhang-opencv8]=$(time_runs "$reps" "$T/log" "${CAL[@]}" --method zhang --model opencv8 -o "$T/o.yaml")
   MED[opencv-rational]=$(time_runs "$reps" "$T/log" "$OCV" --corners "$CORNERS" --board "${W}x${H}" \
@@ -101,13 +104,14 @@ for ds in $DATASETS; do
   MED[mrcal-opencv8]=$(time_runs "$slow" "$T/log" "${MR[@]}" --lensmodel LENSMODEL_OPENCV8 "$GLOB")
   MED[mrcal-splined]=$(time_runs "$slow" "$T/log" "${MR[@]}" \
     --lensmodel "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=$FOV" "$GLOB")
-  base=${MED[decoupled]#* }
-  base_wall=${MED[decoupled]%% *}
-  for tool in decoupled decoupled-paper zhang zhang-opencv8 opencv-rational opencv-rational-lu opencv-rational-1thread \
+  base=${MED[default]#* }
+  base_wall=${MED[default]%% *}
+  for tool in default decoupled decoupled-paper zhang zhang-opencv8 opencv-rational opencv-rational-lu opencv-rational-1thread \
               mrcal-opencv8 mrcal-splined; do
     read -r wall cpu <<<"${MED[$tool]}"
     n="$reps x $fast"; case $tool in mrcal-*) n=$slow ;; esac
-    case $tool in decoupled|decoupled-paper|zhang|zhang-opencv8) label="decal calibrate $tool" ;;
+    case $tool in default) label="decal calibrate (default: --model auto)" ;;
+                  decoupled|decoupled-paper|zhang|zhang-opencv8) label="decal calibrate $tool" ;;
                   opencv-*) label="OpenCV calibrateCamera ${tool#opencv-}" ;;
                   mrcal-*) label="mrcal-calibrate-cameras ${tool#mrcal-}" ;; esac
     if [ "$cpu" = fail ] || [ "$base" = fail ]; then ratio=-; wratio=-; else
@@ -116,12 +120,23 @@ for ds in $DATASETS; do
     fi
     row "$ds" "$label" "$wall" "$cpu" "$wratio" "$ratio" "($n runs)"
   done
-  eval "DECOUPLED_$ds=$base; ZHANG_$ds=${MED[zhang]#* }"
+  goal() {  # goal TOOL FACTOR: the tool's time over the default's, CPU and wall, against FACTOR
+    read -r wall cpu <<<"${MED[$1]}"
+    awk -v c="$cpu" -v w="$wall" -v bc="$base" -v bw="$base_wall" -v g="$2" -v t="$1" -v ds="$ds" 'BEGIN{
+      if (c+0 <= 0 || bc+0 <= 0) { printf "%-7s goal %s >= %gx the default: not measured\n", ds, t, g; exit }
+      rc = c / bc; rw = (bw+0 > 0) ? w / bw : 0
+      printf "%-7s goal %-16s >= %2gx the default: CPU %.2fx (%s), wall %.2fx (%s)\n", ds, t, g,
+             rc, rc >= g ? "met" : "not met", rw, rw >= g ? "met" : "not met" }'
+  }
+  goal opencv-rational 2
+  goal mrcal-opencv8 20
+  eval "DEFAULT_$ds=$base; DECOUPLED_$ds=${MED[decoupled]#* }; ZHANG_$ds=${MED[zhang]#* }"
   echo
 done
 
 if [[ " $DATASETS " == *" sim15 "* && " $DATASETS " == *" sim60 "* ]]; then
   echo "== cost against views (sim60 / sim15 CPU time; 4.00 = linear)"
+  awk -v a="$DEFAULT_sim60" -v b="$DEFAULT_sim15" 'BEGIN{ if (a+0>0 && b+0>0) printf "decal default:   %.2f\n", a/b }'
   awk -v a="$DECOUPLED_sim60" -v b="$DECOUPLED_sim15" 'BEGIN{ if (a+0>0 && b+0>0) printf "decal decoupled: %.2f\n", a/b }'
   awk -v a="$ZHANG_sim60" -v b="$ZHANG_sim15" 'BEGIN{ if (a+0>0 && b+0>0) printf "decal zhang:     %.2f\n", a/b }'
   echo

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <thread>
 
 #include <opencv2/calib3d.hpp>
 
@@ -116,10 +117,37 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
     return decoupled_finish(*memo->decoupled, board, o, image_size, r);
   };
   // --model auto: the data's choice of method, model and bow, then that request to the end.
+  // On a spare core, while the folds are solved, the first decoupled candidate's steps 1-3 on
+  // all the views (the same numbers as the final solve's own, which starts there when it is chosen).
   std::optional<ModelChoice> choice;
-  if (is_auto_model(options)) choice = select_model(board, obs, options, screen_one);
+  std::shared_ptr<DecoupledStart> prefetched;
+  if (is_auto_model(options)) {
+    const auto prefetch = [&] {
+      for (const auto& [method, model] : auto_candidates()) {
+        if (method != Method::Decoupled) continue;
+        CalibrateOptions r = options;
+        r.method = to_string(method);
+        r.model = model;
+        r.select_board_warp = false;
+        try {
+          prefetched = std::make_shared<DecoupledStart>(decoupled_start(board, obs, image_size, r));
+        } catch (...) {
+          // the final solve meets the same failure itself, if it is chosen
+        }
+        return;
+      }
+    };
+    choice = select_model(board, obs, options, screen_one, prefetch);
+  }
   const auto finish = [&](const CalibrateOptions& request) {
-    const auto solve = [&](const Observations& o) { return solve_one(o, request); };
+    bool first = true;  // the outlier rounds' first solve is on obs itself
+    const auto solve = [&](const Observations& o) {
+      const bool all_views = first;
+      first = false;
+      if (all_views && prefetched && prefetched->serves(request))
+        return decoupled_finish(*prefetched, board, o, image_size, request);
+      return solve_one(o, request);
+    };
     Calibration cal = request.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
     refuse_undetermined(cal, image_size);
     refuse_unfollowed(cal, board, obs);
@@ -139,14 +167,41 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   }
   const CalibrateOptions& request = choice ? choice->request : options;
   if (choice) cal.model_selection = choice->record;
-  // The OpenCV 8-vector (exact copy or fitted over the observed region).
-  const OpenCVFit fit = fit_opencv8(cal, obs);
+  // The figures of the solution: the coverage (which the fisheye fit reads), then side by
+  // side the OpenCV 8-vector (exact copy or fitted over the observed region) and the fisheye
+  // fit on a second thread, and the projection uncertainty here (it writes fields of cal the
+  // fits do not read). A failure is the one the order opencv8, uncertainty, coverage,
+  // fisheye meets first.
+  OpenCVFit fit;
+  std::optional<Calibration::FisheyeFit> fisheye;
+  std::exception_ptr opencv_error, uncertainty_error, coverage_error, fisheye_error;
+  try {
+    fill_coverage(cal, board, obs);
+  } catch (...) {
+    coverage_error = std::current_exception();
+  }
+  std::thread side([&] {
+    bool fitted = false;
+    try {
+      fit = fit_opencv8(cal, obs);
+      fitted = true;
+      if (!coverage_error) fisheye = fit_fisheye(cal, obs);
+    } catch (...) {
+      (fitted ? fisheye_error : opencv_error) = std::current_exception();
+    }
+  });
+  try {
+    fill_projection_uncertainty(cal, board, obs, request);
+  } catch (...) {
+    uncertainty_error = std::current_exception();
+  }
+  side.join();
+  for (const auto& e : {opencv_error, uncertainty_error, coverage_error, fisheye_error})
+    if (e) std::rethrow_exception(e);
   cal.opencv8 = fit.coeffs;
   cal.opencv_fit_rms_px = fit.rms_px;
   cal.opencv_fit_max_px = fit.max_px;
-  fill_projection_uncertainty(cal, board, obs, request);
-  fill_coverage(cal, board, obs);
-  cal.fisheye_fit = fit_fisheye(cal, obs);
+  cal.fisheye_fit = fisheye;
   cal.calibration_time = local_time_text();
   cal.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cal;

@@ -216,7 +216,7 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
 }
 
 ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
-                         const MemoSolve& solve) {
+                         const MemoSolve& solve, const std::function<void()>& alongside) {
   const std::vector<Fold> folds = make_folds(obs);
   ModelChoice choice;
   Calibration::ModelSelection& rec = choice.record;
@@ -260,10 +260,16 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     }
     return true;
   };
+  // The job after the folds' is `alongside`, when there is a core to spare for it.
+  const size_t extra = alongside && !folds.empty() && std::thread::hardware_concurrency() > 1 ? 1 : 0;
   if (!folds.empty()) {
     run_jobs(
-        nc * nf,
+        nc * nf + extra,
         [&](size_t i) {
+          if (i == nc * nf) {
+            alongside();
+            return;
+          }
           FoldOutcome o = solve_fold(board, folds[i % nf], requests[i / nf], solve, memos[i / nf][i % nf]);
           std::lock_guard<std::mutex> g(lock);
           outcomes[i / nf][i % nf] = std::move(o);
@@ -271,7 +277,7 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
         [&](size_t i) {
           // Left out when the candidate's earlier folds already decide it (failed, or lost).
           const size_t c = i / nf, f = i % nf;
-          if (f == 0) return true;
+          if (f == 0 || i == nc * nf) return true;
           try {
             std::optional<HeldOutScore> best;
             size_t b = 0;

@@ -67,8 +67,10 @@ bool fall_back(ModelChoice& choice, const std::string& reason);
 // The candidates' folds run side by side on the machine's cores (std::thread); the choice is
 // made from their outcomes in the candidates' order, so it and every score are those of one
 // candidate after the other, whatever the threads' timing.
+// `alongside`: the caller's work that does not depend on the choice, run on a spare core while
+// the folds are solved (not at all on a single core).
 ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
-                         const MemoSolve& solve);
+                         const MemoSolve& solve, const std::function<void()>& alongside = {});
 ModelChoice select_model(const Board& board, const Observations& obs, const CalibrateOptions& options,
                          const RequestSolve& solve);
 
