@@ -283,3 +283,27 @@ TEST_CASE("projective correction leaves out corners near 90 deg of an equidistan
   CHECK(std::sqrt(e2 / n) < 0.3);
 }
 
+
+TEST_CASE("one decoupled start serves a flat and a bowed finish with the numbers of fresh solves", "[decoupled]") {
+  const Board b = paper_board();
+  const Simulation sim = paper_simulation(Lens::Stereographic, 750, 0.1, 3);
+  const Observations obs = observations_of(sim.train, b);
+  CalibrateOptions flat;
+  flat.loose = true;
+  CalibrateOptions bowed = flat;
+  bowed.board_warp = true;
+  const DecoupledStart start = decoupled_start(b, obs, {640, 480}, flat);
+  CHECK(start.serves(bowed));
+  CalibrateOptions other = flat;
+  other.model = "rational";
+  CHECK_FALSE(start.serves(other));
+  CHECK_THROWS(decoupled_finish(start, b, obs, {640, 480}, other));
+  for (const CalibrateOptions& o : {flat, bowed, flat}) {  // the start is not changed by a finish
+    const Calibration reused = decoupled_finish(start, b, obs, {640, 480}, o);
+    const Calibration fresh = calibrate_decoupled(b, obs, {640, 480}, o);
+    for (int i = 0; i < 9; ++i) CHECK(reused.camera.K.val[i] == fresh.camera.K.val[i]);
+    CHECK(reused.camera.distortion->params() == fresh.camera.distortion->params());
+    CHECK(reused.rms == fresh.rms);
+    CHECK(reused.board_warp_refined == o.board_warp);
+  }
+}
