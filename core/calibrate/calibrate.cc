@@ -169,9 +169,8 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   if (choice) cal.model_selection = choice->record;
   // The figures of the solution: the coverage (which the fisheye fit reads), then side by
   // side the OpenCV 8-vector (exact copy or fitted over the observed region) and the fisheye
-  // fit on a second thread, and the projection uncertainty here (it writes fields of cal the
-  // fits do not read). A failure is the one the order opencv8, uncertainty, coverage,
-  // fisheye meets first.
+  // fit on a second thread, and the projection uncertainty here. A failure is the one the
+  // order opencv8, uncertainty, coverage, fisheye meets first.
   OpenCVFit fit;
   std::optional<Calibration::FisheyeFit> fisheye;
   std::exception_ptr opencv_error, uncertainty_error, coverage_error, fisheye_error;
@@ -180,12 +179,15 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   } catch (...) {
     coverage_error = std::current_exception();
   }
+  // The second thread's own copy, with its own model object (a model may cache in const calls).
+  Calibration for_fits = cal;
+  if (cal.camera.distortion) for_fits.camera.distortion = cal.camera.distortion->clone();
   std::thread side([&] {
     bool fitted = false;
     try {
-      fit = fit_opencv8(cal, obs);
+      fit = fit_opencv8(for_fits, obs);
       fitted = true;
-      if (!coverage_error) fisheye = fit_fisheye(cal, obs);
+      if (!coverage_error) fisheye = fit_fisheye(for_fits, obs);
     } catch (...) {
       (fitted ? fisheye_error : opencv_error) = std::current_exception();
     }
