@@ -124,9 +124,9 @@ for ds in $DATASETS; do
     read -r wall cpu <<<"${MED[$1]}"
     awk -v c="$cpu" -v w="$wall" -v bc="$base" -v bw="$base_wall" -v g="$2" -v t="$1" -v ds="$ds" 'BEGIN{
       if (c+0 <= 0 || bc+0 <= 0) { printf "%-7s goal %s >= %gx the default: not measured\n", ds, t, g; exit }
-      rc = c / bc; rw = (bw+0 > 0) ? w / bw : 0
+      rc = c / bc; rw = 0; if (bw + 0 > 0) rw = w / bw
       printf "%-7s goal %-16s >= %2gx the default: CPU %.2fx (%s), wall %.2fx (%s)\n", ds, t, g,
-             rc, rc >= g ? "met" : "not met", rw, rw >= g ? "met" : "not met" }'
+             rc, (rc >= g ? "met" : "not met"), rw, (rw >= g ? "met" : "not met") }'
   }
   goal opencv-rational 2
   goal mrcal-opencv8 20
