@@ -340,10 +340,21 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
     if (const auto finer = auto_refinement(method_from_string(best->request.method), best->request.model)) {
       CalibrateOptions r = best->request;
       r.model = *finer;
-      const auto s = score_on(board, folds, r, solve, winning_sse(best->score), nullptr);
-      if (s && !s->bound && s->sse < winning_sse(best->score)) {
+      std::vector<FoldOutcome> fine(nf);
+      std::vector<SolveMemo> fine_memo(nf);
+      run_jobs(
+          nf,
+          [&](size_t f) {
+            FoldOutcome o = solve_fold(board, folds[f], r, solve, fine_memo[f]);
+            std::lock_guard<std::mutex> g(lock);
+            fine[f] = std::move(o);
+          },
+          [](size_t) { return true; }, lock);
+      HeldOutScore s;
+      if (resolve(folds, fine, winning_sse(best->score), nf, &s, nullptr) == Resolved::Scored && !s.bound &&
+          s.sse < winning_sse(best->score)) {
         others.push_back(*best);
-        best = Scored{r, *s};
+        best = Scored{r, s};
       }
     }
   std::stable_sort(others.begin(), others.end(),
