@@ -9,6 +9,9 @@ namespace decal {
 namespace {
 // Below this radius OpenCV takes x_d = x (theta_d / r = 1); so does decal, to match it.
 constexpr double kTinyRadius = 1e-8;
+// |theta_d(theta) - rho| / rho accepted where Newton's step stalls at the rounding level
+// (next to the fold): a few units of double rounding, 1e-11 px at a focal length of 1000 px.
+constexpr double kFoldResidual = 1e-14;
 }  // namespace
 
 double KannalaBrandtModel::theta_d(double t) const {
@@ -92,16 +95,23 @@ std::optional<double> KannalaBrandtModel::theta_of(double rho) const {
   double t = std::min(rho, 0.5 * (lo + hi));
   if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
   bool converged = false;
+  // Near the fold dtheta_d/dtheta -> 0 and a step cannot get below the rounding of theta_d
+  // divided by it: there the best iterate is taken when theta_d meets rho to rounding.
+  double best_t = t, best_f = HUGE_VAL;
   for (int it = 0; it < 200 && !converged; ++it) {
     const double f = theta_d(t) - rho;
     if (f == 0) break;
+    if (std::abs(f) < best_f) best_f = std::abs(f), best_t = t;
     (f > 0 ? hi : lo) = t;
     double next = t - f / d_theta_d(t);
     if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);  // bisection when Newton leaves the bracket
     converged = std::abs(next - t) <= 1e-14 * std::max(1.0, t) || hi - lo <= 1e-15;
     t = next;
   }
-  if (!converged && !(theta_d(t) == rho)) return std::nullopt;
+  if (!converged && !(theta_d(t) == rho)) {
+    if (!(best_f <= kFoldResidual * rho)) return std::nullopt;
+    return best_t;
+  }
   return t;
 }
 

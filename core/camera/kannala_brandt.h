@@ -18,7 +18,10 @@
 //
 // distort() and project_ray() are exact. The inverse solves theta_d(theta) = |x_d| by Newton's
 // method kept inside a bracket of [0, theta_max) (bisection when a step leaves it), to
-// |dtheta| <= 1e-14; then x = x_d tan(theta) / |x_d|, or the ray (sin(theta) x_d / |x_d|, cos(theta)).
+// |dtheta| <= 1e-14; next to the fold, where dtheta_d/dtheta -> 0 leaves the step at the rounding
+// of theta_d divided by it, to |theta_d(theta) - rho| <= 1e-14 rho instead, so that every rho below
+// theta_d(theta_max) has its theta; then x = x_d tan(theta) / |x_d|, or the ray
+// (sin(theta) x_d / |x_d|, cos(theta)).
 #pragma once
 #include <cmath>
 
