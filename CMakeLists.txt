@@ -27,6 +27,7 @@ if(DECAL_BUILD_TESTS)
   find_package(Catch2 REQUIRED)
 endif()
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(ZLIB REQUIRED)  # zlib1g-dev, a dependency of libopencv-dev: gzip of --maps FILE.gz
 find_path(MRCAL_INCLUDE_DIR mrcal/mrcal.h REQUIRED)
 find_library(MRCAL_LIBRARY mrcal REQUIRED)
 
@@ -45,6 +46,7 @@ target_link_libraries(decal_core PUBLIC opencv_core opencv_imgproc opencv_calib3
 # aruco (ChArUco detection, core/imaging/charuco.cc) adds only features2d and flann to the
 # libraries every process loads (below the noise of 400 starts, < 0.5 ms each): linked, not dlopen-ed.
 target_link_libraries(decal_core PRIVATE opencv_aruco)
+target_link_libraries(decal_core PRIVATE ZLIB::ZLIB)
 add_library(decal_imageio MODULE imageio/decal_imageio.cc)
 target_include_directories(decal_imageio PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(decal_imageio PRIVATE opencv_core opencv_imgcodecs)

@@ -12,6 +12,7 @@
 #include "core/imaging/undistort.h"
 #include "core/io/atomic_file.h"
 #include "core/io/calibration_yaml.h"
+#include "core/io/maps_io.h"
 #include "tool/args.h"
 #include "tool/command.h"
 #include "tool/undistort_rig.h"
@@ -35,31 +36,16 @@ const char* kUsage =
     "      on the image; for lenses that see 90 degrees or more off axis, where --alpha\n"
     "      has no pin-hole (exit 2 says so).\n"
     "  --maps MAPS.yaml: writes new_camera_matrix, map1, map2 (CV_32FC1, image size) with\n"
-    "      cv::FileStorage (.yaml, .yml, .xml or .json): cv::remap(src, dst, map1, map2,\n"
-    "      INTER_LINEAR) gives the undistorted image; map1/map2 at (u, v) is the source\n"
+    "      cv::FileStorage (.yaml, .yml, .xml or .json; + .gz gzip-compressed, read by\n"
+    "      cv::FileStorage as it is) or as binary maps (.bin: a 96-byte little-endian\n"
+    "      header, then float32 map1 and map2; docs/formats.md): cv::remap(src, dst, map1,\n"
+    "      map2, INTER_LINEAR) gives the undistorted image; map1/map2 at (u, v) is the source\n"
     "      pixel of output pixel (u, v), what 'decal map --distort' gives for the ideal pixel\n"
     "      K new_camera_matrix^-1 (u, v); -1 where the model has no projection.\n"
     "Prints new_camera_matrix and the files written unless --quiet. Exit 2 on bad input\n"
     "(unreadable image, wrong size): the images before it are written, each file whole,\n"
     "and the maps are not.\n"
     "\n";
-
-// cv::FileStorage's format from the maps file's extension.
-int storage_format(const std::string& path) {
-  const std::string ext = fs::path(path).extension().string();
-  if (ext == ".yaml" || ext == ".yml") return cv::FileStorage::FORMAT_YAML;
-  if (ext == ".xml") return cv::FileStorage::FORMAT_XML;
-  if (ext == ".json") return cv::FileStorage::FORMAT_JSON;
-  throw InputError("--maps: '" + path + "' must end in .yaml, .yml, .xml or .json");
-}
-
-std::string format_maps(const UndistortMaps& maps, const cv::Matx33d& new_K, int format) {
-  cv::FileStorage out(".", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
-  out << "image_width" << maps.map1.cols << "image_height" << maps.map1.rows;
-  out << "new_camera_matrix" << cv::Mat(new_K);
-  out << "map1" << maps.map1 << "map2" << maps.map2;
-  return out.releaseAndGetString();
-}
 
 int run(const std::vector<std::string>& argv) {
   for (const std::string& arg : argv)
@@ -73,7 +59,7 @@ int run(const std::vector<std::string>& argv) {
   if (!images.empty()) a.require("out-dir");
   if (a.has("out-dir") && images.empty()) throw InputError("decal undistort: --out-dir given but no IMAGE");
   if (a.has("alpha") && a.has("fov-deg")) throw InputError("decal undistort: give --alpha or --fov-deg, not both");
-  const int maps_format = a.has("maps") ? storage_format(a.get("maps")) : 0;
+  if (a.has("maps")) maps_file_format(a.get("maps"));  // a bad name is refused before any work
 
   // Outputs: one per input name, never an input itself.
   std::vector<std::string> outputs;
@@ -128,7 +114,7 @@ int run(const std::vector<std::string>& argv) {
     }
     write_file_atomic(outputs[i], std::string(bytes.begin(), bytes.end()));
   }
-  if (a.has("maps")) write_file_atomic(a.get("maps"), format_maps(maps, new_K, maps_format));
+  if (a.has("maps")) write_file_atomic(a.get("maps"), format_maps_file(a.get("maps"), {new_K, maps.map1, maps.map2}));
 
   if (!a.has("quiet")) {
     std::printf("new_camera_matrix: fx %.4f fy %.4f cx %.4f cy %.4f (%dx%d)\n", new_K(0, 0), new_K(1, 1), new_K(0, 2),
