@@ -158,8 +158,12 @@ std::optional<cv::Point2d> RationalModel::distort(const cv::Point2d& q_o) const 
       return ev ? ev->y.dot(e) - rt : std::numeric_limits<double>::infinity();
     };
     double lo = 0.0, hi = rcap;
-    if (f(hi) < 0.0) return std::nullopt;
-    for (int i = 0; i < 60; ++i) {
+    if (f(hi) < 0.0) {
+      // not reached on the target's own ray: the map is not radial, the point may lie off it
+      // (near 90 degrees, where the target runs far out); Newton starts at the disc's edge
+      lo = hi;
+    }
+    for (int i = 0; i < 60 && lo < hi; ++i) {
       const double mid = 0.5 * (lo + hi);
       (f(mid) < 0.0 ? lo : hi) = mid;
     }
@@ -186,7 +190,9 @@ std::optional<cv::Point2d> RationalModel::distort(const cv::Point2d& q_o) const 
     }
     if (!improved) break;
   }
-  if (!(res * L <= 1e-9) || !(x.norm() * L < valid_radius())) return std::nullopt;
+  // 1e-9 px, or where the target lies many L out (a ray near 90 degrees, q_o ~ 1e5 px) the
+  // rounding of y there: 1e-13 of |target|, still < 1e-9 px at the distorted point
+  if (!(res * L <= 1e-9 || res <= 1e-13 * rt) || !(x.norm() * L < valid_radius())) return std::nullopt;
   return cv::Point2d(centre_.x + L * x.x(), centre_.y + L * x.y());
 }
 

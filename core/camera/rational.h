@@ -18,7 +18,9 @@
 // where the map is, by that correction's gauge, the identity to first order.
 //
 // Direction: undistort (q_d -> q_o) is exact (eq. 32). distort (q_o -> q_d) is solved by a
-// radial bracket along the ray from c followed by damped 2-D Newton, to 1e-10 px.
+// radial bracket along the ray from c followed by damped 2-D Newton, to 1e-10 px (or 1e-13 of
+// |q_o - c| / L for rays near 90 degrees, whose q_o lie far out); when the target's own ray
+// does not reach it inside the valid disc (the map is not radial) Newton starts at the disc's edge.
 //
 // Valid region: the disc |q_d - c| < valid_radius() on which, on every ray from c, the
 // denominator n3 stays positive (its sign at c, a36 > 0), det(dq_o/dq_d) > 0 and the

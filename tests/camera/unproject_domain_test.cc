@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "core/camera/camera.h"
+#include "core/camera/division.h"
 #include "core/camera/kannala_brandt.h"
+#include "core/camera/rational.h"
 #include "core/camera/registry.h"
 #include "support/example_models.h"
 
@@ -139,4 +141,33 @@ TEST_CASE("kannala-brandt folding at 95 degrees: every pixel to the fold unproje
   // past the fold's radius nothing unprojects
   const double rho_fold = kb.theta_d(fold);
   CHECK_FALSE(cam.unproject({640 + 600 * rho_fold * 1.0001, 512}));
+}
+
+TEST_CASE("division and rational: each pixel of the valid disc that has a ray projects back from it", "[camera][rays]") {
+  for (const Case& c : cases()) {
+    if (c.domain != DistortionModel::Domain::Pixel) continue;
+    INFO("model " << c.name);
+    const Camera cam = camera_of(c);
+    const auto* division = dynamic_cast<const DivisionModel*>(cam.distortion.get());
+    const auto* rational = dynamic_cast<const RationalModel*>(cam.distortion.get());
+    REQUIRE((division || rational));
+    const double valid = division ? division->valid_radius() : rational->valid_radius();
+    REQUIRE(std::isfinite(valid));
+    int rays = 0;
+    // rings at 0.9, 0.99 and 0.999 of the disc's radius, 32 azimuths: the rays reach near 90
+    // degrees there (the pixels past it, where the pin-hole plane ends, have none)
+    for (double frac : {0.9, 0.99, 0.999})
+      for (int a = 0; a < 32; ++a) {
+        const double phi = 2 * M_PI * a / 32;
+        const cv::Point2d q = c.centre + valid * frac * cv::Point2d(std::cos(phi), std::sin(phi));
+        const auto ray = cam.unproject(q);
+        if (!ray) continue;
+        ++rays;
+        INFO("pixel " << q << " ray " << *ray);
+        const auto back = cam.project(cv::Point3d((*ray)[0], (*ray)[1], (*ray)[2]));
+        REQUIRE(back);
+        CHECK(cv::norm(*back - q) < 1e-6);
+      }
+    CHECK(rays >= 80);
+  }
 }
