@@ -82,10 +82,11 @@ std::string storage_text(const MapsFile& maps, MapsFormat format) {
   return out.releaseAndGetString();
 }
 
-// A gzip stream (RFC 1952) of `text`, zlib's default level.
+// A gzip stream (RFC 1952) of `text` at zlib's fastest level: on maps text it compresses 3.6x
+// faster than the default level for a file 13 % larger (bench/maps_format.md).
 std::string gzip(const std::string& text, const std::string& path) {
   z_stream z{};
-  if (deflateInit2(&z, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+  if (deflateInit2(&z, Z_BEST_SPEED, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
     throw InputError(path, 0, "cannot start gzip compression");
   std::string out(deflateBound(&z, text.size()), '\0');
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));

@@ -15,7 +15,7 @@
 //         96    4 W H    float32 map1, row-major (row v holds u = 0..W-1)
 //   96 + 4 W H  4 W H    float32 map2, the same
 //     total 96 + 8 W H bytes; a reader checks the magic, the version and the total.
-// The gzip stream is zlib's deflate (cv::FileStorage compresses only files it writes itself,
+// The gzip stream is zlib's deflate at its fastest level (cv::FileStorage compresses only files it writes itself,
 // not the text it gives in memory, and every output goes through core/io/atomic_file.h).
 #pragma once
 #include <string>
