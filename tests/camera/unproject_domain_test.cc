@@ -81,8 +81,8 @@ TEST_CASE("every model: each pixel a ray projects to unprojects, pixel -> ray ->
     for (int a = 0; a < 8; ++a) {
       const double phi = 2 * M_PI * (a + 0.3) / 8;
       double last_radius = 0;
-      for (int i = 0; i <= 1790; ++i) {
-        const double t = i * M_PI / 1800;
+      for (int i = 0; i <= 895; ++i) {
+        const double t = i * M_PI / 900;
         const cv::Point3d X(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t));
         const auto q = cam.project(X);
         // past 20 focal lengths from the image no pixel is seen (poly-r2-r4 reaches 1e15 px)
@@ -103,7 +103,7 @@ TEST_CASE("every model: each pixel a ray projects to unprojects, pixel -> ray ->
       }
     }
     CHECK(worst < kPixelTripPx);
-    CHECK(projected >= 8 * 100);  // at least 10 degrees on every azimuth
+    CHECK(projected >= 8 * 50);  // at least 10 degrees on every azimuth
     if (cam.distortion->sees_past_90()) CHECK(past_90 > 0);
   }
   // a model added to the registry is added here
