@@ -52,7 +52,7 @@ const char* kUsage =
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
     "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
     "--max-rms --board-warp --flat-board --max-uncertainty --min-coverage --marker --dictionary\n"
-    "--cross-validate; calibrate's\n"
+    "--cross-validate --for --max-export-error; calibrate's\n"
     "--corners and --test-corners are the data set's\n"
     "corners.vnl and test-corners.vnl (--images DIR for a folder of images; --image-size is then\n"
     "optional), its -o is DIR/<name>.yaml, its --quiet is always given.\n"
@@ -163,6 +163,10 @@ std::vector<std::string> forwarded_args(const Args& a) {
   std::vector<std::string> forwarded;
   for (const FlagSpec& f : calibration_flags()) {
     if (!a.has(f.name)) continue;
+    if (f.repeatable && f.values == 1) {  // each value with its flag, as given
+      for (const auto& v : a.all(f.name)) forwarded.insert(forwarded.end(), {"--" + f.name, v});
+      continue;
+    }
     forwarded.push_back("--" + f.name);
     if (f.values > 0)
       for (const auto& v : a.all(f.name)) forwarded.push_back(v);

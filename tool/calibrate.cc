@@ -21,6 +21,7 @@
 #include "core/imaging/image_set.h"
 #include "core/plots/plots.h"
 #include "tool/args.h"
+#include "tool/calibrate_exports.h"
 #include "tool/calibrate_flags.h"
 #include "tool/calibrate_report.h"
 #include "tool/calibrate_rig.h"
@@ -59,6 +60,7 @@ std::string usage() {
     "                       [--cai-deg 25] [--focal PX] [--focal-weight W] [--board-warp|--flat-board]\n"
     "                       [--test-corners FILE] [--cross-validate]\n"
     "                       [--max-rms PX] [--max-uncertainty PX] [--min-coverage F]\n"
+    "                       [--for opencv|opencv-fisheye|ros|mrcal[,...]] [--max-export-error PX]\n"
     "                       [--cameramodel OUT.cameramodel] [--ros-camera-info OUT.yaml]\n"
     "                       [--report OUT.json] [--plots DIR] [--quiet]\n"
     "\n"
@@ -114,6 +116,16 @@ std::string usage() {
     "      as mrcal's projection_uncertainty) exceeds PX. --min-coverage F: exit 1 when\n"
     "      imager_coverage (fraction of the cells of a 10x10 grid over the image holding a used\n"
     "      corner) is below F. Outputs are written first, as for --max-rms.\n"
+    "--for CONSUMER[,...] (repeatable): the programs that load the exports: opencv (camera_matrix/\n"
+    "      distortion_coefficients), opencv-fisheye (the fisheye keys), ros (--ros-camera-info), mrcal\n"
+    "      (--cameramodel). --model auto then chooses only among the models all of them load exactly\n"
+    "      (opencv, mrcal: opencv8; opencv-fisheye: kannala-brandt; ros: either), and the summary and\n"
+    "      model_selection say what that gave up in held-out error against the unrestricted choice.\n"
+    "      Warnings and --max-export-error then judge those consumers' exports only.\n"
+    "Each export that is a fit of the native model prints its error over the observed region\n"
+    "      (\"export ...: RMS, max px\"), and one warning on stderr naming what holds the lens\n"
+    "      better when its max exceeds 2x the RMS. --max-export-error PX: exit 1 when an export's\n"
+    "      max error exceeds PX (outputs written first, as for --max-rms).\n"
     "--cameramodel: mrcal model of the result: LENSMODEL_OPENCV8, or when corners reach 80 deg\n"
     "      with a model that sees past 90, or OPENCV8's fit errs by more than 2x the RMS,\n"
     "      LENSMODEL_SPLINED_STEREOGRAPHIC fitted over the observed region (its error in the\n"
@@ -121,7 +133,8 @@ std::string usage() {
     "      number of the YAML plus per-view RMS, iterations, time. --plots DIR: residual and\n"
     "      distortion PNGs, uncertainty.png. --ros-camera-info: ROS camera_info YAML (camera_calibration_parsers'\n"
     "      format; distortion_model rational_polynomial = the YAML's 8 coefficients, or\n"
-    "      equidistant = kannala-brandt's k1..k4 exactly; P = [K|0]),\n"
+    "      equidistant = kannala-brandt's k1..k4 exactly, or the fisheye keys' fit when it errs\n"
+    "      less as image_geometry reads it; P = [K|0]),\n"
     "      camera_name from OUT.yaml's file name.\n"
     "Prints a summary on stdout unless --quiet. Exit 2 on bad input, 3 on a numerical failure\n"
     "(e.g. degenerate views, named in the message).\n");
@@ -190,13 +203,27 @@ std::vector<GateLimit> gate_limits(const Args& a) {
   return limits;
 }
 
-// -o and the optional outputs, each written atomically (committed by the caller's transaction).
-void write_outputs(const Args& a, const Calibration& cal, const Board& board, const Observations& obs) {
+// -o and the optional outputs, each written atomically (committed by the caller's transaction);
+// the exports' fits first (the YAML carries their errors). Returns the exports' fits.
+std::vector<ExportFit> write_outputs(const Args& a, Calibration& cal, const Board& board, const Observations& obs) {
   const std::string out = a.get("o");
+  std::optional<CameramodelExport> cameramodel;
+  std::optional<RosDistortion> ros;
+  if (a.has("cameramodel")) {
+    cameramodel = cameramodel_export(cal, obs);
+    cal.cameramodel_fit_rms_px = cameramodel->rms_px;
+    cal.cameramodel_fit_max_px = cameramodel->max_px;
+  }
+  if (a.has("ros-camera-info")) {
+    ros = ros_distortion(cal, obs);
+    cal.ros_fit_rms_px = ros->rms_px;
+    cal.ros_fit_max_px = ros->max_px;
+  }
+  const auto fits = export_fits(cal, ros, cameramodel ? std::optional<std::string>(cameramodel->lensmodel) : std::nullopt);
   write_calibration_yaml(out, cal);
-  if (a.has("cameramodel")) write_cameramodel(a.get("cameramodel"), cal, obs);
-  if (a.has("ros-camera-info"))
-    write_ros_camera_info(a.get("ros-camera-info"), cal, std::filesystem::path(out).stem().string());
+  if (cameramodel) write_file_atomic(a.get("cameramodel"), cameramodel->text);
+  if (ros)
+    write_ros_camera_info(a.get("ros-camera-info"), cal, std::filesystem::path(out).stem().string(), std::nullopt, ros);
   if (a.has("save-corners"))
     write_corners_vnl(a.get("save-corners"), obs,
                       "decal " DECAL_VERSION " calibrate --images: " + std::to_string(board.width) + "x" +
@@ -204,6 +231,7 @@ void write_outputs(const Args& a, const Calibration& cal, const Board& board, co
                           std::to_string(obs.views.size() + obs.skipped.size()) + " images with the board");
   if (a.has("report")) write_file_atomic(a.get("report"), format_calibrate_report_json(cal));
   if (a.has("plots")) write_plots(a.get("plots"), cal, board, obs);
+  return fits;
 }
 
 int run(const std::vector<std::string>& argv) {
@@ -223,7 +251,8 @@ int run(const std::vector<std::string>& argv) {
     const auto [gw, gh] = parse_size(a.get("image-size"), "--image-size");
     given_size = cv::Size(gw, gh);
   }
-  const CalibrateOptions opt = calibrate_options(a);
+  CalibrateOptions opt = calibrate_options(a);
+  const std::vector<Consumer> consumers = apply_for(a, opt);
   const std::vector<GateLimit> gates = gate_limits(a);
 
   std::vector<std::string> image_paths;
@@ -263,11 +292,15 @@ int run(const std::vector<std::string>& argv) {
   checks.warn_skipped = !quiet;
   add_out_of_sample(cal, board, obs, image_size, opt, checks);
 
-  write_outputs(a, cal, board, obs);
+  if (cal.model_selection && !consumers.empty()) cal.model_selection->for_consumers = consumers_text(consumers);
+  const std::vector<ExportFit> fits = write_outputs(a, cal, board, obs);
   outputs.commit();
+  judge_export_fits(cal, fits, consumers);
 
   const std::string out = a.get("o");
+  if (!quiet) warn_export_fits(cal, fits, consumers);
   if (!quiet) print_summary(out, cal);
+  if (!quiet) print_export_fits(cal, fits);
   judge_gates(cal, gates);
   return kExitOk;
 }

@@ -8,7 +8,8 @@ const std::vector<FlagSpec>& calibration_flags() {
       {"correction"}, {"refine", 0},  {"no-refine", 0},  {"model"}, {"cai-deg"},    {"focal"},
       {"focal-weight"}, {"max-rms"},  {"board-warp", 0}, {"flat-board", 0}, {"max-uncertainty"}, {"min-coverage"},
       {"marker"}, {"dictionary"},  // ChArUco boards
-      {"cross-validate", 0}};
+      {"cross-validate", 0},
+      {"for", 1, true}, {"max-export-error"}};  // the exports' consumers and their gate
   return flags;
 }
 

@@ -97,6 +97,12 @@ std::string format_calibrate_report_json(const Calibration& cal) {
     m["flat_score"] = sel->flat_score ? Json(*sel->flat_score) : Json();
     m["bowed_score"] = sel->bowed_score ? Json(*sel->bowed_score) : Json();
     m["skipped"] = sel->skipped;
+    if (!sel->for_consumers.empty()) {
+      m["for"] = sel->for_consumers;
+      m["unrestricted_choice"] = sel->unrestricted;
+      m["unrestricted_score"] = sel->unrestricted_score;
+      m["held_out_given_up_px"] = sel->chosen_score - sel->unrestricted_score;
+    }
     o["model_selection"] = m;
   }
   put_figures_json(o, cal, FigureSection::uncertainty);

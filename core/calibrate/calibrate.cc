@@ -110,6 +110,14 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   // --model auto: the data's choice of method, model and bow, then that request to the end.
   std::optional<ModelChoice> choice;
   if (is_auto_model(options)) choice = select_model(board, obs, options, solve_one);
+  // --for: the choice without the restriction too, for what the restriction gave up.
+  std::optional<ModelChoice> unrestricted;
+  if (choice && !options.auto_models.empty()) {
+    CalibrateOptions all = options;
+    all.auto_models.clear();
+    all.select_board_warp = false;  // the scores compared are the flat board's (chosen_score)
+    unrestricted = select_model(board, obs, all, solve_one);
+  }
   const auto finish = [&](const CalibrateOptions& request) {
     const auto solve = [&](const Observations& o) { return solve_one(o, request); };
     Calibration cal = request.reject_outliers ? solve_with_outlier_rejection(board, obs, solve) : solve(obs);
@@ -131,6 +139,10 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   }
   const CalibrateOptions& request = choice ? choice->request : options;
   if (choice) cal.model_selection = choice->record;
+  if (unrestricted) {
+    cal.model_selection->unrestricted = unrestricted->record.chosen;
+    cal.model_selection->unrestricted_score = unrestricted->record.chosen_score;
+  }
   // The OpenCV 8-vector (exact copy or fitted over the observed region).
   const OpenCVFit fit = fit_opencv8(cal, obs);
   cal.opencv8 = fit.coeffs;

@@ -30,24 +30,39 @@ SplinedLens splined_lens(const SplinedFit& fit) {
 
 }  // namespace
 
-void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,
-                       const std::optional<Pose>& cam_from_ref) {
+CameramodelExport cameramodel_export(const Calibration& cal, const Observations& obs,
+                                     const std::optional<Pose>& cam_from_ref) {
+  CameramodelExport out{"", "LENSMODEL_OPENCV8", cal.opencv_fit_rms_px, cal.opencv_fit_max_px};
   const SplinedReason reason = splined_export_reason(cal);
-  if (reason.kind == SplinedReason::Kind::None) return write_file_atomic(path, format_cameramodel_opencv8(cal, cam_from_ref));
+  if (reason.kind == SplinedReason::Kind::None) {
+    out.text = format_cameramodel_opencv8(cal, cam_from_ref);
+    return out;
+  }
   std::string why_not;
   try {
     const SplinedFit fit = fit_splined_stereographic(cal, obs);
     // Past 80 degrees OPENCV8's figures leave out the rays it cannot hold: the spline always.
-    if (reason.kind == SplinedReason::Kind::Incidence || fit.max_px < cal.opencv_fit_max_px)
-      return write_file_atomic(path, format_cameramodel_splined(cal, splined_lens(fit), reason.text, cam_from_ref));
+    if (reason.kind == SplinedReason::Kind::Incidence || fit.max_px < cal.opencv_fit_max_px) {
+      const SplinedLens lens = splined_lens(fit);
+      out.text = format_cameramodel_splined(cal, lens, reason.text, cam_from_ref);
+      out.lensmodel = lens.lensmodel;
+      out.rms_px = fit.rms_px;
+      out.max_px = fit.max_px;
+      return out;
+    }
     why_not = "its max error " + g17(fit.max_px) + " px is not below OPENCV8's";
   } catch (const NumericalError& e) {
     why_not = e.what();
   }
   // OPENCV8 after all, saying why (the second line of the file).
-  std::string text = format_cameramodel_opencv8(cal, cam_from_ref);
-  text.insert(text.find('\n') + 1, "# not LENSMODEL_SPLINED_STEREOGRAPHIC although " + reason.text + ": " + why_not + "\n");
-  write_file_atomic(path, text);
+  out.text = format_cameramodel_opencv8(cal, cam_from_ref);
+  out.text.insert(out.text.find('\n') + 1, "# not LENSMODEL_SPLINED_STEREOGRAPHIC although " + reason.text + ": " + why_not + "\n");
+  return out;
+}
+
+void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,
+                       const std::optional<Pose>& cam_from_ref) {
+  write_file_atomic(path, cameramodel_export(cal, obs, cam_from_ref).text);
 }
 
 }  // namespace decal

@@ -17,6 +17,18 @@
 
 namespace decal {
 
+// The file's text, the lens model it holds ("LENSMODEL_OPENCV8", "LENSMODEL_SPLINED_STEREOGRAPHIC_...")
+// and that model's error against the native one over the observed region (px; OPENCV8's: the
+// opencv_fit figures).
+struct CameramodelExport {
+  std::string text;
+  std::string lensmodel;
+  double rms_px = 0, max_px = 0;
+};
+// Chooses as above. Throws as write_cameramodel does.
+CameramodelExport cameramodel_export(const Calibration& cal, const Observations& obs,
+                                     const std::optional<Pose>& cam_from_ref = std::nullopt);
+
 // Chooses as above and writes `path` atomically; `obs` gives the observed region. Throws as
 // the writers of core/io/cameramodel_io.h and fit_splined_stereographic do.
 void write_cameramodel(const std::string& path, const Calibration& cal, const Observations& obs,

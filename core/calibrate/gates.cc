@@ -12,6 +12,7 @@ const char* gate_flag(Gate gate) {
     case Gate::MaxRms: return "max-rms";
     case Gate::MaxUncertainty: return "max-uncertainty";
     case Gate::MinCoverage: return "min-coverage";
+    case Gate::MaxExportError: return "max-export-error";
   }
   return "";
 }
@@ -26,6 +27,9 @@ void check_gate_limit(const GateLimit& g) {
       return;
     case Gate::MinCoverage:
       if (!(g.limit >= 0 && g.limit <= 1)) throw InputError("--min-coverage: must be in [0, 1]");
+      return;
+    case Gate::MaxExportError:
+      if (!(g.limit > 0)) throw InputError("--max-export-error: must be positive");
       return;
   }
 }
@@ -51,6 +55,12 @@ void judge(const Calibration& cal, const GateLimit& g) {
       if (cal.imager_coverage && *cal.imager_coverage >= g.limit) return;
       std::snprintf(buf, sizeof buf, "quality gate failed: imager coverage %.2f < --min-coverage %.2f (outputs written)",
                     cal.imager_coverage ? *cal.imager_coverage : NAN, g.limit);
+      break;
+    case Gate::MaxExportError:
+      if (cal.worst_export_fit_px && *cal.worst_export_fit_px <= g.limit) return;
+      std::snprintf(buf, sizeof buf,
+                    "quality gate failed: export fit error %.4f px > --max-export-error %.4f px (outputs written)",
+                    cal.worst_export_fit_px ? *cal.worst_export_fit_px : NAN, g.limit);
       break;
   }
   throw GateFailure(buf);

@@ -4,6 +4,8 @@
 //   --max-uncertainty PX  the median projection 1-sigma over the observed region
 //                         (projection_uncertainty_px[1]) <= PX, PX > 0
 //   --min-coverage F      imager_coverage >= F, F in [0, 1]
+//   --max-export-error PX the largest max fit error of the exports judged
+//                         (worst_export_fit_px, core/calibrate/export_fit.h) <= PX, PX > 0
 // A figure that was not computed fails its gate.
 #pragma once
 #include <vector>
@@ -12,10 +14,10 @@
 
 namespace decal {
 
-enum class Gate { MaxRms, MaxUncertainty, MinCoverage };
-constexpr Gate kGates[] = {Gate::MaxRms, Gate::MaxUncertainty, Gate::MinCoverage};  // the order judged
+enum class Gate { MaxRms, MaxUncertainty, MinCoverage, MaxExportError };
+constexpr Gate kGates[] = {Gate::MaxRms, Gate::MaxUncertainty, Gate::MinCoverage, Gate::MaxExportError};  // the order judged
 
-// The gate's flag without its "--": "max-rms", "max-uncertainty", "min-coverage".
+// The gate's flag without its "--": "max-rms", "max-uncertainty", "min-coverage", "max-export-error".
 const char* gate_flag(Gate gate);
 
 struct GateLimit {

@@ -182,6 +182,8 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
   std::vector<Scored> others;  // the other candidates that scored
   std::exception_ptr first_failure;
   for (const auto& [method, model] : auto_candidates()) {
+    const auto& only = options.auto_models;  // --for
+    if (!only.empty() && std::find(only.begin(), only.end(), model) == only.end()) continue;
     CalibrateOptions r = base;
     r.method = to_string(method);
     r.model = model;

@@ -2,6 +2,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace decal {
 
@@ -23,6 +24,8 @@ struct CalibrateOptions {
   bool select_board_warp = false;
   // A screening solve of --model auto: looser LM stops, fewer iterations.
   bool loose = false;
+  // --for (core/calibrate/consumers.h): --model auto chooses among these models only (empty: all).
+  std::vector<std::string> auto_models;
 };
 
 // The word of --model that asks for the data's choice.

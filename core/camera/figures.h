@@ -35,6 +35,12 @@ struct CalibrationFigures {
   // OpenCV's 8-coefficient model fitted to the native one (core/calibrate/opencv_fit.h), over
   // the observed region.
   double opencv_fit_rms_px = 0, opencv_fit_max_px = 0;
+  // The exports' fits over the observed region (core/calibrate/export_fit.h), when written:
+  // the ROS camera_info's distortion as image_geometry reads it, the .cameramodel's lens model.
+  std::optional<double> ros_fit_rms_px, ros_fit_max_px, cameramodel_fit_rms_px, cameramodel_fit_max_px;
+  // The largest max error of the exports --max-export-error judges (core/calibrate/gates.h);
+  // set by the caller that writes them, not an output key.
+  std::optional<double> worst_export_fit_px;
   // Held-out reprojection of test corners (core/calibrate/heldout.h), when given: RMS over
   // the corners within the outlier threshold, over all of them, and how many were beyond it.
   std::optional<double> test_rms, test_rms_all;
@@ -71,6 +77,11 @@ struct CalibrationFigures {
     std::string board_warp_rule;                   // "held-out error" | "--board-warp" | "--flat-board"
     std::optional<double> flat_score, bowed_score; // px, when the bow was judged (bowed: may be a bound)
     std::vector<std::string> skipped;              // "method/model: reason" of the candidates that failed
+    // --for (core/calibrate/consumers.h): the consumers the choice was restricted to ("ros,mrcal";
+    // empty: none), and the choice without that restriction with its score (px).
+    std::string for_consumers;
+    std::string unrestricted;
+    double unrestricted_score = 0;
   };
   std::optional<ModelSelection> model_selection;
   std::optional<CorrectionStats> correction;  // the decoupled method's point correction
@@ -232,6 +243,19 @@ inline const std::vector<Figure>& figure_table() {
       Figure{"seconds", "s", real, S::solver, J,
              [](const C& c) { return of(c.seconds); }, [](C& c, const V& v) { c.seconds = v[0]; }}
           .always_there(),
+      Figure{"ros_fit_rms_px", "px", real, S::opencv_fit, Y | J,
+             [](const C& c) { return of(c.ros_fit_rms_px); }, [](C& c, const V& v) { c.ros_fit_rms_px = v[0]; }}
+          .comment("--ros-camera-info's distortion as image_geometry reads it (projectPoints and undistortPoints), "
+                   "RMS and max over the observed region"),
+      Figure{"ros_fit_max_px", "px", real, S::opencv_fit, Y | J,
+             [](const C& c) { return of(c.ros_fit_max_px); }, [](C& c, const V& v) { c.ros_fit_max_px = v[0]; }},
+      Figure{"cameramodel_fit_rms_px", "px", real, S::opencv_fit, Y | J,
+             [](const C& c) { return of(c.cameramodel_fit_rms_px); },
+             [](C& c, const V& v) { c.cameramodel_fit_rms_px = v[0]; }}
+          .comment("--cameramodel's lens model against the native one, RMS and max over the observed region"),
+      Figure{"cameramodel_fit_max_px", "px", real, S::opencv_fit, Y | J,
+             [](const C& c) { return of(c.cameramodel_fit_max_px); },
+             [](C& c, const V& v) { c.cameramodel_fit_max_px = v[0]; }},
   };
   return table;
 }

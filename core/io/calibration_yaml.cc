@@ -328,6 +328,12 @@ std::string format_calibration_yaml(const Calibration& cal) {
       for (const auto& s : sel->skipped) cv::write(fs, cv::String(), s);
       fs << "]";
     }
+    if (!sel->for_consumers.empty()) {  // --for: chosen among the models those consumers load exactly
+      cv::write(fs, "for", sel->for_consumers);
+      cv::write(fs, "unrestricted_choice", sel->unrestricted);
+      fs << "unrestricted_score" << sel->unrestricted_score;
+      fs << "held_out_given_up_px" << sel->chosen_score - sel->unrestricted_score;
+    }
     fs << "}";
   }
   write_figures_yaml(fs, cal, FigureSection::uncertainty);

@@ -41,8 +41,10 @@ std::string ros_camera_name(const std::string& text) {
 }
 
 std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name,
-                                   const std::optional<RosRectification>& stereo) {
-  const cv::Matx33d& K = cal.camera.K;
+                                   const std::optional<RosRectification>& stereo,
+                                   const std::optional<RosDistortion>& distortion) {
+  const bool fitted_fisheye = distortion && distortion->model == "equidistant" && !distortion->exact;
+  const cv::Matx33d& K = fitted_fisheye ? distortion->K : cal.camera.K;
   char fit[200];
   std::snprintf(fit, sizeof fit,
                 "# distortion_coefficients: OpenCV's rational model fitted to decal's %s model "
@@ -54,7 +56,18 @@ std::string format_ros_camera_info(const Calibration& cal, const std::string& ca
   s += "camera_name: " + ros_camera_name(camera_name) + "\n";
   s += matrix("camera_matrix", 3, 3, {K(0, 0), K(0, 1), K(0, 2), K(1, 0), K(1, 1), K(1, 2), K(2, 0), K(2, 1), K(2, 2)});
   const auto fisheye = cal.camera.distortion ? cal.camera.distortion->fisheye_equivalent() : std::nullopt;
-  if (fisheye) {
+  if (fitted_fisheye) {
+    // cv::fisheye's law fitted to the native model: its K is camera_matrix (and P's).
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "# distortion_coefficients: cv::fisheye's law k1 k2 k3 k4 fitted to decal's %s model (as "
+                  "image_geometry reads it: RMS %.3g px, max %.3g px)\n",
+                  cal.camera.distortion ? cal.camera.distortion->name().c_str() : "none", distortion->rms_px,
+                  distortion->max_px);
+    s += "distortion_model: equidistant\n";
+    s += line;
+    s += matrix("distortion_coefficients", 1, static_cast<int>(distortion->D.size()), distortion->D);
+  } else if (fisheye) {
     // ROS's equidistant model is cv::fisheye's law, D = [k1 k2 k3 k4]: the native model exactly.
     const std::vector<double>& D = *fisheye;
     s += "distortion_model: equidistant\n";
@@ -84,8 +97,9 @@ std::string format_ros_camera_info(const Calibration& cal, const std::string& ca
 }
 
 void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name,
-                           const std::optional<RosRectification>& stereo) {
-  write_file_atomic(path, format_ros_camera_info(cal, camera_name, stereo));
+                           const std::optional<RosRectification>& stereo,
+                           const std::optional<RosDistortion>& distortion) {
+  write_file_atomic(path, format_ros_camera_info(cal, camera_name, stereo, distortion));
 }
 
 }  // namespace decal

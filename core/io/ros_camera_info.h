@@ -7,7 +7,8 @@
 // - distortion_model equidistant with D = k1 k2 k3 k4 when the native model is cv::fisheye's
 //   law (kannala-brandt: exact); else rational_polynomial with the 8 coefficients k1 k2 p1 p2
 //   k3 k4 k5 k6 of the YAML's distortion_coefficients (OpenCV's rational model fitted to
-//   decal's native model; a comment line gives the fit's RMS and maximum).
+//   decal's native model; a comment line gives the fit's RMS and maximum); or, as the caller
+//   chooses (RosDistortion), equidistant fitted (its own K, D and error in the comment line).
 // - rectification_matrix the identity, projection_matrix [K | 0] (a monocular camera, as
 //   ROS's CameraInfo message describes it); for a camera of a stereo pair, the pair's
 //   rectification R (this camera's frame -> the rectified frame) and rectified projection P,
@@ -17,6 +18,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/camera/calibration.h"
 
@@ -33,13 +35,27 @@ struct RosRectification {
   cv::Matx34d P;
 };
 
-// The text of the camera_info file; `stereo` replaces the monocular R and P.
+// The distortion written, when chosen by the caller (core/calibrate/export_fit.h): its model
+// ("rational_polynomial" | "equidistant"), camera_matrix K (and P's K), D, and its error as
+// image_geometry reads it (px), stated in the comment line.
+struct RosDistortion {
+  std::string model;
+  cv::Matx33d K;
+  std::vector<double> D;
+  bool exact = false;
+  double rms_px = 0, max_px = 0;
+};
+
+// The text of the camera_info file; `stereo` replaces the monocular R and P. Without
+// `distortion`: equidistant when exact, else rational_polynomial (above).
 std::string format_ros_camera_info(const Calibration& cal, const std::string& camera_name,
-                                   const std::optional<RosRectification>& stereo = std::nullopt);
+                                   const std::optional<RosRectification>& stereo = std::nullopt,
+                                   const std::optional<RosDistortion>& distortion = std::nullopt);
 
 // format + write_file_atomic. Throws InputError naming `path` when it cannot be written.
 void write_ros_camera_info(const std::string& path, const Calibration& cal, const std::string& camera_name,
-                           const std::optional<RosRectification>& stereo = std::nullopt);
+                           const std::optional<RosRectification>& stereo = std::nullopt,
+                           const std::optional<RosDistortion>& distortion = std::nullopt);
 
 // %.17g with a '.' in the mantissa ("1e-05" is a string to YAML 1.1, "1.0e-05" a float), no "-0".
 std::string yaml11_number(double v);
