@@ -77,7 +77,7 @@ TEST_CASE("a kannala-brandt camera goes to ROS as equidistant, exact as image_ge
 TEST_CASE("a stereographic lens' ROS fit errs as an independent evaluation through its own law says", "[export_fit]") {
   // The division model with l1 = -1/4 (normalized domain) is the stereographic lens exactly.
   Calibration cal = camera("division", {-0.25, 0.0});
-  const Observations obs = rectangle(440, 300);  // to ~83 degrees off the axis in the corners
+  const Observations obs = rectangle(360, 240);  // to ~72 degrees off the axis in the corners
   REQUIRE(cal.camera.project(cv::Point3d(0.3, -0.2, 1.0)));
   CHECK(cv::norm(*cal.camera.project(cv::Point3d(0.3, -0.2, 1.0)) - stereographic_pixel({0.3, -0.2, 1.0})) < 1e-9);
   const OpenCVFit fit = fit_opencv8(cal, obs);
@@ -106,8 +106,9 @@ TEST_CASE("a stereographic lens' ROS fit errs as an independent evaluation throu
   CHECK(rational.max_px > 0.01);  // OpenCV's law does not hold tan(2 atan(r / 2f)) exactly
 
   // With the fisheye fit there, ROS gets whichever reads back better: here cv::fisheye's law,
-  // whose odd polynomial in theta holds 2 tan(theta / 2) far closer than the rational one.
-  cal.incidence_range_deg = cv::Vec2d(0, 89);
+  // whose odd polynomial in theta holds 2 tan(theta / 2) far closer than the rational one
+  // (cv::fisheye::undistortPoints clamps theta_d = r / f at 90 degrees: the region stays below).
+  cal.incidence_range_deg = cv::Vec2d(0, 72);
   cal.fisheye_fit = fit_fisheye(cal, obs);
   REQUIRE(cal.fisheye_fit);
   const RosDistortion ros = ros_distortion(cal, obs);
