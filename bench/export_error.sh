@@ -34,8 +34,10 @@ for c in "${CASES[@]}"; do
           -o "$T/o.yaml" --ros-camera-info "$T/o.ros.yaml" --cameramodel "$T/o.cameramodel")
     [ -n "$for" ] && args+=(--for "$for")
     label=${for:-default}
-    if ! "$DECAL" "${args[@]}" > "$T/out.txt" 2> "$T/err.txt"; then
-      echo "-- $label: exit $? $(tail -1 "$T/err.txt")"
+    "$DECAL" "${args[@]}" > "$T/out.txt" 2> "$T/err.txt"
+    rc=$?
+    if [ "$rc" != 0 ]; then
+      echo "-- $label: exit $rc $(tail -1 "$T/err.txt")"
       continue
     fi
     echo "-- $label: $(head -1 "$T/out.txt" | sed 's/^[^:]*: //'); $(grep '^RMS' "$T/out.txt" | cut -d, -f1)"
@@ -49,7 +51,8 @@ t = sys.argv[1]
 ros = yaml.safe_load(open(t + '/o.ros.yaml'))
 K = np.array(ros['camera_matrix']['data']).reshape(3, 3)
 D = np.array(ros['distortion_coefficients']['data'])
-Kn = cv2.FileStorage(t + '/o.yaml', cv2.FILE_STORAGE_READ).getNode('camera_matrix').mat()
+fs = cv2.FileStorage(t + '/o.yaml', cv2.FILE_STORAGE_READ)
+Kn = fs.getNode('camera_matrix').mat()
 q = np.loadtxt(t + '/px.txt'); ideal = np.loadtxt(t + '/ideal.txt')
 x = (np.linalg.inv(Kn) @ np.c_[ideal, np.ones(len(ideal))].T).T
 if ros['distortion_model'] == 'equidistant':

@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/batch_summary.h"
+#include "tool/calibrate_exports.h"
 #include "tool/calibrate_flags.h"
 #include "tool/command.h"
 #include "tool/process_pool.h"
@@ -304,6 +305,11 @@ int run(const std::vector<std::string>& argv) {
   const Args a("batch", argv, spec, /*allow_positionals=*/true);
   a.require("out-dir");
   a.require("board");
+  {  // --for's values once here, not once per camera
+    CalibrateOptions for_check;
+    for_check.model = a.get_or("model", a.has("method") ? "" : kAutoModel);
+    apply_for(a, for_check);
+  }
   const int jobs = static_cast<int>(a.get_int_or("jobs", available_cpus()));
   if (jobs < 1 || jobs > 1024) throw InputError("--jobs: must be 1..1024");
   PoolOptions pool;

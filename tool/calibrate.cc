@@ -209,17 +209,14 @@ std::vector<ExportFit> write_outputs(const Args& a, Calibration& cal, const Boar
   const std::string out = a.get("o");
   std::optional<CameramodelExport> cameramodel;
   std::optional<RosDistortion> ros;
-  if (a.has("cameramodel")) {
-    cameramodel = cameramodel_export(cal, obs);
-    cal.cameramodel_fit_rms_px = cameramodel->rms_px;
-    cal.cameramodel_fit_max_px = cameramodel->max_px;
-  }
-  if (a.has("ros-camera-info")) {
-    ros = ros_distortion(cal, obs);
-    cal.ros_fit_rms_px = ros->rms_px;
-    cal.ros_fit_max_px = ros->max_px;
-  }
-  const auto fits = export_fits(cal, ros, cameramodel ? std::optional<std::string>(cameramodel->lensmodel) : std::nullopt);
+  // The ROS figures always (cheap), so that the YAML is the same whatever else is written; the
+  // .cameramodel's in its own comment lines only (its splined fit is the slow part).
+  if (a.has("cameramodel")) cameramodel = cameramodel_export(cal, obs);
+  const RosDistortion ros_fit = ros_distortion(cal, obs);
+  cal.ros_fit_rms_px = ros_fit.rms_px;
+  cal.ros_fit_max_px = ros_fit.max_px;
+  if (a.has("ros-camera-info")) ros = ros_fit;
+  const auto fits = export_fits(cal, ros, cameramodel);
   write_calibration_yaml(out, cal);
   if (cameramodel) write_file_atomic(a.get("cameramodel"), cameramodel->text);
   if (ros)

@@ -95,7 +95,7 @@ std::string reading(const ExportFit& fit) { return fit.consumer == Consumer::Ros
 }  // namespace
 
 std::vector<ExportFit> export_fits(const Calibration& cal, const std::optional<RosDistortion>& ros,
-                                   const std::optional<std::string>& cameramodel_lens) {
+                                   const std::optional<CameramodelExport>& cameramodel) {
   std::vector<ExportFit> fits;
   const bool opencv_exact = cal.camera.distortion == nullptr || bool(cal.camera.distortion->opencv8_equivalent());
   const auto& ff = cal.fisheye_fit;
@@ -116,16 +116,15 @@ std::vector<ExportFit> export_fits(const Calibration& cal, const std::optional<R
   if (ff)
     fits.push_back({Consumer::OpenCVFisheye, "fisheye_camera_matrix/fisheye_distortion_coefficients", "cv::fisheye's law",
                     ff->exact, ff->rms_px, ff->max_px, exact_kb});
-  if (ros && cal.ros_fit_max_px)
-    fits.push_back({Consumer::Ros, "ROS camera_info", ros->model, ros->exact, cal.ros_fit_rms_px.value_or(0),
-                    *cal.ros_fit_max_px,
+  if (ros)
+    fits.push_back({Consumer::Ros, "ROS camera_info", ros->model, ros->exact, ros->rms_px, ros->max_px,
                     ros->exact ? "--model kannala-brandt (ROS equidistant, exact; image_geometry undistorts "
                                  "rational_polynomial with 5 iterations of cv::undistortPoints)"
                                : "--model kannala-brandt (or --for ros): ROS equidistant, exact"});
-  if (cameramodel_lens && cal.cameramodel_fit_max_px) {
-    const bool splined = cameramodel_lens->find("SPLINED") != std::string::npos;
-    fits.push_back({Consumer::Mrcal, ".cameramodel", *cameramodel_lens, !splined && opencv_exact,
-                    cal.cameramodel_fit_rms_px.value_or(0), *cal.cameramodel_fit_max_px,
+  if (cameramodel) {
+    const bool splined = cameramodel->lensmodel.find("SPLINED") != std::string::npos;
+    fits.push_back({Consumer::Mrcal, ".cameramodel", cameramodel->lensmodel, !splined && opencv_exact,
+                    cameramodel->rms_px, cameramodel->max_px,
                     splined ? "--model opencv8 (or --for mrcal): LENSMODEL_OPENCV8 exact, where OpenCV's law holds the lens"
                             : "--model opencv8 (or --for mrcal): LENSMODEL_OPENCV8 exact"});
   }

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calibrate/cameramodel_export.h"
 #include "core/calibrate/consumers.h"
 #include "core/calibrate/opencv_fit.h"
 #include "core/camera/calibration.h"
@@ -51,10 +52,9 @@ struct ExportFit {
 };
 
 // The exports written: the YAML's OpenCV keys always, its fisheye keys when there, the ROS
-// camera_info and the .cameramodel when given (their figures from `cal`'s ros_fit_* and
-// cameramodel_fit_*, `cameramodel_lens` the lens model written).
+// camera_info and the .cameramodel when given.
 std::vector<ExportFit> export_fits(const Calibration& cal, const std::optional<RosDistortion>& ros,
-                                   const std::optional<std::string>& cameramodel_lens);
+                                   const std::optional<CameramodelExport>& cameramodel);
 
 // Whether an export's figures are worth a line: a fit, or a copy that still errs (dropped skew,
 // an undistortion that does not converge) by more than 0.001 px.

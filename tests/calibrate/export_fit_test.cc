@@ -121,8 +121,6 @@ TEST_CASE("a stereographic lens' ROS fit errs as an independent evaluation throu
   CHECK(text.find("camera_matrix:\n  rows: 3\n  cols: 3\n  data: [" + yaml11_number(ros.K(0, 0))) != std::string::npos);
 
   // The exports' lines and warnings: the ROS export errs past 2 x RMS 0.2 px only if its max does.
-  cal.ros_fit_rms_px = ros.rms_px;
-  cal.ros_fit_max_px = ros.max_px;
   const auto fits = export_fits(cal, ros, std::nullopt);
   REQUIRE(fits.size() == 3);
   CHECK(fits[2].consumer == Consumer::Ros);
@@ -130,7 +128,7 @@ TEST_CASE("a stereographic lens' ROS fit errs as an independent evaluation throu
   CHECK(export_fit_line(fits[2]).rfind("export ROS camera_info (fit equidistant, as image_geometry reads it): RMS ", 0) == 0);
 }
 
-TEST_CASE("--for: the consumers' exact models, and bad values", "[export_fit]") {
+TEST_CASE("for-consumers: the models each loads exactly, and bad values", "[export_fit]") {
   CHECK(parse_consumers({"ros,mrcal", "ros"}) == std::vector<Consumer>{Consumer::Ros, Consumer::Mrcal});
   CHECK_THROWS_WITH(parse_consumers({"ros,matlab"}), "--for: 'matlab' is not one of opencv, opencv-fisheye, ros, mrcal");
   CHECK_THROWS_AS(parse_consumers({"ros,"}), InputError);
@@ -145,7 +143,7 @@ TEST_CASE("--for: the consumers' exact models, and bad values", "[export_fit]") 
     }
 }
 
-TEST_CASE("--max-export-error judges the worst export", "[export_fit][gates]") {
+TEST_CASE("the export-error gate judges the worst export", "[export_fit][gates]") {
   Calibration cal;
   CHECK_THROWS_WITH(check_gate_limit({Gate::MaxExportError, 0}), "--max-export-error: must be positive");
   CHECK(std::string(gate_flag(Gate::MaxExportError)) == "max-export-error");
