@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "tool/args.h"
 #include "tool/batch_summary.h"
+#include "tool/calibrate_exports.h"
 #include "tool/calibrate_flags.h"
 #include "tool/command.h"
 #include "tool/process_pool.h"
@@ -53,7 +54,7 @@ const char* kUsage =
     "Calibrate flags passed on: --board --spacing --object-points --units --image-size\n"
     "--method --correction --refine --no-refine --model --cai-deg --focal --focal-weight\n"
     "--max-rms --board-warp --flat-board --max-uncertainty --min-coverage --marker --dictionary\n"
-    "--cross-validate; calibrate's\n"
+    "--cross-validate --for --max-export-error; calibrate's\n"
     "--corners and --test-corners are the data set's\n"
     "corners.vnl and test-corners.vnl (--images DIR for a folder of images; --image-size is then\n"
     "optional), its -o is DIR/<name>.yaml, its --quiet is always given.\n"
@@ -193,6 +194,10 @@ std::vector<std::string> forwarded_args(const Args& a) {
   std::vector<std::string> forwarded;
   for (const FlagSpec& f : calibration_flags()) {
     if (!a.has(f.name)) continue;
+    if (f.repeatable && f.values == 1) {  // each value with its flag, as given
+      for (const auto& v : a.all(f.name)) forwarded.insert(forwarded.end(), {"--" + f.name, v});
+      continue;
+    }
     forwarded.push_back("--" + f.name);
     if (f.values > 0)
       for (const auto& v : a.all(f.name)) forwarded.push_back(v);
@@ -330,6 +335,11 @@ int run(const std::vector<std::string>& argv) {
   const Args a("batch", argv, spec, /*allow_positionals=*/true);
   a.require("out-dir");
   a.require("board");
+  {  // --for's values once here, not once per camera
+    CalibrateOptions for_check;
+    for_check.model = a.get_or("model", a.has("method") ? "" : kAutoModel);
+    apply_for(a, for_check);
+  }
   const int jobs = static_cast<int>(a.get_int_or("jobs", available_cpus()));
   if (jobs < 1 || jobs > 1024) throw InputError("--jobs: must be 1..1024");
   PoolOptions pool;

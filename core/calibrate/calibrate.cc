@@ -139,6 +139,14 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
     };
     choice = select_model(board, obs, options, screen_one, prefetch);
   }
+  // --for: the choice without the restriction too, for what the restriction gave up.
+  std::optional<ModelChoice> unrestricted;
+  if (choice && !options.auto_models.empty()) {
+    CalibrateOptions all = options;
+    all.auto_models.clear();
+    all.select_board_warp = false;  // the scores compared are the flat board's (chosen_score)
+    unrestricted = select_model(board, obs, all, screen_one, {});
+  }
   const auto finish = [&](const CalibrateOptions& request) {
     bool first = true;  // the outlier rounds' first solve is on obs itself
     const auto solve = [&](const Observations& o) {
@@ -167,6 +175,10 @@ Calibration calibrate(const Board& board, const Observations& obs, cv::Size imag
   }
   const CalibrateOptions& request = choice ? choice->request : options;
   if (choice) cal.model_selection = choice->record;
+  if (unrestricted) {
+    cal.model_selection->unrestricted = unrestricted->record.chosen;
+    cal.model_selection->unrestricted_score = unrestricted->record.chosen_score;
+  }
   // The figures of the solution: the coverage (which the fisheye fit reads), then side by
   // side the OpenCV 8-vector (exact copy or fitted over the observed region) and the fisheye
   // fit on a second thread, and the projection uncertainty here. A failure is the one the

@@ -235,6 +235,8 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
 
   std::vector<CalibrateOptions> requests;
   for (const auto& [method, model] : auto_candidates()) {
+    const auto& only = options.auto_models;  // --for
+    if (!only.empty() && std::find(only.begin(), only.end(), model) == only.end()) continue;
     CalibrateOptions r = base;
     r.method = to_string(method);
     r.model = model;
@@ -337,7 +339,9 @@ ModelChoice select_model(const Board& board, const Observations& obs, const Cali
   // takes the choice only by kWinMargin; otherwise it leaves no trace, the screening's record
   // stays as it was.
   if (!folds.empty())
-    if (const auto finer = auto_refinement(method_from_string(best->request.method), best->request.model)) {
+    if (const auto finer = auto_refinement(method_from_string(best->request.method), best->request.model);
+        finer && (options.auto_models.empty() || std::find(options.auto_models.begin(), options.auto_models.end(),
+                                                           *finer) != options.auto_models.end())) {
       CalibrateOptions r = best->request;
       r.model = *finer;
       std::vector<FoldOutcome> fine(nf);
