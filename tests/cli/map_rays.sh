@@ -48,6 +48,8 @@ calib "$TMP/poly-r2-r4.yaml" poly-r2-r4 normalized "-0.05, 0.004"
 calib "$TMP/poly-r-r2.yaml" poly-r-r2 normalized "-0.02, -0.03"
 calib "$TMP/opencv8.yaml" opencv8 normalized "-0.02, 0.001, 0.0012, -0.0007, 0.0001, 0.05, 0.01, 0.002"
 calib "$TMP/kannala-brandt.yaml" kannala-brandt normalized "-0.02, 0.01, -0.004, 0.0005"
+calib "$TMP/kannala-brandt-prism.yaml" kannala-brandt-prism normalized \
+  "-0.02, 0.01, -0.004, 0.0005, 0.002, -0.001, 0.003, -0.0005, -0.002, 0.0004"
 calib "$TMP/double-sphere.yaml" double-sphere normalized "-0.2, 0.6"
 calib "$TMP/eucm.yaml" eucm normalized "0.6, 1.1"
 
@@ -75,7 +77,7 @@ for m in $models; do
     END { if (w > 1e-7) { print w; exit 1 } }' > "$TMP/$m.worst" || fail "$m: pixel -> ray -> pixel off by $(cat "$TMP/$m.worst") px"
 done
 # the fisheye models see past 90 degrees (beyond the image's right edge)
-for m in kannala-brandt double-sphere eucm; do
+for m in kannala-brandt kannala-brandt-prism double-sphere eucm; do
   awk '$3 < 0 { n++ } END { exit !(n > 0) }' "$TMP/$m.finite" || fail "$m: no ray past 90 degrees"
 done
 
