@@ -113,7 +113,9 @@ std::string usage() {
     "      (projection_uncertainty_px[1]: the corners' noise propagated to the projection of rays,\n"
     "      as mrcal's projection_uncertainty) exceeds PX. --min-coverage F: exit 1 when\n"
     "      imager_coverage (fraction of the cells of a 10x10 grid over the image holding a used\n"
-    "      corner) is below F. Outputs are written first, as for --max-rms.\n"
+    "      corner, of the cells with a projection) is below F. Outputs are written first, as for\n"
+    "      --max-rms; every failed gate is named on stderr, one line each. The summary on stdout\n"
+    "      ends with the figures they judge ('projection uncertainty: ...', 'coverage: ...').\n"
     "--cameramodel: mrcal model of the result: LENSMODEL_OPENCV8, or when corners reach 80 deg\n"
     "      with a model that sees past 90, or OPENCV8's fit errs by more than 2x the RMS,\n"
     "      LENSMODEL_SPLINED_STEREOGRAPHIC fitted over the observed region (its error in the\n"
@@ -153,6 +155,7 @@ void print_summary(const std::string& out, const Calibration& cal) {
   }
   std::printf("\nfx %.4f fy %.4f cx %.4f cy %.4f\n", cal.camera.K(0, 0), cal.camera.K(1, 1), cal.camera.K(0, 2),
               cal.camera.K(1, 2));
+  std::fputs(format_gate_figures(cal).c_str(), stdout);
 }
 
 // --method, --model, --correction and the rest: CalibrateOptions, checked.

@@ -1,6 +1,9 @@
 #include "tool/calibrate_report.h"
 
 #include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgproc.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -41,8 +44,50 @@ void put_figures_json(Json& o, const CalibrationFigures& figures, FigureSection 
     }
     Json g;
     for (const Figure* f : run.rows) g[f->key] = json_of(*f, f->get(figures).value());
+    if (const std::string why = group_failure(figures, run.group); !why.empty()) g["failure"] = why;
     o[run.group] = g;
   }
+}
+
+double valid_region_fraction(const Calibration& cal) {
+  if (!cal.uncertainty_map || cal.uncertainty_map->valid_region.size() < 4) return 0;
+  const double image_area = double(cal.camera.image_width) * cal.camera.image_height;
+  std::vector<cv::Point2f> polygon;
+  for (const cv::Point2d& p : cal.uncertainty_map->valid_region) polygon.emplace_back(float(p.x), float(p.y));
+  return image_area > 0 ? cv::contourArea(polygon) / image_area : 0;
+}
+
+std::string format_gate_figures(const Calibration& cal) {
+  std::string out;
+  char buf[320];
+  if (cal.projection_uncertainty_px && cal.uncertainty_map) {
+    const cv::Vec3d& u = *cal.projection_uncertainty_px;
+    const Calibration::UncertaintyMap& m = *cal.uncertainty_map;
+    int no_projection = 0;
+    for (double s : m.sigma_px) no_projection += !std::isfinite(s);
+    std::snprintf(buf, sizeof buf,
+                  "projection uncertainty: median %.4f px (centre %.4f, max %.4f) over the observed region; "
+                  "valid-intrinsics region %.1f %% of the image (1-sigma < noise %.4f px)",
+                  u[1], u[0], u[2], 100 * valid_region_fraction(cal), m.noise_px);
+    out += buf;
+    if (no_projection > 0) {
+      std::snprintf(buf, sizeof buf, "; no projection at %d of %zu grid points", no_projection, m.sigma_px.size());
+      out += buf;
+    }
+    out += "\n";
+  } else {
+    out += "projection uncertainty: not computed\n";
+  }
+  if (cal.imager_coverage && cal.incidence_range_deg) {
+    std::snprintf(buf, sizeof buf, "coverage: imager %.2f of the cells with a projection, incidence %.1f to %.1f deg\n",
+                  *cal.imager_coverage, (*cal.incidence_range_deg)[0], (*cal.incidence_range_deg)[1]);
+    out += buf;
+  } else {
+    out += "coverage: not computed\n";
+  }
+  if (cal.cross_validation && !cal.cross_validation->failure.empty())
+    out += "cross-validation failed: " + cal.cross_validation->failure + "\n";
+  return out;
 }
 
 std::string format_calibrate_report_json(const Calibration& cal) {

@@ -34,6 +34,17 @@
 namespace decal::tool {
 
 std::string format_calibrate_report_json(const Calibration& cal);
+
+// calibrate's stdout lines after the camera line, with the figures the quality gates judge
+// (core/calibrate/gates.h):
+//   projection uncertainty: median M px (centre C, max X) over the observed region;
+//     valid-intrinsics region P % of the image (1-sigma < noise N px)[; no projection at K of G grid points]
+//   coverage: imager F of the cells with a projection, incidence A to B deg
+//   cross-validation failed: REASON (when a half could not hold the model)
+// ("... not computed" when the figure is absent), each one line.
+std::string format_gate_figures(const Calibration& cal);
+// The area of the valid-intrinsics region over the image's, 0 when there is none.
+double valid_region_fraction(const Calibration& cal);
 // The figures of `section` (core/camera/figures.h) the report carries, into `o`: null when
 // not computed, a group as one object. For other reports that hold a calibration's figures,
 // such as a rig's per-camera objects.

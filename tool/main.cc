@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <map>
 #include <opencv2/core/utility.hpp>
 
@@ -118,7 +119,9 @@ int main(int argc, char** argv) {
     std::cerr << "decal: numerical failure: " << one_line(e.what()) << "\n";
     return kExitNumerical;
   } catch (const GateFailure& e) {
-    std::cerr << "decal: " << one_line(e.what()) << "\n";
+    // one line per failed gate (core/calibrate/gates.h)
+    std::istringstream lines(e.what());
+    for (std::string line; std::getline(lines, line);) std::cerr << "decal: " << one_line(line) << "\n";
     return kExitGate;
   } catch (const cv::Exception& e) {
     std::cerr << "decal: numerical failure in OpenCV: " << one_line(e.err) << "\n";

@@ -8,6 +8,23 @@
 
 namespace decal {
 
+namespace {
+
+// Whether some pixel of cell (i, k) (its centre or one of 8 points around it) has a ray that
+// projects: past a fisheye's image circle none has.
+bool cell_has_projection(const Calibration& cal, int i, int k) {
+  const int W = cal.camera.image_width, H = cal.camera.image_height;
+  for (double fy : {0.5, 0.05, 0.95})
+    for (double fx : {0.5, 0.05, 0.95}) {
+      const cv::Point2d q((i + fx) * W / kCoverageGrid - 0.5, (k + fy) * H / kCoverageGrid - 0.5);
+      const auto v = cal.unproject_ray(q);
+      if (v && cal.project(cv::Point3d((*v)[0], (*v)[1], (*v)[2]))) return true;
+    }
+  return false;
+}
+
+}  // namespace
+
 void fill_coverage(Calibration& cal, const Board& board, const Observations& obs) {
   const int W = cal.camera.image_width, H = cal.camera.image_height;
   if (W <= 0 || H <= 0 || cal.poses.size() != obs.views.size()) return;
@@ -31,7 +48,10 @@ void fill_coverage(Calibration& cal, const Board& board, const Observations& obs
     }
   }
   if (hi < 0) return;
-  cal.imager_coverage = std::count(hit.begin(), hit.end(), 1) / double(hit.size());
+  int cells = 0;  // with a projection (a cell holding a corner has one)
+  for (int k = 0; k < kCoverageGrid; ++k)
+    for (int i = 0; i < kCoverageGrid; ++i) cells += hit[k * kCoverageGrid + i] || cell_has_projection(cal, i, k);
+  cal.imager_coverage = std::count(hit.begin(), hit.end(), 1) / double(cells);
   cal.incidence_range_deg = cv::Vec2d(lo, hi);
 }
 

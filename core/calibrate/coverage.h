@@ -2,7 +2,10 @@
 // holds where it was observed):
 //   imager_coverage      fraction of the cells of a 10 x 10 grid over the image (cell (i, j)
 //                        holds pixels x in [i W/10 - 0.5, (i+1) W/10 - 0.5)) with at least one
-//                        used corner;
+//                        used corner, among the cells where the lens has a projection (a cell
+//                        counts when its centre or one of 8 points near its edges has a ray
+//                        that projects, or it holds a corner): the parts of the imager past a
+//                        fisheye's image circle are not left to cover;
 //   incidence_range_deg  min and max angle between the optical axis and the used corners'
 //                        camera-frame rays (the board points through the fitted poses).
 #pragma once

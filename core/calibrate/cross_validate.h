@@ -32,7 +32,9 @@ struct CrossValidationRun {
 };
 
 // The halves of `obs` (at least 3 views each, else InputError), calibrated with `options`
-// but method and model taken from `main`. NumericalError names the half that failed.
+// but method and model taken from `main`. A half that cannot hold the model (its calibration
+// fails numerically) is reported, not thrown: figures.failure names it and says why, the
+// figures are NaN and the halves' calibrations left empty.
 CrossValidationRun cross_validate(const Board& board, const Observations& obs, cv::Size image_size,
                                   const CalibrateOptions& options, const Calibration& main);
 

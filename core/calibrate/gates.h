@@ -6,6 +6,7 @@
 //   --min-coverage F      imager_coverage >= F, F in [0, 1]
 // A figure that was not computed fails its gate.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "core/camera/calibration.h"
@@ -26,7 +27,12 @@ struct GateLimit {
 // Throws InputError "--FLAG: must be ..." when `limit` is outside the gate's domain (above).
 void check_gate_limit(const GateLimit& limit);
 
-// Throws GateFailure naming the first of `limits` (in kGates' order) that `cal` fails.
+// One message per gate of `limits` that `cal` fails ("quality gate failed: ..."), in kGates'
+// order; empty when it passes them all.
+std::vector<std::string> failed_gates(const Calibration& cal, const std::vector<GateLimit>& limits);
+
+// Throws GateFailure when `cal` fails any of `limits`: its message holds every failed gate,
+// one line each (failed_gates), which main() prints as one "decal: " line each.
 void judge_gates(const Calibration& cal, const std::vector<GateLimit>& limits);
 
 }  // namespace decal

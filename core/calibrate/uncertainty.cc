@@ -1,6 +1,7 @@
 // Projection uncertainty (header comment). The Jacobian of the final reprojection residuals is
-// built here by central differences rather than taken from the optimiser: it is evaluated once
-// per calibration, and so it does not depend on the optimiser's internals.
+// built here from Camera::project's analytic Jacobians rather than taken from the optimiser, so
+// that it does not depend on the optimiser's internals; no difference quotient reaches across
+// the model's domain edge.
 #include "core/calibrate/uncertainty.h"
 
 #include <algorithm>
@@ -22,7 +23,6 @@ namespace decal {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kTargetMovePx = 1e-3;  // finite-difference steps move the corners by about this
 
 enum class Kind { Fx, Fy, Cx, Cy, Skew, Dist, CentreX, CentreY };
 struct Param {
@@ -44,42 +44,20 @@ std::vector<Param> free_parameters(const Calibration& cal, const RefinedParamete
   return p;
 }
 
-double value_of(const Calibration& c, const Param& p) {
+// The column of Camera::project's d_pixel_d_params that holds parameter p.
+int camera_column(const Calibration& cal, const Param& p) {
+  const int n = cal.camera.distortion ? static_cast<int>(cal.camera.distortion->params().size()) : 0;
   switch (p.kind) {
-    case Kind::Fx: return c.camera.K(0, 0);
-    case Kind::Fy: return c.camera.K(1, 1);
-    case Kind::Cx: return c.camera.K(0, 2);
-    case Kind::Cy: return c.camera.K(1, 2);
-    case Kind::Skew: return c.camera.K(0, 1);
-    case Kind::Dist: return c.camera.distortion->params()[p.index];
-    case Kind::CentreX: return c.camera.distortion->centre().x;
-    case Kind::CentreY: return c.camera.distortion->centre().y;
+    case Kind::Fx: return 0;
+    case Kind::Fy: return 1;
+    case Kind::Cx: return 2;
+    case Kind::Cy: return 3;
+    case Kind::Skew: return 4;
+    case Kind::Dist: return 5 + p.index;
+    case Kind::CentreX: return 5 + n;
+    case Kind::CentreY: return 6 + n;
   }
   return 0;
-}
-
-// A copy of `cal` (with its own model) whose parameter p is moved by delta.
-Calibration moved(const Calibration& cal, const Param& p, double delta) {
-  Calibration c;
-  c.camera.K = cal.camera.K;
-  c.board_warp = cal.board_warp;
-  if (cal.camera.distortion) c.camera.distortion = std::shared_ptr<DistortionModel>(cal.camera.distortion->clone());
-  switch (p.kind) {
-    case Kind::Fx: c.camera.K(0, 0) += delta; break;
-    case Kind::Fy: c.camera.K(1, 1) += delta; break;
-    case Kind::Cx: c.camera.K(0, 2) += delta; break;
-    case Kind::Cy: c.camera.K(1, 2) += delta; break;
-    case Kind::Skew: c.camera.K(0, 1) += delta; break;
-    case Kind::Dist: {
-      std::vector<double> v = c.camera.distortion->params();
-      v[p.index] += delta;
-      c.camera.distortion->set_params(v);
-      break;
-    }
-    case Kind::CentreX: c.camera.distortion->set_centre(c.camera.distortion->centre() + cv::Point2d(delta, 0)); break;
-    case Kind::CentreY: c.camera.distortion->set_centre(c.camera.distortion->centre() + cv::Point2d(0, delta)); break;
-  }
-  return c;
 }
 
 // A used corner: its view, camera-frame point and weight.
@@ -93,29 +71,23 @@ struct Corner {
   double w;
 };
 
-// Projections of every corner's camera-frame point through c; false when one does not project.
-bool project_all(const Calibration& c, const std::vector<Corner>& corners, std::vector<cv::Point2d>& out) {
-  out.resize(corners.size());
-  for (size_t k = 0; k < corners.size(); ++k) {
-    const auto q = c.project(corners[k].X);
-    if (!q) return false;
-    out[k] = *q;
-  }
-  return true;
-}
-
-// d q / d X (2x3) at X through c, by central differences.
-Eigen::Matrix<double, 2, 3> d_q_d_point(const Calibration& c, const cv::Point3d& X) {
-  Eigen::Matrix<double, 2, 3> J;
-  const double h = 1e-6 * cv::norm(X);
-  for (int k = 0; k < 3; ++k) {
-    cv::Point3d d(k == 0 ? h : 0, k == 1 ? h : 0, k == 2 ? h : 0);
-    const auto a = c.project(X + d), b = c.project(X - d);
-    if (!a || !b) throw NumericalError("projection uncertainty: a point does not project near the solution");
-    J(0, k) = (a->x - b->x) / (2 * h);
-    J(1, k) = (a->y - b->y) / (2 * h);
-  }
-  return J;
+// The projection of X through the calibration with d q / d X (2x3) and d q / d (free
+// parameters) (2 x m, the columns of `params`); nullopt outside the model's domain.
+struct Projected {
+  cv::Point2d q;
+  Eigen::Matrix<double, 2, 3> d_q_d_X;
+  Eigen::MatrixXd d_q_d_a;
+};
+std::optional<Projected> project_with_jacobians(const Calibration& cal, const cv::Point3d& X,
+                                                const std::vector<Param>& params) {
+  Projected out;
+  CameraParamsJacobian J;
+  const auto q = cal.camera.project(Eigen::Vector3d(X.x, X.y, X.z), &out.d_q_d_X, &J);
+  if (!q || !out.d_q_d_X.allFinite() || !J.allFinite()) return std::nullopt;
+  out.q = *q;
+  out.d_q_d_a.resize(2, static_cast<Eigen::Index>(params.size()));
+  for (size_t k = 0; k < params.size(); ++k) out.d_q_d_a.col(Eigen::Index(k)) = J.col(camera_column(cal, params[k]));
+  return out;
 }
 
 Eigen::Matrix3d skew_of(const cv::Point3d& v) {
@@ -147,50 +119,6 @@ std::vector<Corner> used_corners(const Calibration& cal, const Board& board, con
   return corners;
 }
 
-// d q / d intrinsics by central differences, each step scaled to move the corners ~1e-3 px;
-// with the +h and -h copies of the calibration and the steps, for the query rays. The
-// columns past the intrinsics' (the bow's) are left zero.
-struct IntrinsicsJacobian {
-  Eigen::MatrixXd Ja;
-  std::vector<std::pair<Calibration, Calibration>> pm;
-  std::vector<double> steps;
-};
-
-IntrinsicsJacobian intrinsics_jacobian(const Calibration& cal, const std::vector<Corner>& corners,
-                                       const std::vector<cv::Point2d>& q0, const std::vector<Param>& params, int mw) {
-  const int m = static_cast<int>(params.size());
-  const int n = static_cast<int>(corners.size());
-  IntrinsicsJacobian out;
-  Eigen::MatrixXd& Ja = out.Ja;
-  Ja.resize(2 * n, mw);
-  Ja.setZero();
-  std::vector<std::pair<Calibration, Calibration>>& pm = out.pm;
-  std::vector<double>& steps = out.steps;
-  std::vector<cv::Point2d> qa, qb;
-  for (int k = 0; k < m; ++k) {
-    const double x = value_of(cal, params[k]);
-    double h = x != 0 ? 1e-6 * std::abs(x) : 1e-6;
-    double move = 0;
-    for (int tries = 0; tries < 8 && !(move > 0); ++tries, h /= 100) {
-      if (!project_all(moved(cal, params[k], h), corners, qa)) continue;
-      move = 0;
-      for (int c = 0; c < n; ++c) move = std::max(move, cv::norm(qa[c] - q0[c]));
-      if (move > 0) break;
-    }
-    if (!(move > 0)) throw NumericalError("projection uncertainty: a camera parameter does not move the corners");
-    h *= kTargetMovePx / move;
-    pm.emplace_back(moved(cal, params[k], h), moved(cal, params[k], -h));
-    steps.push_back(h);
-    if (!project_all(pm.back().first, corners, qa) || !project_all(pm.back().second, corners, qb))
-      throw NumericalError("projection uncertainty: a corner does not project near the solution");
-    for (int c = 0; c < n; ++c) {
-      Ja(2 * c, k) = (qa[c].x - qb[c].x) / (2 * h);
-      Ja(2 * c + 1, k) = (qa[c].y - qb[c].y) / (2 * h);
-    }
-  }
-  return out;
-}
-
 // Normal equations, block-arrow: U (intrinsics + bow), V_i (pose i), W_i (cross terms);
 // and the cost at the solution.
 struct NormalEquations {
@@ -201,37 +129,33 @@ struct NormalEquations {
 };
 
 NormalEquations normal_equations(const Calibration& cal, const std::vector<Corner>& corners,
-                                 const std::vector<cv::Point2d>& q0, const Eigen::MatrixXd& Ja, int m, int mw,
-                                 bool board_warp, int n_views) {
-  const int n = static_cast<int>(corners.size());
+                                 const std::vector<Param>& params, int mw, bool board_warp, int n_views) {
+  const int m = static_cast<int>(params.size());
   NormalEquations ne;
   ne.U = Eigen::MatrixXd::Zero(mw, mw);
   ne.V.assign(n_views, Eigen::Matrix<double, 6, 6>::Zero());
   ne.W.assign(n_views, Eigen::MatrixXd::Zero(mw, 6));
-  Eigen::MatrixXd& U = ne.U;
-  std::vector<Eigen::Matrix<double, 6, 6>>& V = ne.V;
-  std::vector<Eigen::MatrixXd>& W = ne.W;
-  double& cost = ne.cost;
-  for (int c = 0; c < n; ++c) {
-    const Corner& k = corners[c];
+  for (const Corner& k : corners) {
+    const auto p = project_with_jacobians(cal, k.X, params);
+    if (!p) throw NumericalError("projection uncertainty: a used corner does not project");
     const double s = std::sqrt(k.w);
-    const Eigen::Matrix<double, 2, 3> JX = d_q_d_point(cal, k.X);
-    Eigen::MatrixXd A = Ja.middleRows(2 * c, 2);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2, mw);
+    A.leftCols(m) = p->d_q_d_a;
     if (board_warp) {
-      const Eigen::Vector2d dz = JX * Eigen::Vector3d(k.Rz[0], k.Rz[1], k.Rz[2]);
+      const Eigen::Vector2d dz = p->d_q_d_X * Eigen::Vector3d(k.Rz[0], k.Rz[1], k.Rz[2]);
       A.col(m) = dz * k.bow[0];
       A.col(m + 1) = dz * k.bow[1];
     }
     A *= s;
     Eigen::Matrix<double, 2, 6> B;
-    B.leftCols(3) = -JX * skew_of(k.RP);  // X = exp([omega]x) R P + t + delta t
-    B.rightCols(3) = JX;
+    B.leftCols(3) = -p->d_q_d_X * skew_of(k.RP);  // X = exp([omega]x) R P + t + delta t
+    B.rightCols(3) = p->d_q_d_X;
     B *= s;
-    U += A.transpose() * A;
-    V[k.view] += B.transpose() * B;
-    W[k.view] += A.transpose() * B;
-    const cv::Point2d e = k.detected - q0[c];
-    cost += k.w * e.dot(e);
+    ne.U += A.transpose() * A;
+    ne.V[k.view] += B.transpose() * B;
+    ne.W[k.view] += A.transpose() * B;
+    const cv::Point2d e = k.detected - p->q;
+    ne.cost += k.w * e.dot(e);
   }
   return ne;
 }
@@ -254,9 +178,11 @@ Eigen::MatrixXd parameter_covariance(const NormalEquations& ne, int mw, int n_vi
     G += W[v] * Vi.leftCols(3) / n_views;
     Mrr += Vi.topLeftCorner(3, 3) / (double(n_views) * n_views);
   }
-  // Invert S with its diagonal scaled to 1 (the parameters' units differ by many decades).
+  // Invert S with its diagonal scaled to 1 (the parameters' units differ by many decades). A
+  // direction below 1e-12 of the largest eigenvalue moves no corner (OpenCV's rational numerator
+  // and denominator trading off): the pseudo-inverse holds it, so the rays' spread is the one the
+  // corners determine.
   const ScaledInverse si = scaled_pseudo_inverse(S, 1e-12);
-  if (si.dropped > 0) throw NumericalError("projection uncertainty: the normal equations are singular");
   const Eigen::MatrixXd& Sinv = si.inverse;
   // Covariance of (a, bow, rho).
   Eigen::MatrixXd C(mw + 3, mw + 3);
@@ -269,37 +195,26 @@ Eigen::MatrixXd parameter_covariance(const NormalEquations& ne, int mw, int n_vi
 }
 
 // The covariances of the projections of `pixels`' rays: with the ray fixed, and through the
-// implied rotation (C over (a, bow, rho)).
-ProjectionCovariances propagate_to_rays(const Calibration& cal, const IntrinsicsJacobian& dq, const Eigen::MatrixXd& C,
-                                        int m, int mw, double sigma2, const std::vector<cv::Point2d>& pixels) {
-  const std::vector<std::pair<Calibration, Calibration>>& pm = dq.pm;
-  const std::vector<double>& steps = dq.steps;
+// implied rotation (C over (a, bow, rho)). NaN where a pixel has no ray or its ray no projection.
+ProjectionCovariances propagate_to_rays(const Calibration& cal, const std::vector<Param>& params,
+                                        const Eigen::MatrixXd& C, int mw, double sigma2,
+                                        const std::vector<cv::Point2d>& pixels) {
+  const int m = static_cast<int>(params.size());
   ProjectionCovariances out;
   out.noise_px = std::sqrt(sigma2);
   const cv::Matx22d nan2(kNaN, kNaN, kNaN, kNaN);
   for (const cv::Point2d& pixel : pixels) {
     const auto v = cal.unproject_ray(pixel);
-    if (!v) {
+    const auto p = v ? project_with_jacobians(cal, cv::Point3d((*v)[0], (*v)[1], (*v)[2]), params) : std::nullopt;
+    if (!p) {
       out.fixed_ray.push_back(nan2);
       out.implied_rotation.push_back(nan2);
       continue;
     }
-    // in front: the point (X/Z, Y/Z, 1) of the ray; at or past 90 degrees the unit ray
-    const double scale = (*v)[2] > 0 ? 1.0 / (*v)[2] : 1.0;
-    const cv::Point3d ray((*v)[0] * scale, (*v)[1] * scale, (*v)[2] * scale);
+    const cv::Point3d ray((*v)[0], (*v)[1], (*v)[2]);
     Eigen::MatrixXd Jq = Eigen::MatrixXd::Zero(2, mw + 3);
-    bool ok = true;
-    for (int k = 0; k < m && ok; ++k) {
-      const auto a = pm[k].first.project(ray), b = pm[k].second.project(ray);
-      ok = a && b;
-      if (ok) Jq.col(k) << (a->x - b->x) / (2 * steps[k]), (a->y - b->y) / (2 * steps[k]);
-    }
-    if (!ok) {
-      out.fixed_ray.push_back(nan2);
-      out.implied_rotation.push_back(nan2);
-      continue;
-    }
-    Jq.rightCols(3) = -d_q_d_point(cal, ray) * skew_of(ray);  // d q / d rho: the ray turns by rho x v
+    Jq.leftCols(m) = p->d_q_d_a;
+    Jq.rightCols(3) = -p->d_q_d_X * skew_of(ray);  // d q / d rho: the ray turns by rho x v
     const Eigen::MatrixXd Jf = Jq.leftCols(mw);
     out.fixed_ray.push_back(to_matx(Jf * C.topLeftCorner(mw, mw) * Jf.transpose()));
     out.implied_rotation.push_back(to_matx(Jq * C * Jq.transpose()));
@@ -323,6 +238,8 @@ RefinedParameters parameters_refined(const Calibration& cal, const CalibrateOpti
 }
 
 double worst_direction_sigma(const cv::Matx22d& c) {
+  if (!(std::isfinite(c(0, 0)) && std::isfinite(c(0, 1)) && std::isfinite(c(1, 0)) && std::isfinite(c(1, 1))))
+    return kNaN;  // no projection there (std::max below would turn NaN into 0)
   const double m = 0.5 * (c(0, 0) + c(1, 1)), d = 0.5 * (c(0, 0) - c(1, 1));
   return std::sqrt(std::max(0.0, m + std::sqrt(d * d + c(0, 1) * c(1, 0))));
 }
@@ -333,19 +250,15 @@ ProjectionCovariances projection_covariances(const Calibration& cal, const Board
   if (static_cast<int>(cal.poses.size()) != n_views)
     throw NumericalError("projection uncertainty: the calibration has no pose per view");
   const std::vector<Corner> corners = used_corners(cal, board, obs);
-  std::vector<cv::Point2d> q0;
-  if (!project_all(cal, corners, q0)) throw NumericalError("projection uncertainty: a used corner does not project");
-
   const std::vector<Param> params = free_parameters(cal, refined);
-  const int m = static_cast<int>(params.size()), mw = m + (refined.board_warp ? 2 : 0);
+  const int mw = static_cast<int>(params.size()) + (refined.board_warp ? 2 : 0);
   const int n = static_cast<int>(corners.size());
-  const IntrinsicsJacobian dq = intrinsics_jacobian(cal, corners, q0, params, mw);
-  const NormalEquations ne = normal_equations(cal, corners, q0, dq.Ja, m, mw, refined.board_warp, n_views);
+  const NormalEquations ne = normal_equations(cal, corners, params, mw, refined.board_warp, n_views);
   const int n_res = 2 * n, n_par = mw + 6 * n_views;
   if (n_res <= n_par) throw NumericalError("projection uncertainty: fewer residuals than parameters");
   const double sigma2 = ne.cost / (n_res - n_par);
   const Eigen::MatrixXd C = parameter_covariance(ne, mw, n_views, sigma2);
-  return propagate_to_rays(cal, dq, C, m, mw, sigma2, pixels);
+  return propagate_to_rays(cal, params, C, mw, sigma2, pixels);
 }
 
 void fill_projection_uncertainty(Calibration& cal, const Board& board, const Observations& obs,

@@ -9,7 +9,9 @@
 // refinement would have refined). With J = dr/dtheta at the solution,
 //   sigma^2 = cost / (N - P)                      (N residual components, P parameters)
 //   Cov(theta) = sigma^2 (J^T J)^-1,
-// computed by the Schur complement on (a, bow): the poses and the bow are marginalised.
+// computed by the Schur complement on (a, bow): the poses and the bow are marginalised. A
+// direction of (a, bow) the corners do not move (eigenvalue below 1e-12 of the largest, the
+// Schur complement scaled to unit diagonal) is held: its pseudo-inverse.
 //
 // A ray v of the camera frame (a point at infinity) projects to q(v; a). Two readings:
 //   - fixed ray: dq = J_q da, Var = J_q Cov_aa J_q^T;
@@ -20,16 +22,17 @@
 // The 1-sigma figure at a pixel is the worst direction, sqrt(largest eigenvalue of Var(q))
 // (mrcal's 'worstdirection-stdev'); at each pixel v = unproject(pixel).
 //
-// Jacobians by central differences of Calibration::project_board: evaluated once per calibration,
-// independent of the optimiser's internals, valid for every model (the step of each parameter is
-// scaled so that it moves the corners by ~1e-3 px). d q / d pose by the chain rule through
-// d q / d X (X the camera-frame point), also by differences.
+// Jacobians analytic, from Camera::project (d pixel / d ray, d pixel / d parameters) at the
+// solution: valid for every model, and defined up to the model's domain edge (a difference
+// quotient there would step outside it).
 //
 // Map: mrcal's 30 x round(30 H / W) grid of sample_imager. projection_uncertainty_px = (at the
 // imager centre, median and max over the grid points inside the convex hull of the used corners).
 // valid_intrinsics_region (mrcal's _compute_valid_intrinsics_region, uncertainty criterion): the
 // largest outer contour of the grid cells whose 1-sigma is below the observation noise sigma,
-// in pixels.
+// in pixels. A grid point whose pixel has no ray, or whose ray has no projection (past a
+// fisheye's image circle), has no 1-sigma: NaN in the map (null in JSON), outside the region
+// and out of the median and max.
 #pragma once
 #include <vector>
 
@@ -57,7 +60,7 @@ struct ProjectionCovariances {
   std::vector<cv::Matx22d> implied_rotation;  // with it (mrcal's)
   double noise_px = 0;                        // sigma estimated from the residuals
 };
-// Throws NumericalError when the normal equations are singular or a corner does not project.
+// Throws NumericalError when a used corner does not project or a view's pose is not determined.
 ProjectionCovariances projection_covariances(const Calibration& cal, const Board& board, const Observations& obs,
                                              const RefinedParameters& refined, const std::vector<cv::Point2d>& pixels);
 

@@ -43,6 +43,9 @@ struct CalibrationFigures {
   struct CrossValidation {
     double halves_diff_rms_px = 0, halves_diff_max_px = 0;  // over the observed region, after the implied rotation
     double heldout_rms_px = 0;  // each half's model on the other half's corners, combined
+    // Why a half could not hold the chosen model ("the odd views (5): ..."), empty when both
+    // fitted; the figures above are then NaN. YAML and JSON key "failure" in the group.
+    std::string failure;
   };
   std::optional<CrossValidation> cross_validation;
   // The board's bow (--board-warp; flat otherwise): Calibration::project_board applies it.
@@ -262,5 +265,14 @@ inline const std::vector<std::string>& summary_phrases() {
   return phrases;
 }
 std::string format_summary_phrases(const CalibrationFigures& figures);
+
+// The text a group carries besides its figures, under the key "failure" of its YAML map and JSON
+// object, "" when none: cross_validation's failure. And its setter for the YAML reader.
+inline std::string group_failure(const CalibrationFigures& c, const std::string& group) {
+  return group == "cross_validation" && c.cross_validation ? c.cross_validation->failure : std::string();
+}
+inline void set_group_failure(CalibrationFigures& c, const std::string& group, const std::string& text) {
+  if (group == "cross_validation") figure_access::cross_validation(c).failure = text;
+}
 
 }  // namespace decal

@@ -209,6 +209,10 @@ void read_figures(const YamlReader& y, Calibration& cal) {
       if (!n.isReal() && !n.isInt()) y.fail(member.name(), "is not a number");
       member.set(cal, {static_cast<double>(n)});
     }
+    if (const cv::FileNode t = g["failure"]; !t.isNone()) {
+      if (!t.isString()) y.fail((std::string(f.group) + ".failure").c_str(), "is not a string");
+      set_group_failure(cal, f.group, static_cast<std::string>(t));
+    }
   }
 }
 
@@ -228,7 +232,10 @@ void write_figures_yaml(cv::FileStorage& fs, const CalibrationFigures& figures, 
         case FigureKind::vector: fs << f->key << row_matrix(v); break;
       }
     }
-    if (run.group) fs << "}";
+    if (run.group) {
+      if (const std::string why = group_failure(figures, run.group); !why.empty()) cv::write(fs, "failure", why);
+      fs << "}";
+    }
   }
 }
 

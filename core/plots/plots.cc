@@ -215,6 +215,24 @@ cv::Mat plot_residuals(const Observations& obs, const Residuals& res,
   return c.img;
 }
 
+// A colour bar right of the plot area `area` of `img` (the canvas leaves room for it), 0 at the
+// bottom and `vmax` at the top, ticks at round values, `label` above it.
+template <class ColourOf>
+void draw_colour_bar(cv::Mat& img, const cv::Rect& area, double vmax, const ColourOf& colour_of, const std::string& label) {
+  const int bx = area.x + area.width + 24, bw = 24;
+  const int by0 = area.y + 20, by1 = area.y + area.height - 1;
+  for (int y = by0; y <= by1; ++y)
+    cv::line(img, cv::Point(bx, y), cv::Point(bx + bw, y), colour_of(vmax * (by1 - y) / double(by1 - by0)));
+  cv::rectangle(img, cv::Rect(bx, by0, bw + 1, by1 - by0 + 1), kBlack, 1);
+  cv::putText(img, label, cv::Point(bx - 8, by0 - 8), kFont, kTickFontScale, kBlack, 1, cv::LINE_AA);
+  const double step = tick_step(vmax, 5);
+  for (double t = 0; t <= vmax * (1 + 1e-9); t += step) {
+    const int y = by1 - static_cast<int>(std::lround((by1 - by0) * t / vmax));
+    cv::line(img, cv::Point(bx + bw, y), cv::Point(bx + bw + 5, y), kBlack, 1);
+    cv::putText(img, fmt("%g", t), cv::Point(bx + bw + 8, y + 5), kFont, kTickFontScale, kBlack, 1, cv::LINE_AA);
+  }
+}
+
 cv::Mat plot_magnitude(const Observations& obs, const Residuals& res, double threshold_px, cv::Size image) {
   // cells of about 1/24 of the width, square
   const int nx = 24;
@@ -262,19 +280,7 @@ cv::Mat plot_magnitude(const Observations& obs, const Residuals& res, double thr
       const cv::Point p1(static_cast<int>(std::lround(b.x)) - 1, static_cast<int>(std::lround(b.y)) - 1);
       cv::rectangle(c.area, p0, p1, n[k] ? colour_of(std::sqrt(sum2[k] / n[k])) : kNoData, cv::FILLED);
     }
-  // colour bar right of the plot area, 0 at the bottom, with ticks
-  const int bx = c.area_rect.x + c.area_rect.width + 24, bw = 24;
-  const int by0 = c.area_rect.y + 20, by1 = c.area_rect.y + c.area_rect.height - 1;
-  for (int y = by0; y <= by1; ++y)
-    cv::line(c.img, cv::Point(bx, y), cv::Point(bx + bw, y), colour_of(vmax * (by1 - y) / double(by1 - by0)));
-  cv::rectangle(c.img, cv::Rect(bx, by0, bw + 1, by1 - by0 + 1), kBlack, 1);
-  cv::putText(c.img, "RMS [px]", cv::Point(bx - 8, by0 - 8), kFont, kTickFontScale, kBlack, 1, cv::LINE_AA);
-  const double step = tick_step(vmax, 5);
-  for (double t = 0; t <= vmax * (1 + 1e-9); t += step) {
-    const int y = by1 - static_cast<int>(std::lround((by1 - by0) * t / vmax));
-    cv::line(c.img, cv::Point(bx + bw, y), cv::Point(bx + bw + 5, y), kBlack, 1);
-    cv::putText(c.img, fmt("%g", t), cv::Point(bx + bw + 8, y + 5), kFont, kTickFontScale, kBlack, 1, cv::LINE_AA);
-  }
+  draw_colour_bar(c.img, c.area_rect, vmax, colour_of, "RMS [px]");
   draw_legend(&c.img, c.legend_origin(), c.legend_width(), key);
   return c.img;
 }
@@ -380,52 +386,61 @@ cv::Mat plot_distortion(const Calibration& cal, const Observations& obs, cv::Siz
 
 // The projection 1-sigma (core/calibrate/uncertainty.h) over the imager, interpolated from its
 // grid; the colour scale saturates at twice the maximum over the observed region. Black dots: the
-// used corners; white line: the valid-intrinsics region; grey: no projection.
+// used corners; white line: the valid-intrinsics region; grey: no projection (a grid point
+// around the canvas pixel has none).
 cv::Mat plot_uncertainty(const Calibration& cal, const Observations& obs, cv::Size image) {
   const Calibration::UncertaintyMap& m = *cal.uncertainty_map;
-  const double vmax = cal.projection_uncertainty_px && (*cal.projection_uncertainty_px)[2] > 0
-                          ? 2 * (*cal.projection_uncertainty_px)[2] : 1.0;
+  const cv::Vec3d& u = *cal.projection_uncertainty_px;
+  const double vmax = u[2] > 0 ? 2 * u[2] : 1.0;
+  int no_projection = 0;
+  for (double s : m.sigma_px) no_projection += !std::isfinite(s);
+  const cv::Scalar kNoProjection(210, 210, 210);
+  const std::vector<LegendEntry> key = {
+      {LegendEntry::kBox, kNoProjection,
+       "no projection: the lens has no ray there (" + std::to_string(no_projection) + " of " +
+           std::to_string(m.sigma_px.size()) + " grid points)"},
+      {LegendEntry::kDot, kBlack, "used corner"},
+      {LegendEntry::kLine, kWhite, "valid-intrinsics region: 1-sigma below the noise " + fmt("%.3g", m.noise_px) + " px",
+       24, 2, true},
+      {LegendEntry::kText, kBlack,
+       "colour: worst-direction 1-sigma of a ray's projection, from a " + std::to_string(m.nx) + " x " +
+           std::to_string(m.ny) + " grid"}};
+  const int right = 130;  // the colour bar and its labels
   Canvas c(cv::Rect2d(-0.5, -0.5, image.width, image.height),
-           "projection 1-sigma of rays (px), centre " + fmt("%.3f", (*cal.projection_uncertainty_px)[0]) +
-               ", median " + fmt("%.3f", (*cal.projection_uncertainty_px)[1]) + ", max " +
-               fmt("%.3f", (*cal.projection_uncertainty_px)[2]) + " over the corners' hull; white: valid region");
-  const double shrink = 0.88;
+           "projection 1-sigma of rays (px), centre " + fmt("%.3f", u[0]) + ", median " + fmt("%.3f", u[1]) +
+               ", max " + fmt("%.3f", u[2]) + " over the corners' hull",
+           right, draw_legend(nullptr, {0, 0}, kPlotWidth - 20, key));
   cv::Mat lut(1, 256, CV_8UC1), colours;
   for (int k = 0; k < 256; ++k) lut.at<uchar>(k) = static_cast<uchar>(k);
   cv::applyColorMap(lut, colours, cv::COLORMAP_VIRIDIS);
   auto colour_of = [&](double value) {
     const int k = std::clamp(static_cast<int>(std::lround(255 * value / vmax)), 0, 255);
     const auto b = colours.at<cv::Vec3b>(0, k);
-    return cv::Vec3b(b[0], b[1], b[2]);
+    return cv::Scalar(b[0], b[1], b[2]);
   };
-  const int w = static_cast<int>(kPlotWidth * shrink), h = std::min(c.area.rows, static_cast<int>(c.area.rows * shrink));
-  const double sx = w / double(image.width), sy = h / double(image.height);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      // grid coordinates of this canvas pixel, bilinear between the four grid points around it
-      const double gx = std::clamp((x / sx - 0.5) * (m.nx - 1) / std::max(1, image.width - 1), 0.0, m.nx - 1.0);
-      const double gy = std::clamp((y / sy - 0.5) * (m.ny - 1) / std::max(1, image.height - 1), 0.0, m.ny - 1.0);
+  for (int y = 0; y < c.area.rows; ++y)
+    for (int x = 0; x < c.area.cols; ++x) {
+      // the image pixel under this canvas pixel, in grid coordinates, bilinear between the four
+      // grid points around it
+      const cv::Point2d q = c.origin + cv::Point2d((x + 0.5) / c.scale, (y + 0.5) / c.scale);
+      const double gx = std::clamp(q.x * (m.nx - 1) / std::max(1, image.width - 1), 0.0, m.nx - 1.0);
+      const double gy = std::clamp(q.y * (m.ny - 1) / std::max(1, image.height - 1), 0.0, m.ny - 1.0);
       const int i = std::min(static_cast<int>(gx), m.nx - 2), j = std::min(static_cast<int>(gy), m.ny - 2);
       const double fx = gx - i, fy = gy - j;
       const auto at = [&](int a, int b) { return m.sigma_px[b * m.nx + a]; };
       const double v = (1 - fy) * ((1 - fx) * at(i, j) + fx * at(i + 1, j)) + fy * ((1 - fx) * at(i, j + 1) + fx * at(i + 1, j + 1));
-      c.area.at<cv::Vec3b>(y, x) = std::isfinite(v) ? colour_of(v) : cv::Vec3b(210, 210, 210);
+      const cv::Scalar col = std::isfinite(v) ? colour_of(v) : kNoProjection;
+      c.area.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(col[0]), uchar(col[1]), uchar(col[2]));
     }
-  const auto to_canvas = [&](const cv::Point2d& q) { return cv::Point2d((q.x + 0.5) * sx, (q.y + 0.5) * sy); };
   for (size_t v = 0; v < obs.views.size(); ++v)
     for (size_t i = 0; i < obs.views[v].points.size(); ++i)
       if ((v < cal.used_weights.size() ? cal.used_weights[v][i] : obs.views[v].weights[i]) > 0)
-        c.dot(to_canvas(obs.views[v].points[i]), 1.2, kBlack);
+        c.dot(c.map(obs.views[v].points[i]), 1.2, kBlack);
   for (size_t k = 1; k < m.valid_region.size(); ++k)
-    c.line(to_canvas(m.valid_region[k - 1]), to_canvas(m.valid_region[k]), kWhite, 2);
-  const int bx = static_cast<int>(kPlotWidth * 0.92), bw = 24;
-  const int by0 = kTitleBand + 10, by1 = c.img.rows - 20;
-  for (int y = by0; y <= by1; ++y) {
-    const cv::Vec3b col = colour_of(vmax * (by1 - y) / double(by1 - by0));
-    cv::line(c.img, cv::Point(bx, y), cv::Point(bx + bw, y), cv::Scalar(col[0], col[1], col[2]));
-  }
-  cv::putText(c.img, fmt(">= %.3g px", vmax), cv::Point(bx - 10, by0 - 2), kFont, 0.45, kBlack, 1, cv::LINE_AA);
-  cv::putText(c.img, "0", cv::Point(bx + bw + 4, by1), kFont, 0.45, kBlack, 1, cv::LINE_AA);
+    c.line(c.map(m.valid_region[k - 1]), c.map(m.valid_region[k]), kWhite, 2);
+  c.outline(image);
+  draw_colour_bar(c.img, c.area_rect, vmax, colour_of, "1-sigma [px]");
+  draw_legend(&c.img, c.legend_origin(), c.legend_width(), key);
   return c.img;
 }
 

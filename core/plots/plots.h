@@ -18,7 +18,9 @@
 //                           cai_radius_px about the image centre) when the paper correction
 //                           ran. Corrected points farther than one image size from the centre are left out.
 //   uncertainty.png         the projection 1-sigma of rays (core/calibrate/uncertainty.h) as a heat
-//                           map, the used corners and the valid-intrinsics region (when computed).
+//                           map with a colour bar in px, the used corners and the valid-intrinsics
+//                           region (when computed); where the lens has no projection grey ("no
+//                           projection" in the legend).
 // The canvases are kPlotWidth px wide (the imager, or for distortion.png the region holding
 // the points, scaled to fit between the axes). Files are written atomically (core/io/atomic_file.h).
 #pragma once

@@ -54,12 +54,14 @@ class RotationCache {
   mutable cv::Matx33d R_;
 };
 
-// sigma^2-free covariance of the free intrinsics from S: directions with an eigenvalue below 1e-6
-// of the largest (scaled) are not determined by the views (e.g. OpenCV's rational numerator and
-// denominator trading off); a parameter with more than 1 % of its weight in them gets an
-// infinite variance, the others the pseudo-inverse's (their spread with those directions held).
+// sigma^2-free covariance of the free intrinsics from S: directions with an eigenvalue below 1e-12
+// of the largest (scaled to unit diagonal) are those the views leave free (numerically singular:
+// a parameter that moves no corner, or two that move them identically); a parameter with more
+// than 1 % of its weight in them gets an infinite variance, the others the pseudo-inverse's. A
+// direction that is merely weak (OpenCV's rational numerator and denominator trading off) stays
+// in, as in OpenCV's calibrateCamera stdDeviationsIntrinsics (the inverse of J^T J).
 Eigen::MatrixXd covariance_inverse(const Eigen::MatrixXd& S) {
-  ScaledInverse si = scaled_pseudo_inverse(S, 1e-6);
+  ScaledInverse si = scaled_pseudo_inverse(S, 1e-12);
   for (Eigen::Index i = 0; i < S.rows(); ++i)
     if (si.null_weight[i] > 1e-4) si.inverse(i, i) = std::numeric_limits<double>::infinity();
   return si.inverse;

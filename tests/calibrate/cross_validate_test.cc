@@ -79,3 +79,25 @@ TEST_CASE("cross-validation needs three views per half", "[cross_validate]") {
   const Calibration main = calibrate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"));
   CHECK_THROWS_AS(cross_validate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"), main), InputError);
 }
+
+// A half that cannot hold the model is reported in the figures, not thrown: the main
+// calibration stands. The even half here is three copies of one view (one board orientation:
+// Zhang's closed form has no solution).
+TEST_CASE("cross-validation: a half that cannot be calibrated is reported, not fatal", "[cross_validate]") {
+  Case c = simulated(Lens::Stereographic, 500);
+  c.obs.views.resize(8);
+  for (size_t v = 0; v < c.obs.views.size(); v += 2) c.obs.views[v] = c.obs.views[0];
+  const Calibration main = calibrate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"));
+  CrossValidationRun r;
+  REQUIRE_NOTHROW(r = cross_validate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"), main));
+  CHECK_THAT(r.figures.failure, Catch::StartsWith("the even views (4): "));
+  CHECK(std::isnan(r.figures.halves_diff_rms_px));
+  CHECK(std::isnan(r.figures.heldout_rms_px));
+  // both halves fitting: no failure
+  Case good = simulated(Lens::Stereographic, 500);
+  good.obs.views.resize(12);
+  const Calibration good_main = calibrate(good.board, good.obs, {640, 480}, zhang("poly-r2-r4"));
+  const CrossValidationRun g = cross_validate(good.board, good.obs, {640, 480}, zhang("poly-r2-r4"), good_main);
+  CHECK(g.figures.failure == "");
+  CHECK(std::isfinite(g.figures.heldout_rms_px));
+}
