@@ -1,10 +1,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "core/calibrate/calibrate.h"
 #include "core/calibrate/cross_validate.h"
 #include "core/error.h"
+#include "core/io/calibration_yaml.h"
 #include "core/sim/simulate.h"
 
 using namespace decal;
@@ -93,6 +96,16 @@ TEST_CASE("cross-validation: a half that cannot be calibrated is reported, not f
   CHECK_THAT(r.figures.failure, Catch::StartsWith("the even views (4): "));
   CHECK(std::isnan(r.figures.halves_diff_rms_px));
   CHECK(std::isnan(r.figures.heldout_rms_px));
+  // the YAML carries the reason and .nan figures, and reads them back
+  Calibration written = main;
+  written.cross_validation = r.figures;
+  const std::string path = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/decal_cv_failure_test.yaml";
+  write_calibration_yaml(path, written);
+  const Calibration back = read_calibration_yaml(path);
+  std::remove(path.c_str());
+  REQUIRE(back.cross_validation);
+  CHECK(back.cross_validation->failure == r.figures.failure);
+  CHECK(std::isnan(back.cross_validation->halves_diff_rms_px));
   // both halves fitting: no failure
   Case good = simulated(Lens::Stereographic, 500);
   good.obs.views.resize(12);
