@@ -1,10 +1,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "core/calibrate/calibrate.h"
 #include "core/calibrate/cross_validate.h"
 #include "core/error.h"
+#include "core/io/calibration_yaml.h"
 #include "core/sim/simulate.h"
 
 using namespace decal;
@@ -78,4 +81,36 @@ TEST_CASE("cross-validation needs three views per half", "[cross_validate]") {
   c.obs.views.resize(5);
   const Calibration main = calibrate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"));
   CHECK_THROWS_AS(cross_validate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"), main), InputError);
+}
+
+// A half that cannot hold the model is reported in the figures, not thrown: the main
+// calibration stands. The even half here is three copies of one view (one board orientation:
+// Zhang's closed form has no solution).
+TEST_CASE("cross-validation: a half that cannot be calibrated is reported, not fatal", "[cross_validate]") {
+  Case c = simulated(Lens::Stereographic, 500);
+  c.obs.views.resize(8);
+  for (size_t v = 0; v < c.obs.views.size(); v += 2) c.obs.views[v] = c.obs.views[0];
+  const Calibration main = calibrate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"));
+  CrossValidationRun r;
+  REQUIRE_NOTHROW(r = cross_validate(c.board, c.obs, {640, 480}, zhang("poly-r2-r4"), main));
+  CHECK_THAT(r.figures.failure, Catch::StartsWith("the even views (4): "));
+  CHECK(std::isnan(r.figures.halves_diff_rms_px));
+  CHECK(std::isnan(r.figures.heldout_rms_px));
+  // the YAML carries the reason and .nan figures, and reads them back
+  Calibration written = main;
+  written.cross_validation = r.figures;
+  const std::string path = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/decal_cv_failure_test.yaml";
+  write_calibration_yaml(path, written);
+  const Calibration back = read_calibration_yaml(path);
+  std::remove(path.c_str());
+  REQUIRE(back.cross_validation);
+  CHECK(back.cross_validation->failure == r.figures.failure);
+  CHECK(std::isnan(back.cross_validation->halves_diff_rms_px));
+  // both halves fitting: no failure
+  Case good = simulated(Lens::Stereographic, 500);
+  good.obs.views.resize(12);
+  const Calibration good_main = calibrate(good.board, good.obs, {640, 480}, zhang("poly-r2-r4"));
+  const CrossValidationRun g = cross_validate(good.board, good.obs, {640, 480}, zhang("poly-r2-r4"), good_main);
+  CHECK(g.figures.failure == "");
+  CHECK(std::isfinite(g.figures.heldout_rms_px));
 }
