@@ -58,7 +58,7 @@ std::string judge(const Calibration& cal, const GateLimit& g) {
                     cal.imager_coverage ? *cal.imager_coverage : NAN, g.limit);
       break;
     case Gate::MaxExportError:
-      if (cal.worst_export_fit_px && *cal.worst_export_fit_px <= g.limit) return;
+      if (cal.worst_export_fit_px && *cal.worst_export_fit_px <= g.limit) return "";
       std::snprintf(buf, sizeof buf,
                     "quality gate failed: export fit error %.4f px > --max-export-error %.4f px (outputs written)",
                     cal.worst_export_fit_px ? *cal.worst_export_fit_px : NAN, g.limit);
