@@ -37,7 +37,7 @@ struct CalibrationFigures {
   double opencv_fit_rms_px = 0, opencv_fit_max_px = 0;
   // The exports' fits over the observed region (core/calibrate/export_fit.h), when written:
   // the ROS camera_info's distortion as image_geometry reads it, the .cameramodel's lens model.
-  std::optional<double> ros_fit_rms_px, ros_fit_max_px, cameramodel_fit_rms_px, cameramodel_fit_max_px;
+  std::optional<double> ros_fit_rms_px, ros_fit_max_px;
   // The largest max error of the exports --max-export-error judges (core/calibrate/gates.h);
   // set by the caller that writes them, not an output key.
   std::optional<double> worst_export_fit_px;
@@ -252,13 +252,6 @@ inline const std::vector<Figure>& figure_table() {
                    "RMS and max over the observed region"),
       Figure{"ros_fit_max_px", "px", real, S::opencv_fit, Y | J,
              [](const C& c) { return of(c.ros_fit_max_px); }, [](C& c, const V& v) { c.ros_fit_max_px = v[0]; }},
-      Figure{"cameramodel_fit_rms_px", "px", real, S::opencv_fit, Y | J,
-             [](const C& c) { return of(c.cameramodel_fit_rms_px); },
-             [](C& c, const V& v) { c.cameramodel_fit_rms_px = v[0]; }}
-          .comment("--cameramodel's lens model against the native one, RMS and max over the observed region"),
-      Figure{"cameramodel_fit_max_px", "px", real, S::opencv_fit, Y | J,
-             [](const C& c) { return of(c.cameramodel_fit_max_px); },
-             [](C& c, const V& v) { c.cameramodel_fit_max_px = v[0]; }},
   };
   return table;
 }

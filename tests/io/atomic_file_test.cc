@@ -12,28 +12,14 @@
 
 #include "core/error.h"
 #include "core/io/atomic_file.h"
+#include "support/temp_dir.h"
 
 using namespace decal;
 namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh directory per test case, removed at the end.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char t[] = "/tmp/decal_atomic_test_XXXXXX";
-    path = ::mkdtemp(t);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& leaf) const { return (path / leaf).string(); }
-  // Number of names in the directory (temp files included).
-  int entries() const {
-    int n = 0;
-    for ([[maybe_unused]] const auto& e : fs::directory_iterator(path)) ++n;
-    return n;
-  }
-};
+using decal::testing::TempDir;
 
 std::string slurp(const std::string& path) {
   std::ifstream f(path);

@@ -12,21 +12,14 @@
 
 #include "core/error.h"
 #include "core/io/maps_io.h"
+#include "support/temp_dir.h"
 
 using namespace decal;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char t[] = "/tmp/decal_maps_io_test_XXXXXX";
-    path = ::mkdtemp(t);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& leaf) const { return (path / leaf).string(); }
-};
+using decal::testing::TempDir;
 
 void write(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;

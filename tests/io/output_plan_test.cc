@@ -12,25 +12,14 @@
 
 #include "core/error.h"
 #include "core/io/output_plan.h"
+#include "support/temp_dir.h"
 
 using namespace decal;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/decal-plan-XXXXXX";
-    REQUIRE(::mkdtemp(tmpl) != nullptr);
-    path = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
+using decal::testing::TempDir;
 
 void touch(const std::string& path) { std::ofstream(path) << "x\n"; }
 

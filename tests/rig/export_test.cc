@@ -18,6 +18,7 @@
 #include "core/rig/rectify.h"
 #include "core/rig/rig_export.h"
 #include "rig/synthetic_rig.h"
+#include "support/temp_dir.h"
 
 using namespace decal;
 using namespace decal::test;
@@ -25,14 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/decal-rig-export-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
+using decal::testing::TempDir;
 
 int run_checker(const char* mode, const fs::path& dir, const nlohmann::json& expected) {
   std::ofstream(dir / "expected.json") << expected.dump(1);
