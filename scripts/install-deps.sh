@@ -3,7 +3,7 @@
 # Idempotent and quiet when everything is already there.
 set -euo pipefail
 PKGS=(cmake g++ make libopencv-dev libopencv-contrib-dev libeigen3-dev libnlopt-cxx-dev libmrcal-dev mrcal python3-mrcal
-      catch2 nlohmann-json3-dev clang libclang-rt-14-dev)
+      catch2 nlohmann-json3-dev zlib1g-dev clang libclang-rt-14-dev)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
