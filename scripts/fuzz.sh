@@ -21,7 +21,8 @@ FLAGS=(-std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
 # the readers: corners.vnl, object points, the calibration YAML (with the camera models it
 # names) and the .cameramodel check (its file also writes)
 CORE=(core/io/corners_io.cc core/board.cc core/io/object_points.cc core/io/atomic_file.cc core/io/calibration_yaml.cc
-      core/io/nesting_depth.cc core/io/yaml_shape.cc core/io/xml_shape.cc core/io/cameramodel_io.cc core/camera/*.cc)
+      core/io/nesting_depth.cc core/io/yaml_shape.cc core/io/xml_shape.cc core/io/cameramodel_io.cc core/io/output_plan.cc
+      core/distinct_inputs.cc core/camera/*.cc)
 LIBS=(-lopencv_core -lopencv_imgproc -lopencv_calib3d -lmrcal -ldl)
 objs=()
 for src in "${CORE[@]}"; do
