@@ -392,24 +392,28 @@ Calibration read_keys(const cv::FileStorage& fs, const std::string& path);
 
 }  // namespace
 
-Calibration parse_calibration_yaml(const std::string& text, const std::string& path) {
-  if (text.empty()) throw InputError(path, 0, "empty calibration file");
+void open_yaml_text(cv::FileStorage& fs, const std::string& text, const std::string& path, const std::string& kind) {
+  if (text.empty()) throw InputError(path, 0, "empty " + kind);
   // before cv::FileStorage: its XML parser crashes on NUL bytes, its parser recurses once per level
   if (text.find('\0') != std::string::npos) throw InputError(path, 0, "contains a NUL byte: not a text file");
   refuse_deep_nesting(text, path);
   refuse_misindented_yaml(text, path);
   refuse_truncated_xml(text, path);
-  cv::FileStorage fs;
   try {
     if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-      throw InputError(path, 0, "not a readable YAML/XML calibration file");
+      throw InputError(path, 0, "not a readable YAML/XML " + kind);
   } catch (const InputError&) {
     throw;
   } catch (const cv::Exception& e) {
-    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + one_line(e.err) + ")");
+    throw InputError(path, 0, "not a readable YAML/XML " + kind + " (" + one_line(e.err) + ")");
   } catch (const std::exception& e) {  // OpenCV's parser also fails with std::length_error
-    throw InputError(path, 0, "not a readable YAML/XML calibration file (" + one_line(e.what()) + ")");
+    throw InputError(path, 0, "not a readable YAML/XML " + kind + " (" + one_line(e.what()) + ")");
   }
+}
+
+Calibration parse_calibration_yaml(const std::string& text, const std::string& path) {
+  cv::FileStorage fs;
+  open_yaml_text(fs, text, path, "calibration file");
   // Keys are looked up in the root node, which FileNode asserts is a map.
   if (!fs.root().isMap()) throw InputError(path, 0, "not a YAML/XML map of keys");
   try {

@@ -21,4 +21,9 @@ Calibration read_calibration_yaml(const std::string& path);
 // core/io/nesting_depth.h's bound is refused before it reaches cv::FileStorage.
 Calibration parse_calibration_yaml(const std::string& text, const std::string& path);
 
+// Opens the YAML/XML `text` (named `path` in errors) in `fs` for reading, first refusing what
+// cv::FileStorage's parser crashes or recurses on; `kind` names the file in the messages
+// ("calibration file", "rig file").
+void open_yaml_text(cv::FileStorage& fs, const std::string& text, const std::string& path, const std::string& kind);
+
 }  // namespace decal

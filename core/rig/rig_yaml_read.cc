@@ -10,10 +10,7 @@
 #include "core/camera/registry.h"
 #include "core/error.h"
 #include "core/io/calibration_yaml.h"
-#include "core/io/nesting_depth.h"
 #include "core/io/read_file.h"
-#include "core/io/xml_shape.h"
-#include "core/io/yaml_shape.h"
 
 namespace decal {
 namespace {
@@ -165,22 +162,8 @@ Rig read_rig_yaml(const std::string& path, std::vector<std::string>* warnings) {
 
 Rig parse_rig_yaml(const std::string& text, const std::string& path, std::vector<std::string>* warnings,
                    const std::function<std::string(int)>& sibling_of) {
-  if (text.empty()) throw InputError(path, 0, "empty rig file");
-  if (text.find('\0') != std::string::npos) throw InputError(path, 0, "contains a NUL byte: not a text file");
-  refuse_deep_nesting(text, path);
-  refuse_misindented_yaml(text, path);
-  refuse_truncated_xml(text, path);
   cv::FileStorage fs;
-  try {
-    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-      throw InputError(path, 0, "not a readable YAML/XML rig file");
-  } catch (const cv::Exception&) {
-    throw InputError(path, 0, "not a readable YAML/XML rig file");
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception&) {
-    throw InputError(path, 0, "not a readable YAML/XML rig file");
-  }
+  open_yaml_text(fs, text, path, "rig file");
   if (!fs.root().isMap()) throw InputError(path, 0, "not a YAML/XML map of keys");
   try {
     const NodeReader top(path, fs.root(), "");
